@@ -1,0 +1,47 @@
+#pragma once
+// Errors a user can cause. Every message names the field, the value given and the allowed range,
+// so that a hand-written case file can be fixed from the message alone.
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include <fmt/format.h>
+
+namespace bagnold {
+
+// Bad input (case file, command line, checkpoint): the command exits non-zero with what().
+class InputError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+// Bounds of an allowed interval; open ends are written "(" / ")" in messages.
+struct Range {
+  double lo;
+  double hi;
+  bool lo_open = false;
+  bool hi_open = false;
+
+  [[nodiscard]] bool contains(double x) const {
+    if (!std::isfinite(x)) return false; // NaN and inf are never a usable physical value
+    const bool above = lo_open ? x > lo : x >= lo;
+    const bool below = hi_open ? x < hi : x <= hi;
+    return above && below;
+  }
+  [[nodiscard]] std::string str() const;
+
+  static Range positive() { return {0.0, INFINITY, true, true}; }
+  static Range non_negative() { return {0.0, INFINITY, false, true}; }
+  static Range closed(double a, double b) { return {a, b, false, false}; }
+  static Range open_closed(double a, double b) { return {a, b, true, false}; }
+  static Range open(double a, double b) { return {a, b, true, true}; }
+};
+
+// Throws InputError("<field> = <value> is outside the allowed range <range>") unless value fits.
+// Returns the value so that it can be used inline in initialisers.
+double require_in_range(std::string_view field, double value, const Range& range);
+
+[[noreturn]] void fail_input(std::string_view field, std::string_view value, std::string_view expected);
+
+} // namespace bagnold
