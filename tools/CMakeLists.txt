@@ -1,4 +1,7 @@
 add_executable(bagnold
   main.cpp
+  command_collide.cpp
+  command_run.cpp
+  command_study.cpp
 )
 target_link_libraries(bagnold PRIVATE bagnold::common Boost::program_options bagnold_warnings)

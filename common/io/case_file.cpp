@@ -1,0 +1,584 @@
+#include "common/io/case_file.hpp"
+
+#include <array>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <system_error>
+#include <type_traits>
+#include <utility>
+
+#include <boost/program_options.hpp>
+#include <fmt/format.h>
+
+#include "common/errors.hpp"
+
+namespace bagnold {
+
+namespace {
+
+namespace po = boost::program_options;
+
+constexpr std::array<std::string_view, 5> section_names{"state", "material", "flow", "engine", "run"};
+
+std::string_view trim(std::string_view s) {
+  const auto first = s.find_first_not_of(" \t\r\n");
+  if (first == std::string_view::npos) return {};
+  const auto last = s.find_last_not_of(" \t\r\n");
+  return s.substr(first, last - first + 1);
+}
+
+bool is_section(std::string_view name) {
+  for (const auto s : section_names)
+    if (s == name) return true;
+  return false;
+}
+
+std::string allowed_sections() {
+  std::string out;
+  for (const auto s : section_names) out += fmt::format("{}[{}]", out.empty() ? "" : ", ", s);
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Words
+
+template <class E>
+struct Word {
+  std::string_view word;
+  E value;
+};
+
+constexpr std::array<Word<ContactLawKind>, 2> law_words{{{"linear", ContactLawKind::linear},
+                                                         {"hertz", ContactLawKind::hertz}}};
+constexpr std::array<Word<EngineType>, 2> engine_words{{{"soft", EngineType::soft}, {"hard", EngineType::hard}}};
+constexpr std::array<Word<bool>, 2> on_off_words{{{"on", true}, {"off", false}}};
+constexpr std::array<Word<bool>, 2> bool_words{{{"true", true}, {"false", false}}};
+
+// "'a', 'b' or 'c'": the phrase after "expected" in messages.
+template <class E, std::size_t n>
+std::string allowed_words(const std::array<Word<E>, n>& words) {
+  std::string out;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i > 0) out += i + 1 == n ? " or " : ", ";
+    out += fmt::format("'{}'", words[i].word);
+  }
+  return out;
+}
+
+template <class E, std::size_t n>
+std::string_view word_of(E value, const std::array<Word<E>, n>& words) {
+  for (const auto& w : words)
+    if (w.value == value) return w.word;
+  return "?"; // only reachable through a value cast from an integer outside the enum
+}
+
+// ---------------------------------------------------------------------------------------------
+// Values. Every option is read as text and converted here, so that every message is ours and
+// names the field, the text as given and what is allowed.
+
+double parse_real(std::string_view field, std::string_view text, std::string_view allowed) {
+  std::string_view digits = text;
+  // from_chars rejects a leading '+', which people do write; "+-1" stays an error.
+  if (digits.size() > 1 && digits[0] == '+' && digits[1] != '-' && digits[1] != '+') digits.remove_prefix(1);
+  double x = 0.0;
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), x);
+  if (ec == std::errc::result_out_of_range)
+    fail_input(field, text, fmt::format("{} that a double can hold (magnitude about 1e-308 to 1e308)", allowed));
+  if (ec != std::errc{} || end != digits.data() + digits.size()) fail_input(field, text, allowed);
+  if (!std::isfinite(x)) fail_input(field, text, fmt::format("{} (NaN and inf are not allowed)", allowed));
+  return x;
+}
+
+template <class T>
+T parse_integer(std::string_view field, std::string_view text, std::string_view allowed) {
+  T n{};
+  // Unsigned from_chars refuses '-', so "-5" for a count is reported like any other non-integer.
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
+  if (ec == std::errc::result_out_of_range)
+    fail_input(field, text, fmt::format("{}; it is too large for {} bits", allowed, std::numeric_limits<T>::digits));
+  if (ec != std::errc{} || end != text.data() + text.size()) fail_input(field, text, allowed);
+  return n;
+}
+
+template <class E, std::size_t n>
+E parse_word(std::string_view field, std::string_view text, const std::array<Word<E>, n>& words) {
+  for (const auto& w : words)
+    if (w.word == text) return w.value;
+  fail_input(field, text, allowed_words(words));
+}
+
+// ---------------------------------------------------------------------------------------------
+// The table of keys: one row per key drives reading, overriding, range checks and to_ini, so a
+// key cannot be readable but missing from the resolved file.
+
+struct Key;
+using Setter = void (*)(Case&, const Key&, std::string_view text);
+using Getter = std::optional<std::string> (*)(const Case&);      // text for to_ini; empty: not set
+using NumberGetter = std::optional<double> (*)(const Case&);     // for range checks; empty: not set
+
+struct Key {
+  std::string_view section;
+  std::string_view name;
+  std::string_view help;   // what the key means, for the comments in to_ini
+  std::string allowed;     // what may be written, the phrase after "expected" in messages
+  std::optional<Range> range;
+  Setter set;
+  Getter text;
+  NumberGetter number;     // nullptr for keys that are not numbers with a range
+
+  [[nodiscard]] std::string field() const { return fmt::format("{}.{}", section, name); }
+};
+
+template <class T>
+struct is_optional : std::false_type {};
+template <class T>
+struct is_optional<std::optional<T>> : std::true_type {};
+
+template <auto section, auto member>
+using MemberType = std::remove_cvref_t<decltype(std::declval<Case&>().*section.*member)>;
+
+template <auto section, auto member>
+void set_real(Case& c, const Key& key, std::string_view text) {
+  c.*section.*member = parse_real(key.field(), text, key.allowed);
+}
+
+template <auto section, auto member>
+void set_integer(Case& c, const Key& key, std::string_view text) {
+  c.*section.*member = parse_integer<MemberType<section, member>>(key.field(), text, key.allowed);
+}
+
+template <auto section, auto member, const auto& words>
+void set_word(Case& c, const Key& key, std::string_view text) {
+  c.*section.*member = parse_word(key.field(), text, words);
+}
+
+void set_dimension(Case& c, const Key& key, std::string_view text) {
+  const auto d = parse_integer<unsigned>(key.field(), text, key.allowed);
+  if (d != 2 && d != 3) fail_input(key.field(), text, key.allowed);
+  c.state.D = static_cast<int>(d);
+}
+
+// fmt's "{}" writes doubles shortest round-trip, which is what makes to_ini exact.
+template <auto section, auto member>
+std::optional<std::string> text_of(const Case& c) {
+  const auto& value = c.*section.*member;
+  if constexpr (is_optional<MemberType<section, member>>::value) {
+    if (!value) return std::nullopt;
+    return fmt::format("{}", *value);
+  } else {
+    return fmt::format("{}", value);
+  }
+}
+
+template <auto section, auto member, const auto& words>
+std::optional<std::string> word_text(const Case& c) {
+  return std::string(word_of(c.*section.*member, words));
+}
+
+template <auto section, auto member>
+std::optional<double> number_of(const Case& c) {
+  const auto& value = c.*section.*member;
+  if constexpr (is_optional<MemberType<section, member>>::value) {
+    if (!value) return std::nullopt;
+    return static_cast<double>(*value);
+  } else {
+    return static_cast<double>(value);
+  }
+}
+
+template <auto section, auto member>
+Key real_key(std::string_view sec, std::string_view name, std::string_view help, Range range) {
+  return Key{sec,   name, help, fmt::format("a number in {}", range.str()), range, &set_real<section, member>,
+             &text_of<section, member>, &number_of<section, member>};
+}
+
+template <auto section, auto member, const auto& words>
+Key word_key(std::string_view sec, std::string_view name, std::string_view help) {
+  return Key{sec, name, help, allowed_words(words), std::nullopt, &set_word<section, member, words>,
+             &word_text<section, member, words>, nullptr};
+}
+
+const std::vector<Key>& keys() {
+  using S = StateSection;
+  using M = MaterialSection;
+  using F = FlowSection;
+  using E = EngineSection;
+  using R = RunSection;
+  constexpr auto state = &Case::state;
+  constexpr auto material = &Case::material;
+  constexpr auto flow = &Case::flow;
+  constexpr auto engine = &Case::engine;
+  constexpr auto run = &Case::run;
+  const Range positive = Range::positive();
+  const Range non_negative = Range::non_negative();
+  static const std::vector<Key> table{
+      Key{"state", "D", "dimension", "2 (disks) or 3 (spheres)", std::nullopt, &set_dimension,
+          &text_of<state, &S::D>, nullptr},
+      Key{"state", "N", "number of particles", "an integer >= 2", Range{2.0, INFINITY, false, true},
+          &set_integer<state, &S::N>, &text_of<state, &S::N>, &number_of<state, &S::N>},
+      real_key<state, &S::nu>("state", "nu", "solid fraction (required)", Range::open(0.0, 1.0)),
+      Key{"state", "seed", "random seed of the packing and initial velocities",
+          fmt::format("an integer in [0, {}]", std::numeric_limits<std::uint64_t>::max()), std::nullopt,
+          &set_integer<state, &S::seed>, &text_of<state, &S::seed>, nullptr},
+      real_key<state, &S::polydispersity>("state", "polydispersity", "relative spread of diameters",
+                                          Range::closed(0.0, 0.5)),
+      real_key<state, &S::temperature>("state", "temperature", "initial granular temperature per unit mass",
+                                       non_negative),
+
+      real_key<material, &M::d>("material", "d", "mean particle diameter", positive),
+      real_key<material, &M::rho_p>("material", "rho_p", "particle density", positive),
+      real_key<material, &M::e>("material", "e", "normal restitution (required)", Range::open_closed(0.0, 1.0)),
+      real_key<material, &M::mu>("material", "mu", "Coulomb friction", non_negative),
+      real_key<material, &M::ks_over_k>("material", "ks_over_k", "tangential / normal stiffness", non_negative),
+      word_key<material, &M::law, law_words>("material", "law", "soft contact law"),
+      real_key<material, &M::youngs_modulus>("material", "youngs_modulus", "Young's modulus (hertz only)",
+                                             positive),
+      real_key<material, &M::poisson_ratio>("material", "poisson_ratio", "Poisson's ratio (hertz only)",
+                                            Range::open(-1.0, 0.5)),
+      word_key<material, &M::clamp_attraction, bool_words>("material", "clamp_attraction",
+                                                           "drop the dashpot's pull at the end of a contact"),
+
+      real_key<flow, &F::shear_rate>("flow", "shear_rate", "shear rate; 0 = no shear", non_negative),
+      real_key<flow, &F::kstar>("flow", "kstar", "K / (rho_p d^3 shear_rate^2); give kstar or K", positive),
+      real_key<flow, &F::K>("flow", "K", "normal contact stiffness; give kstar or K", positive),
+
+      word_key<engine, &E::type, engine_words>("engine", "type", "soft (time-stepped) or hard (event-driven)"),
+      real_key<engine, &E::dt_fraction>("engine", "dt_fraction", "soft: time step / contact time",
+                                        Range::open_closed(0.0, 0.2)),
+      real_key<engine, &E::skin>("engine", "skin", "soft: neighbour-list skin in diameters", positive),
+      word_key<engine, &E::tc_model, on_off_words>("engine", "tc_model", "hard: TC model against inelastic collapse"),
+      real_key<engine, &E::tc>("engine", "tc", "hard: the TC model's contact time (default: from K)", positive),
+
+      real_key<run, &R::warmup_strain>("run", "warmup_strain", "strain before measuring (with shear)",
+                                       non_negative),
+      real_key<run, &R::measure_strain>("run", "measure_strain", "strain measured (with shear)", positive),
+      real_key<run, &R::warmup_time>("run", "warmup_time", "time before measuring (without shear)", non_negative),
+      real_key<run, &R::measure_time>("run", "measure_time", "time measured (without shear)", positive),
+      real_key<run, &R::sample_interval>("run", "sample_interval", "between samples (default: the engine's)",
+                                         positive),
+      real_key<run, &R::snapshot_interval>("run", "snapshot_interval", "between snapshots; 0 = none", non_negative),
+      real_key<run, &R::checkpoint_interval>("run", "checkpoint_interval", "between checkpoints; 0 = none",
+                                             non_negative),
+  };
+  return table;
+}
+
+std::string keys_of_section(std::string_view section) {
+  std::string out;
+  for (const Key& k : keys())
+    if (k.section == section) out += fmt::format("{}{}", out.empty() ? "" : ", ", k.name);
+  return out;
+}
+
+// " (did you mean flow.K?)" when the name, perhaps in another case or section, is a real key.
+std::string did_you_mean(std::string_view name) {
+  const auto same = [](std::string_view a, std::string_view b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i])))
+        return false;
+    return true;
+  };
+  for (const Key& k : keys()) // an exact match in another section first: "d" is material.d, not state.D
+    if (k.name == name) return fmt::format(" (did you mean {}?)", k.field());
+  for (const Key& k : keys())
+    if (same(k.name, name)) return fmt::format(" (did you mean {}?)", k.field());
+  return {};
+}
+
+// The key for "section.key", or an InputError that lists what exists.
+const Key& find_key(std::string_view dotted, std::string_view value) {
+  const auto dot = dotted.find('.');
+  if (dot == std::string_view::npos)
+    throw InputError(fmt::format("key '{}' = '{}' is outside any section: expected section.key{}", dotted, value,
+                                 did_you_mean(dotted)));
+  const auto section = dotted.substr(0, dot);
+  const auto name = dotted.substr(dot + 1);
+  if (!is_section(section))
+    throw InputError(fmt::format("unknown section [{}] (in {} = '{}'): expected one of {}", section, dotted, value,
+                                 allowed_sections()));
+  for (const Key& k : keys())
+    if (k.section == section && k.name == name) return k;
+  throw InputError(fmt::format("unknown key {} = '{}': [{}] has {}{}", dotted, value, section,
+                               keys_of_section(section), did_you_mean(name)));
+}
+
+void check_range(const Case& c, const Key& key) {
+  if (!key.number || !key.range) return;
+  if (const auto value = key.number(c)) require_in_range(key.field(), *value, *key.range);
+}
+
+// Sets one key from text; `seen` holds the text of the keys already set from the same source.
+void assign(Case& c, std::string_view dotted, std::string_view value, std::map<std::string, std::string>& seen) {
+  const Key& key = find_key(dotted, value);
+  const std::string field = key.field();
+  if (const auto before = seen.find(field); before != seen.end())
+    throw InputError(fmt::format("{} is given twice ('{}' and '{}'): give it once", field, before->second, value));
+  seen.emplace(field, value);
+  if (value.empty()) throw InputError(fmt::format("{} has no value: expected {}", field, key.allowed));
+  key.set(c, key, value);
+  check_range(c, key);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading
+
+// Boost's parser names neither the line number nor the unknown section of an empty [section];
+// one pass over the lines first gives messages that say where.
+void check_lines(std::string_view text) {
+  bool in_section = false;
+  int number = 0;
+  while (!text.empty()) {
+    ++number;
+    const auto eol = text.find('\n');
+    std::string_view line = text.substr(0, eol);
+    text = eol == std::string_view::npos ? std::string_view{} : text.substr(eol + 1);
+    line = trim(line.substr(0, line.find('#'))); // '#' starts a comment anywhere, as in Boost
+    if (line.empty()) continue;
+    if (line.front() == '[') {
+      if (line.back() != ']')
+        throw InputError(fmt::format("line {}: '{}' opens a section but does not close it with ']'", number, line));
+      const auto name = line.substr(1, line.size() - 2);
+      if (!is_section(name))
+        throw InputError(fmt::format("line {}: unknown section [{}]: expected one of {}", number, name,
+                                     allowed_sections()));
+      in_section = true;
+    } else if (line.find('=') == std::string_view::npos) {
+      throw InputError(fmt::format("line {}: '{}' is not 'key = value', a [section] or a # comment", number, line));
+    } else if (!in_section) {
+      const auto name = trim(line.substr(0, line.find('=')));
+      throw InputError(fmt::format("line {}: key '{}' comes before any [section]: expected one of {}{}", number,
+                                   name, allowed_sections(), did_you_mean(name)));
+    }
+  }
+}
+
+// The file's assignments in order, as ("section.key", value) pairs.
+std::vector<std::pair<std::string, std::string>> read_assignments(std::string_view text) {
+  // Editors on Windows may start the file with a UTF-8 byte order mark; it is not part of the first line.
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+  check_lines(text);
+  po::options_description description;
+  for (const Key& k : keys()) description.add_options()(k.field().c_str(), po::value<std::string>());
+  std::istringstream in{std::string(text)};
+  po::parsed_options parsed(&description);
+  try {
+    // Unregistered keys are let through so that find_key can say what the section does have.
+    parsed = po::parse_config_file<char>(in, description, true);
+  } catch (const po::invalid_config_file_syntax& e) {
+    throw InputError(fmt::format("'{}' is not 'key = value', a [section] or a # comment", e.tokens()));
+  } catch (const po::error& e) {
+    throw InputError(fmt::format("the case file cannot be parsed: {}", e.what()));
+  }
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& option : parsed.options)
+    out.emplace_back(option.string_key, option.value.empty() ? std::string{} : option.value.front());
+  return out;
+}
+
+// "section.key=value" -> ("section.key", "value").
+std::pair<std::string_view, std::string_view> split_override(std::string_view text) {
+  const auto eq = text.find('=');
+  if (eq == std::string_view::npos)
+    throw InputError(fmt::format("'{}' has no '=': expected section.key=value, e.g. state.nu=0.6", text));
+  const auto dotted = trim(text.substr(0, eq));
+  const auto dot = dotted.find('.');
+  if (dot == std::string_view::npos || dot == 0)
+    throw InputError(fmt::format("'{}' does not name the section: expected section.key=value, e.g. state.nu=0.6{}",
+                                 text, did_you_mean(dotted)));
+  return {dotted, trim(text.substr(eq + 1))};
+}
+
+// Messages from parse_case say which text they are about.
+template <class F>
+void in_context(std::string_view where, F&& step) {
+  try {
+    step();
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {}", where, e.what()));
+  }
+}
+
+// A run with shear starts measuring at once unless told otherwise, and so does one without.
+void fill_dependent_defaults(Case& c) {
+  // Only where the run's keys agree with the shear, so that contradictions reach validate_case as written.
+  RunSection& r = c.run;
+  if (r.warmup_strain || r.warmup_time) return;
+  if (c.flow.shear_rate > 0 && !r.measure_time) r.warmup_strain = 0.0;
+  if (!(c.flow.shear_rate > 0) && !r.measure_strain) r.warmup_time = 0.0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Validation
+
+void check_fields(const Case& c) {
+  for (const Key& key : keys()) check_range(c, key);
+  if (c.state.D != 2 && c.state.D != 3) fail_input("state.D", fmt::format("{}", c.state.D), "2 (disks) or 3 (spheres)");
+  if (!c.state.nu) throw InputError("state.nu is missing: it is required, a number in (0, 1) (the solid fraction)");
+  if (!c.material.e)
+    throw InputError("material.e is missing: it is required, a number in (0, 1] (the normal restitution)");
+}
+
+void check_material(const Case& c) {
+  const MaterialSection& m = c.material;
+  if (m.law == ContactLawKind::hertz) {
+    if (!m.youngs_modulus)
+      throw InputError("material.law = hertz needs material.youngs_modulus, a number in (0, inf); it is not given");
+    if (!m.poisson_ratio)
+      throw InputError("material.law = hertz needs material.poisson_ratio, a number in (-1, 0.5); it is not given");
+    return;
+  }
+  if (m.youngs_modulus)
+    throw InputError(
+        fmt::format("material.youngs_modulus = {} is only used with material.law = 'hertz', but law = '{}'",
+                    *m.youngs_modulus, to_string(m.law)));
+  if (m.poisson_ratio)
+    throw InputError(fmt::format("material.poisson_ratio = {} is only used with material.law = 'hertz', but law = '{}'",
+                                 *m.poisson_ratio, to_string(m.law)));
+}
+
+void check_flow(const Case& c) {
+  const FlowSection& f = c.flow;
+  const EngineSection& e = c.engine;
+  if (c.material.law == ContactLawKind::hertz) {
+    // The Hertz stiffness is physical (E, poisson); the Material reports the equivalent k*.
+    if (f.kstar || f.K) {
+      const bool is_kstar = f.kstar.has_value();
+      throw InputError(fmt::format("flow.{} = {} is not used with material.law = hertz: its stiffness follows from "
+                                   "material.youngs_modulus and material.poisson_ratio; remove flow.{}",
+                                   is_kstar ? "kstar" : "K", is_kstar ? *f.kstar : *f.K, is_kstar ? "kstar" : "K"));
+    }
+    return;
+  }
+  if (f.kstar && f.K)
+    throw InputError(
+        fmt::format("flow.kstar = {} and flow.K = {} are both given: expected exactly one of them", *f.kstar, *f.K));
+  // The hard engine needs a stiffness only for the TC model's contact time.
+  const bool stiffness_unused = e.type == EngineType::hard && (e.tc || !e.tc_model);
+  if (!f.kstar && !f.K && !stiffness_unused)
+    throw InputError(
+        "neither flow.kstar nor flow.K is given: expected exactly one of them, a number in (0, inf) (only a hard "
+        "engine with engine.tc given or engine.tc_model = off needs neither)");
+  if (f.kstar && !(f.shear_rate > 0))
+    throw InputError(fmt::format("flow.kstar = {} needs flow.shear_rate > 0, but flow.shear_rate = {} "
+                                 "(k* = K / (rho_p d^3 shear_rate^2)): expected flow.K without shear",
+                                 *f.kstar, f.shear_rate));
+}
+
+void check_engine(const Case& c) {
+  const EngineSection& e = c.engine;
+  if (e.tc && !e.tc_model)
+    throw InputError(fmt::format("engine.tc = {} is the TC model's contact time, but engine.tc_model = 'off': "
+                                 "expected tc_model = 'on' or no tc",
+                                 *e.tc));
+}
+
+struct RunLength {
+  std::string_view name;
+  const std::optional<double>& value;
+};
+
+void check_run(const Case& c) {
+  const RunSection& r = c.run;
+  const std::array<RunLength, 2> strain{{{"warmup_strain", r.warmup_strain}, {"measure_strain", r.measure_strain}}};
+  const std::array<RunLength, 2> time{{{"warmup_time", r.warmup_time}, {"measure_time", r.measure_time}}};
+  const auto first_given = [](const std::array<RunLength, 2>& lengths) -> const RunLength* {
+    for (const auto& l : lengths)
+      if (l.value) return &l;
+    return nullptr;
+  };
+  const RunLength* s = first_given(strain);
+  const RunLength* t = first_given(time);
+  const double rate = c.flow.shear_rate;
+  if (s && t)
+    throw InputError(fmt::format("run.{} = {} and run.{} = {} are both given: a run is measured in strain (with "
+                                 "shear) or in time (without), not both",
+                                 s->name, *s->value, t->name, *t->value));
+  if (rate > 0 && t)
+    throw InputError(fmt::format("run.{} = {} is for runs without shear, but flow.shear_rate = {}: expected "
+                                 "run.warmup_strain and run.measure_strain",
+                                 t->name, *t->value, rate));
+  if (!(rate > 0) && s)
+    throw InputError(fmt::format("run.{} = {} needs flow.shear_rate > 0, but flow.shear_rate = {}: expected "
+                                 "run.warmup_time and run.measure_time",
+                                 s->name, *s->value, rate));
+  if (rate > 0 && !r.measure_strain)
+    throw InputError(fmt::format("run.measure_strain is missing: a sheared run (flow.shear_rate = {}) needs it, a "
+                                 "number in (0, inf)",
+                                 rate));
+  if (!(rate > 0) && !r.measure_time)
+    throw InputError("run.measure_time is missing: a run without shear (flow.shear_rate = 0) needs it, a number in "
+                     "(0, inf)");
+}
+
+} // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+std::string_view to_string(ContactLawKind law) { return word_of(law, law_words); }
+std::string_view to_string(EngineType type) { return word_of(type, engine_words); }
+
+void validate_case(const Case& c) {
+  check_fields(c);
+  check_material(c);
+  check_flow(c);
+  check_engine(c);
+  check_run(c);
+}
+
+Case parse_case(std::string_view ini_text, const std::vector<std::string>& overrides, std::string_view source) {
+  Case c;
+  in_context(source, [&] {
+    std::map<std::string, std::string> seen;
+    for (const auto& [dotted, value] : read_assignments(ini_text)) assign(c, dotted, value, seen);
+  });
+  in_context("--set", [&] {
+    // Overrides have their own `seen`: replacing a file value is their purpose.
+    std::map<std::string, std::string> seen;
+    for (const auto& text : overrides) {
+      const auto [dotted, value] = split_override(text);
+      assign(c, dotted, value, seen);
+    }
+  });
+  fill_dependent_defaults(c);
+  in_context(source, [&] { validate_case(c); });
+  return c;
+}
+
+Case read_case(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw InputError(fmt::format("cannot read case file '{}': it is a directory", file.string()));
+  std::ifstream in(file, std::ios::binary);
+  if (!in)
+    throw InputError(fmt::format("cannot read case file '{}': it does not exist or is not readable", file.string()));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(fmt::format("cannot read case file '{}': read error", file.string()));
+  return parse_case(text.str(), overrides, file.string());
+}
+
+std::string to_ini(const Case& c) {
+  std::string out =
+      "# bagnold case, fully resolved: every key with the value used, defaults written out.\n"
+      "# Keys without a value are commented out. Run it as is: bagnold run <this file>\n";
+  std::string_view section;
+  for (const Key& key : keys()) {
+    if (key.section != section) {
+      section = key.section;
+      out += fmt::format("\n[{}]\n", section);
+    }
+    const auto value = key.text(c);
+    const std::string assignment =
+        value ? fmt::format("{} = {}", key.name, *value) : fmt::format("# {} =", key.name);
+    out += fmt::format("{:<32} # {}: {}{}\n", assignment, key.help, key.allowed, value ? "" : " (not set)");
+  }
+  return out;
+}
+
+} // namespace bagnold

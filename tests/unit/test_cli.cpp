@@ -1,0 +1,117 @@
+// Runs the real `bagnold` executable, as a user would.
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+namespace {
+struct Outcome {
+  int status;
+  std::string out; // stdout and stderr together
+};
+
+Outcome run_bagnold(const std::string& arguments) {
+  const std::string command = std::string(BAGNOLD_EXECUTABLE) + " " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  std::string out;
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe)) out += buffer.data();
+  const int raw = pclose(pipe);
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
+}
+
+std::vector<std::string> split(const std::string& line, char sep) {
+  std::vector<std::string> cells;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, sep)) cells.push_back(cell);
+  return cells;
+}
+
+std::vector<std::string> lines(const std::string& text) { return split(text, '\n'); }
+
+double column(const std::string& header, const std::string& row, const std::string& name) {
+  const auto names = split(header, ',');
+  const auto cells = split(row, ',');
+  for (std::size_t k = 0; k < names.size(); ++k)
+    if (names[k] == name) return std::stod(cells.at(k));
+  FAIL("no column " << name);
+  return 0.0;
+}
+} // namespace
+
+TEST_CASE("bagnold collide prints a CSV table over the default restitutions", "[cli]") {
+  const auto r = run_bagnold("collide");
+  REQUIRE(r.status == 0);
+  const auto rows = lines(r.out);
+  REQUIRE(rows.size() == 7);
+  CHECK(rows[0].rfind("engine,law,dimension,stiffness,damping,mass,vn,dt_fraction,phase,e_predicted,e_measured", 0) == 0);
+  const double expected[] = {0.1, 0.3, 0.5, 0.7, 0.9, 0.99};
+  for (int k = 0; k < 6; ++k) {
+    CHECK(column(rows[0], rows[k + 1], "e_predicted") == Approx(expected[k]));
+    // At the default dt = t_c/50 a single collision is within 2e-2 (docs/collide.md).
+    CHECK(std::abs(column(rows[0], rows[k + 1], "e_error")) < 2e-2);
+  }
+}
+
+TEST_CASE("bagnold collide at dt = t_c/1000 meets Npb1 and Npb2 to 1e-3", "[cli]") {
+  const auto r = run_bagnold("collide --K 2e5 --e 0.7 --dt-fraction 0.001 --phase 0.6 --mass 2 --vn 0.5");
+  REQUIRE(r.status == 0);
+  const auto rows = lines(r.out);
+  REQUIRE(rows.size() == 2);
+  CHECK(std::abs(column(rows[0], rows[1], "e_error")) < 1e-3);
+  CHECK(std::abs(column(rows[0], rows[1], "tc_error")) < 1e-3);
+  CHECK(column(rows[0], rows[1], "stiffness") == 2e5);
+  // Npb2 with m_p = 2, K = 2e5 and C from Npb1 for e = 0.7.
+  const double C = column(rows[0], rows[1], "damping");
+  CHECK(column(rows[0], rows[1], "tc_predicted") == Approx(3.14159265358979 * 2 / std::sqrt(4 * 2e5 - C * C)));
+}
+
+TEST_CASE("bagnold rejects bad input with the option, the value and the range, and a non-zero exit", "[cli][input]") {
+  struct Bad {
+    const char* arguments;
+    const char* message;
+  };
+  const Bad bad = GENERATE(Bad{"collide --e 1.5", "--e = 1.5 is outside the allowed range (0, 1]"},
+                           Bad{"collide --e nan", "--e = nan is outside the allowed range (0, 1]"},
+                           Bad{"collide --K -3", "--K = -3 is outside the allowed range (0, inf)"},
+                           Bad{"collide --K abc", "the argument ('abc') for option '--K' is invalid"},
+                           Bad{"collide --phase 1", "--phase = 1 is outside the allowed range [0, 1)"},
+                           Bad{"collide --dt-fraction 0.9", "--dt-fraction = 0.9 is outside the allowed range (0, 0.5]"},
+                           Bad{"collide --mass 0", "--mass = 0 is outside the allowed range (0, inf)"},
+                           Bad{"collide --dimension 4", "--dimension = 4 is invalid: expected 2 or 3"},
+                           Bad{"collide --K 1 --tc 1", "--K and --tc are both given"},
+                           Bad{"collide --engine lattice", "--engine = 'lattice' is invalid: expected soft or hard"},
+                           Bad{"collide --bogus", "unrecognised option '--bogus'"},
+                           Bad{"frobnicate", "unknown command 'frobnicate'"});
+  const auto r = run_bagnold(bad.arguments);
+  INFO(bad.arguments << " -> " << r.out);
+  CHECK(r.status == 2);
+  CHECK_THAT(r.out, Catch::Contains(bad.message));
+}
+
+TEST_CASE("every subcommand has --help; the unbuilt ones say so with exit status 3", "[cli]") {
+  for (const char* command : {"collide", "run", "study", "bench"}) {
+    const auto help = run_bagnold(std::string(command) + " --help");
+    INFO(command);
+    CHECK(help.status == 0);
+    CHECK_THAT(help.out, Catch::Contains(std::string("bagnold ") + command));
+  }
+  CHECK(run_bagnold("--help").status == 0);
+  CHECK(run_bagnold("").status == 2);
+  const auto study = run_bagnold("study regime-map --quick");
+  CHECK(study.status == 3);
+  CHECK_THAT(study.out, Catch::Contains("not built yet"));
+  const auto bench = run_bagnold("bench soft --N 1000");
+  CHECK(bench.status == 3);
+  CHECK_THAT(bench.out, Catch::Contains("not built yet"));
+  const auto hard = run_bagnold("collide --engine hard");
+  CHECK(hard.status == 3);
+  CHECK_THAT(hard.out, Catch::Contains("hard-particle engine is not built yet"));
+}
