@@ -116,13 +116,14 @@ double HertzLaw::normal_force(double overlap, double approach_rate, PairMass m, 
   return k * overlap * std::sqrt(overlap) + damping * std::sqrt(m.reduced * k) * root_quarter * approach_rate;
 }
 
-ScaledHertzImpact integrate_scaled_hertz_impact(double damping) {
+ScaledHertzImpact integrate_scaled_hertz_impact(double damping, bool clamp_attraction) {
   // RK4 on x'' = -x^(3/2) - damping x^(1/4) x' from x = 0, x' = 1 until x returns to zero. The scaled
   // contact lasts about 3.2; a step of 2e-5 keeps the restitution accurate to ~1e-8.
   auto accel = [damping](double x, double u) {
     const double xp = std::max(x, 0.0);
     return -xp * std::sqrt(xp) - damping * std::sqrt(std::sqrt(xp)) * u;
   };
+  // The contact criterion: overlap, or for the clamped law the repulsive force (-accel).
   const double h = 2e-5;
   double x = 0.0, u = 1.0, t = 0.0;
   for (int step = 0; step < 5'000'000; ++step) {
@@ -132,9 +133,11 @@ ScaledHertzImpact integrate_scaled_hertz_impact(double damping) {
     const double k4x = u + h * k3u, k4u = accel(x + h * k3x, u + h * k3u);
     const double x_new = x + h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
     const double u_new = u + h / 6.0 * (k1u + 2 * k2u + 2 * k3u + k4u);
-    if (x_new <= 0.0 && step > 0) {
+    const double now = clamp_attraction ? -accel(x_new, u_new) : x_new;
+    if ((now <= 0.0 || x_new <= 0.0) && step > 0) {
       // Linear interpolation of the crossing inside the last step.
-      const double f = x / (x - x_new);
+      const double before = clamp_attraction ? -accel(x, u) : x;
+      const double f = before / (before - now);
       return {-(u + f * (u_new - u)), t + f * h};
     }
     x = x_new;
@@ -144,7 +147,9 @@ ScaledHertzImpact integrate_scaled_hertz_impact(double damping) {
   return {0.0, t}; // over-damped: never separates
 }
 
-double HertzLaw::restitution() const { return integrate_scaled_hertz_impact(damping).restitution; }
+double HertzLaw::restitution(bool clamp_attraction) const {
+  return integrate_scaled_hertz_impact(damping, clamp_attraction).restitution;
+}
 
 double HertzLaw::damping_for_restitution(double e) {
   check_restitution(e);

@@ -92,8 +92,9 @@ struct HertzLaw {
   [[nodiscard]] double normal_force(double overlap, double approach_rate, PairMass m, double effective_radius) const;
 
   // The restitution this damping gives and its inverse, by integrating the scaled contact equation
-  // x'' = -x^(3/2) - damping x^(1/4) x' (x(0) = 0, x'(0) = 1) and bisection.
-  [[nodiscard]] double restitution() const;
+  // x'' = -x^(3/2) - damping x^(1/4) x' (x(0) = 0, x'(0) = 1) and bisection. With the force clamped
+  // at zero the contact ends when the (attractive) damping would take over, and e is larger.
+  [[nodiscard]] double restitution(bool clamp_attraction = false) const;
   static double damping_for_restitution(double e);
 };
 
@@ -102,7 +103,7 @@ struct ScaledHertzImpact {
   double restitution;
   double duration;
 };
-ScaledHertzImpact integrate_scaled_hertz_impact(double damping);
+ScaledHertzImpact integrate_scaled_hertz_impact(double damping, bool clamp_attraction = false);
 
 // Instantaneous collision law of the hard-particle engine (Walton 1993).
 struct CollisionLaw {

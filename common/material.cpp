@@ -32,7 +32,7 @@ void check_input(const MaterialInput& in) {
                      "remove flow.kstar / flow.K");
   if (!hertz && in.kstar && in.stiffness)
     throw InputError("flow.kstar and flow.K are both given: give exactly one of them");
-  if (!hertz && !in.kstar && !in.stiffness)
+  if (!hertz && !in.kstar && !in.stiffness && in.stiffness_required)
     throw InputError("the linear law needs a stiffness: give flow.kstar or flow.K");
   if (in.kstar) {
     require_in_range("flow.kstar", *in.kstar, Range::positive());
@@ -58,24 +58,50 @@ Material::Material(const MaterialInput& input) : input_(input) {
     normal_ = SpringDashpot::from_stiffness_and_restitution(hertz_->stiffness(R) * std::sqrt(delta),
                                                            input_.restitution, pair);
     contact_time_ = hertz_->elastic_contact_time(pair, R, v);
-    realised_restitution_ = input_.restitution;
-  } else {
+    realised_restitution_ = input_.clamp_attraction ? hertz_->restitution(true) : input_.restitution;
+  } else if (input_.kstar || input_.stiffness) {
     const double K = input_.stiffness ? *input_.stiffness
                                       : *input_.kstar * input_.density * std::pow(d, input_.dimension) *
                                             input_.shear_rate * input_.shear_rate;
     normal_ = SpringDashpot::from_stiffness_and_restitution(K, input_.restitution, pair);
-    contact_time_ = input_.clamp_attraction ? normal_.clamped_contact_time(pair) : normal_.contact_time(pair);
+    contact_time_ = input_.clamp_attraction ? normal_->clamped_contact_time(pair) : normal_->contact_time(pair);
     realised_restitution_ =
-        input_.clamp_attraction ? normal_.clamped_restitution(pair) : normal_.restitution(pair);
+        input_.clamp_attraction ? normal_->clamped_restitution(pair) : normal_->restitution(pair);
+  } else {
+    // Rigid: the clamped realisation depends on e alone (beta / omega is fixed by e), so any spring
+    // gives it.
+    const auto unit = SpringDashpot::from_stiffness_and_restitution(1.0, input_.restitution, pair);
+    realised_restitution_ = input_.clamp_attraction ? unit.clamped_restitution(pair) : input_.restitution;
   }
-  tangential_ = TangentialSpring::from_ratio(normal_.K, input_.ks_over_k, input_.friction);
+  if (normal_) tangential_ = TangentialSpring::from_ratio(normal_->K, input_.ks_over_k, input_.friction);
+}
+
+namespace {
+[[noreturn]] void no_stiffness(const char* what) {
+  throw InputError(fmt::format("the material has no stiffness (give flow.kstar or flow.K), so it has no {}", what));
+}
+} // namespace
+
+const SpringDashpot& Material::normal_law() const {
+  if (!normal_) no_stiffness("soft contact law");
+  return *normal_;
+}
+
+const TangentialSpring& Material::tangential_law() const {
+  if (!tangential_) no_stiffness("tangential spring");
+  return *tangential_;
+}
+
+double Material::contact_time() const {
+  if (!normal_) no_stiffness("contact time");
+  return contact_time_;
 }
 
 double Material::inertia_factor() const { return input_.dimension == 2 ? bagnold::inertia_factor<2> : bagnold::inertia_factor<3>; }
 
 std::optional<double> Material::kstar() const {
-  if (input_.shear_rate == 0.0) return std::nullopt;
-  return normal_.K /
+  if (input_.shear_rate == 0.0 || !normal_) return std::nullopt;
+  return normal_->K /
          (input_.density * std::pow(input_.diameter, input_.dimension) * input_.shear_rate * input_.shear_rate);
 }
 
@@ -93,6 +119,6 @@ double Material::bagnold_stress_scale() const {
   return input_.density * d * d * input_.shear_rate * input_.shear_rate;
 }
 
-double Material::elastic_stress_scale() const { return normal_.K / std::pow(input_.diameter, input_.dimension - 2); }
+double Material::elastic_stress_scale() const { return normal_law().K / std::pow(input_.diameter, input_.dimension - 2); }
 
 } // namespace bagnold

@@ -26,6 +26,9 @@ struct MaterialInput {
   double shear_rate = 1.0;
   std::optional<double> kstar; // exactly one of kstar and K for the linear law
   std::optional<double> stiffness;
+  // A hard-particle run whose TC model has its own t_c (or is off) needs no stiffness: then the
+  // Material yields the hard law only.
+  bool stiffness_required = true;
 };
 
 class Material {
@@ -44,17 +47,20 @@ public:
   // Two particles of diameter d: the pair for which e and t_c are quoted.
   [[nodiscard]] PairMass reference_pair() const { return PairMass::equal(particle_mass_); }
 
+  // False for a rigid material (no stiffness given): then only hard_law() and the geometry apply,
+  // and the soft-law accessors throw InputError.
+  [[nodiscard]] bool has_stiffness() const { return normal_.has_value(); }
   // Linear law (for Hertz: the secant stiffness at the overlap of an impact at gammadot d).
-  [[nodiscard]] double stiffness() const { return normal_.K; }
+  [[nodiscard]] double stiffness() const { return normal_law().K; }
   // k* = K / (rho_p d^D gammadot^2); absent without shear.
   [[nodiscard]] std::optional<double> kstar() const;
-  [[nodiscard]] const SpringDashpot& normal_law() const { return normal_; }
+  [[nodiscard]] const SpringDashpot& normal_law() const;
   [[nodiscard]] const std::optional<HertzLaw>& hertz_law() const { return hertz_; }
-  [[nodiscard]] const TangentialSpring& tangential_law() const { return tangential_; }
+  [[nodiscard]] const TangentialSpring& tangential_law() const;
   [[nodiscard]] bool clamp_attraction() const { return input_.clamp_attraction; }
 
   // Contact duration of the reference pair (Npb2; the clamped or Hertz value where that applies).
-  [[nodiscard]] double contact_time() const { return contact_time_; }
+  [[nodiscard]] double contact_time() const;
   // The restitution the soft law realises (= e unless the force is clamped at zero).
   [[nodiscard]] double realised_restitution() const { return realised_restitution_; }
   // Walton's beta0 estimate for the tangential spring (undamped linear sticking contact).
@@ -69,9 +75,9 @@ public:
 private:
   MaterialInput input_;
   double particle_mass_ = 0.0;
-  SpringDashpot normal_;
+  std::optional<SpringDashpot> normal_;
   std::optional<HertzLaw> hertz_;
-  TangentialSpring tangential_;
+  std::optional<TangentialSpring> tangential_;
   double contact_time_ = 0.0;
   double realised_restitution_ = 0.0;
 };

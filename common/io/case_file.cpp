@@ -581,4 +581,23 @@ std::string to_ini(const Case& c) {
   return out;
 }
 
+MaterialInput material_input(const Case& c) {
+  MaterialInput in;
+  in.dimension = c.state.D;
+  in.diameter = c.material.d;
+  in.density = c.material.rho_p;
+  in.restitution = c.material.e.value_or(0.0);
+  in.friction = c.material.mu;
+  in.ks_over_k = c.material.ks_over_k;
+  in.law = c.material.law;
+  in.youngs_modulus = c.material.youngs_modulus;
+  in.poisson_ratio = c.material.poisson_ratio;
+  in.clamp_attraction = c.material.clamp_attraction;
+  in.shear_rate = c.flow.shear_rate;
+  in.kstar = c.flow.kstar;
+  in.stiffness = c.flow.K;
+  return in;
+}
+
 } // namespace bagnold
+

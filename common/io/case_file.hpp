@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "common/contact_laws.hpp" // ContactLawKind
+#include "common/material.hpp"
 
 namespace bagnold {
 
@@ -116,5 +117,8 @@ void validate_case(const Case& c);
 // The words used in case files.
 std::string_view to_string(ContactLawKind law);
 std::string_view to_string(EngineType type);
+
+// What the Material needs from a case: [material] plus D, the shear rate and the stiffness.
+MaterialInput material_input(const Case& c);
 
 } // namespace bagnold

@@ -93,6 +93,35 @@ TEST_CASE("a Hertz material gets its stiffness from E and nu and a contact time 
   CHECK(m.kstar().has_value());
 }
 
+TEST_CASE("a rigid material (hard run with its own TC time) yields the hard law only", "[material]") {
+  MaterialInput in;
+  in.restitution = 0.7;
+  in.friction = 0.4;
+  in.ks_over_k = 0.2;
+  in.clamp_attraction = true;
+  in.stiffness_required = false;
+  const Material m(in);
+  CHECK_FALSE(m.has_stiffness());
+  CHECK(m.hard_law().e == Approx(0.7182).margin(1e-4)); // the clamped realisation depends on e only
+  CHECK(m.hard_law().beta0 == Approx(0.871).margin(1.5e-3));
+  CHECK_FALSE(m.kstar().has_value());
+  REQUIRE_THROWS_WITH(m.contact_time(), Catch::Contains("has no stiffness") && Catch::Contains("flow.kstar"));
+  REQUIRE_THROWS_WITH(m.normal_law(), Catch::Contains("soft contact law"));
+}
+
+TEST_CASE("a clamped Hertz contact realises a larger restitution than its damping's nominal e", "[material]") {
+  MaterialInput in;
+  in.restitution = 0.7;
+  in.law = ContactLawKind::hertz;
+  in.youngs_modulus = 1e7;
+  in.poisson_ratio = 0.3;
+  in.clamp_attraction = true;
+  const Material m(in);
+  CHECK(m.realised_restitution() > 0.7);
+  CHECK(m.realised_restitution() < 0.8);
+  CHECK(m.hard_law().e == m.realised_restitution());
+}
+
 TEST_CASE("material errors name the field, the value and the allowed range", "[material][input]") {
   auto in = linear_input(0.7, 1e4);
   SECTION("e") {

@@ -1,0 +1,31 @@
+#pragma once
+// Output files that are never half-written. A result file either holds its previous content or the
+// complete new content, even if the process is killed or the machine loses power mid-write:
+// bytes go to a temporary file in the same folder, are flushed to disk, and the temporary is
+// renamed over the target (rename within one file system is atomic on POSIX).
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace bagnold {
+
+// Replaces the content of `path` with `bytes` atomically and durably (temporary file in the same
+// folder, fsync, rename, fsync of the folder). The folder must exist; it is not created here, so
+// that a typo in an output path is reported instead of silently creating a stray tree. On failure
+// the temporary is removed, any old content of `path` is untouched, and InputError names the path
+// and the OS reason.
+void write_file_atomically(const std::filesystem::path& path, std::string_view bytes);
+
+// Appends `bytes` to `path` (creating it) and fsyncs. Not atomic: a crash can leave a partial tail.
+// Only for append-only logs such as trajectories, where losing the last frame is acceptable and
+// rewriting the whole file for every frame would be too expensive.
+void append_to_file(const std::filesystem::path& path, std::string_view bytes);
+
+// The whole content of a file; InputError naming the path and the OS reason if it cannot be read.
+[[nodiscard]] std::string read_file(const std::filesystem::path& path);
+
+// Creates `dir` and its parents if needed. InputError naming the folder if it cannot be created,
+// exists but is not a directory, or is not writable.
+void ensure_directory(const std::filesystem::path& dir);
+
+} // namespace bagnold
