@@ -16,6 +16,7 @@ add_library(bagnold_common
   io/csv.cpp
   io/snapshot.cpp
   io/checkpoint.cpp
+  io/results_folder.cpp
 )
 add_library(bagnold::common ALIAS bagnold_common)
 target_include_directories(bagnold_common PUBLIC

@@ -14,11 +14,12 @@ endfunction()
 
 foreach(name
     box cell_grid random packing contact_laws material head_on_collision
-    stress contacts block_average case_file results_io snapshot checkpoint)
+    stress contacts block_average case_file results_io snapshot checkpoint results_folder)
   bagnold_unit_test(${name})
 endforeach()
 
 # Command-line tests run the real `bagnold` executable.
 bagnold_unit_test(cli)
-target_compile_definitions(test_cli PRIVATE BAGNOLD_EXECUTABLE="$<TARGET_FILE:bagnold>")
+target_compile_definitions(test_cli PRIVATE BAGNOLD_EXECUTABLE="$<TARGET_FILE:bagnold>"
+                                            BAGNOLD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_cli bagnold)

@@ -596,6 +596,8 @@ MaterialInput material_input(const Case& c) {
   in.shear_rate = c.flow.shear_rate;
   in.kstar = c.flow.kstar;
   in.stiffness = c.flow.K;
+  // A hard run whose TC model has its own t_c (or none) needs no stiffness (see check_flow).
+  in.stiffness_required = !(c.engine.type == EngineType::hard && (c.engine.tc || !c.engine.tc_model));
   return in;
 }
 

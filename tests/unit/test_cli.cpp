@@ -96,6 +96,26 @@ TEST_CASE("bagnold rejects bad input with the option, the value and the range, a
   CHECK_THAT(r.out, Catch::Contains(bad.message));
 }
 
+TEST_CASE("bagnold run checks the case file and the material before saying the engine is not built",
+          "[cli][input]") {
+  const std::string cases = std::string(BAGNOLD_SOURCE_DIR) + "/tests/data/cases/";
+  const auto valid = run_bagnold("run " + cases + "sheared_soft_3d.ini");
+  CHECK(valid.status == 3);
+  CHECK_THAT(valid.out, Catch::Contains("the case is valid") && Catch::Contains("not built yet"));
+  const auto hard = run_bagnold("run " + cases + "cooling_hard_2d.ini");
+  CHECK(hard.status == 3);
+  const auto bad = run_bagnold("run " + cases + "sheared_soft_3d.ini --set material.e=3");
+  CHECK(bad.status == 2);
+  CHECK_THAT(bad.out, Catch::Contains("material.e = 3 is outside the allowed range (0, 1]"));
+  const auto unknown = run_bagnold("run " + cases + "sheared_soft_3d.ini --set state.colour=blue");
+  CHECK(unknown.status == 2);
+  CHECK_THAT(unknown.out, Catch::Contains("state.colour"));
+  const auto missing = run_bagnold("run /nonexistent/case.ini");
+  CHECK(missing.status == 2);
+  CHECK_THAT(missing.out, Catch::Contains("cannot read case file '/nonexistent/case.ini'"));
+  CHECK(run_bagnold("run").status == 2);
+}
+
 TEST_CASE("every subcommand has --help; the unbuilt ones say so with exit status 3", "[cli]") {
   for (const char* command : {"collide", "run", "study", "bench"}) {
     const auto help = run_bagnold(std::string(command) + " --help");

@@ -1,0 +1,31 @@
+#include "common/io/results_folder.hpp"
+
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "common/io/atomic_file.hpp"
+
+namespace bagnold {
+
+ResultsFolder::ResultsFolder(std::filesystem::path dir) : dir_(std::move(dir)) { ensure_directory(dir_); }
+
+std::filesystem::path ResultsFolder::snapshot_path(std::size_t index, std::string_view extension) const {
+  const auto folder = dir_ / "snapshots";
+  ensure_directory(folder);
+  return folder / fmt::format("frame_{:06d}.{}", index, extension);
+}
+
+void ResultsFolder::write_case(const Case& c) const { write_file_atomically(case_path(), to_ini(c)); }
+
+void ResultsFolder::write_summary(const CsvTable& summary) const {
+  if (summary.row_count() != 1)
+    throw std::logic_error(fmt::format("summary.csv holds one data row, got {}", summary.row_count()));
+  summary.write(summary_path());
+}
+
+TimeSeriesWriter ResultsFolder::time_series(std::vector<std::string> header) const {
+  return TimeSeriesWriter(time_series_path(), std::move(header));
+}
+
+} // namespace bagnold

@@ -1,0 +1,70 @@
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+
+#include "common/errors.hpp"
+#include "common/io/atomic_file.hpp"
+#include "common/io/results_folder.hpp"
+
+using namespace bagnold;
+
+namespace {
+struct TempDir {
+  std::filesystem::path path;
+  TempDir() {
+    path = std::filesystem::temp_directory_path() /
+           ("bagnold-results-" + std::to_string(reinterpret_cast<std::uintptr_t>(this)) + "-" +
+            std::to_string(::getpid()));
+    std::filesystem::remove_all(path);
+  }
+  ~TempDir() { std::filesystem::remove_all(path); }
+};
+
+const char* sheared_case = "[state]\nnu = 0.5\nseed = 42\n[material]\ne = 0.7\nmu = 0.5\n[flow]\nkstar = 1e5\n"
+                           "[run]\nwarmup_strain = 5\nmeasure_strain = 20\n";
+} // namespace
+
+TEST_CASE("a results folder holds the resolved, re-runnable case, the summary and the time series", "[results]") {
+  TempDir tmp;
+  const ResultsFolder folder(tmp.path / "nested" / "run1");
+  REQUIRE(std::filesystem::is_directory(folder.path()));
+  const Case c = parse_case(sheared_case, {"state.N=500"});
+  folder.write_case(c);
+  // Re-runnable as is: reading it back gives the same case, seed included.
+  const Case again = read_case(folder.case_path());
+  CHECK(again == c);
+  CHECK(again.state.seed == 42);
+  CHECK(again.state.N == 500);
+
+  CsvTable summary({"tau_bagnold", "tau_bagnold_err"});
+  summary.add_row({1.25, 0.03});
+  folder.write_summary(summary);
+  CHECK(read_file(folder.summary_path()) == "tau_bagnold,tau_bagnold_err\n1.25,0.03\n");
+  CsvTable two({"x"});
+  two.add_row({1.0});
+  two.add_row({2.0});
+  REQUIRE_THROWS_AS(folder.write_summary(two), std::logic_error);
+
+  {
+    auto series = folder.time_series({"strain", "tau_bagnold"});
+    series.append({0.5, 1.0});
+    series.flush();
+    CHECK(read_file(folder.time_series_path()) == "strain,tau_bagnold\n0.5,1\n");
+  }
+  CHECK(folder.snapshot_path(12, "extxyz") == folder.path() / "snapshots" / "frame_000012.extxyz");
+  CHECK(std::filesystem::is_directory(folder.path() / "snapshots"));
+  // Nothing else was left behind: no temporary files.
+  std::size_t files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(folder.path())) files += entry.is_regular_file();
+  CHECK(files == 3);
+}
+
+TEST_CASE("a results folder under a regular file is refused with its path", "[results][input]") {
+  TempDir tmp;
+  std::filesystem::create_directories(tmp.path);
+  write_file_atomically(tmp.path / "plainfile", "x");
+  REQUIRE_THROWS_WITH(ResultsFolder(tmp.path / "plainfile" / "run"), Catch::Contains("plainfile"));
+}
