@@ -9,18 +9,14 @@
 using namespace bagnold;
 
 namespace {
-double gaussian(test::TestRandom& rng) {
-  const double u1 = 1.0 - rng.uniform(), u2 = rng.uniform();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
-}
 // AR(1): x_{k+1} = rho x_k + sqrt(1 - rho^2) z, unit variance, integrated autocorrelation
 // (1 + rho) / (1 - rho): the variance of the mean of n samples is (1 + rho) / ((1 - rho) n).
 std::vector<double> ar1(test::TestRandom& rng, std::size_t n, double rho) {
   std::vector<double> x(n);
-  double value = gaussian(rng);
+  double value = rng.normal();
   for (auto& xi : x) {
     xi = value;
-    value = rho * value + std::sqrt(1 - rho * rho) * gaussian(rng);
+    value = rho * value + std::sqrt(1 - rho * rho) * rng.normal();
   }
   return x;
 }
@@ -49,7 +45,7 @@ TEST_CASE("block averaging of correlated samples: unbiased variance and honest c
 TEST_CASE("block averaging of independent samples gives sigma / sqrt(n)", "[block_average]") {
   test::TestRandom rng(22);
   std::vector<double> x(100000);
-  for (auto& xi : x) xi = 5.0 + 2.0 * gaussian(rng);
+  for (auto& xi : x) xi = 5.0 + 2.0 * rng.normal();
   const auto r = block_average(x, 20);
   CHECK(r.mean == Approx(5.0).margin(5 * 2.0 / std::sqrt(1e5)));
   // The estimate from 20 blocks is uncertain by 1/sqrt(2 * 19) = 16 %.

@@ -19,6 +19,7 @@
 #include "common/io/atomic_file.hpp"
 #include "common/io/checkpoint.hpp"
 #include "common/particles.hpp"
+#include "tests/support/scratch_dir.hpp"
 #include "tests/support/test_random.hpp"
 
 using namespace bagnold;
@@ -26,25 +27,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-class ScratchDir {
-public:
-  ScratchDir() {
-    static std::atomic<int> counter{0};
-    path_ = fs::temp_directory_path() /
-            fmt::format("bagnold-test-checkpoint-{}-{}-{:x}", ::getpid(), counter++, std::random_device{}());
-    fs::create_directories(path_);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  [[nodiscard]] fs::path operator/(const fs::path& name) const { return path_ / name; }
-
-private:
-  fs::path path_;
-};
+using test::ScratchDir;
 
 std::uint64_t bits(double x) { return std::bit_cast<std::uint64_t>(x); }
 

@@ -1,35 +1,23 @@
-#include <cstdint>
 #include <filesystem>
-#include <string>
-#include <unistd.h>
 
 #include <catch2/catch.hpp>
 
 #include "common/errors.hpp"
 #include "common/io/atomic_file.hpp"
 #include "common/io/results_folder.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 using namespace bagnold;
 
 namespace {
-struct TempDir {
-  std::filesystem::path path;
-  TempDir() {
-    path = std::filesystem::temp_directory_path() /
-           ("bagnold-results-" + std::to_string(reinterpret_cast<std::uintptr_t>(this)) + "-" +
-            std::to_string(::getpid()));
-    std::filesystem::remove_all(path);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-};
 
 const char* sheared_case = "[state]\nnu = 0.5\nseed = 42\n[material]\ne = 0.7\nmu = 0.5\n[flow]\nkstar = 1e5\n"
                            "[run]\nwarmup_strain = 5\nmeasure_strain = 20\n";
 } // namespace
 
 TEST_CASE("a results folder holds the resolved, re-runnable case, the summary and the time series", "[results]") {
-  TempDir tmp;
-  const ResultsFolder folder(tmp.path / "nested" / "run1");
+  test::ScratchDir tmp("results-folder");
+  const ResultsFolder folder(tmp.path() / "nested" / "run1");
   REQUIRE(std::filesystem::is_directory(folder.path()));
   const Case c = parse_case(sheared_case, {"state.N=500"});
   folder.write_case(c);
@@ -63,8 +51,8 @@ TEST_CASE("a results folder holds the resolved, re-runnable case, the summary an
 }
 
 TEST_CASE("a results folder under a regular file is refused with its path", "[results][input]") {
-  TempDir tmp;
-  std::filesystem::create_directories(tmp.path);
-  write_file_atomically(tmp.path / "plainfile", "x");
-  REQUIRE_THROWS_WITH(ResultsFolder(tmp.path / "plainfile" / "run"), Catch::Contains("plainfile"));
+  test::ScratchDir tmp("results-folder");
+  std::filesystem::create_directories(tmp.path());
+  write_file_atomically(tmp.path() / "plainfile", "x");
+  REQUIRE_THROWS_WITH(ResultsFolder(tmp.path() / "plainfile" / "run"), Catch::Contains("plainfile"));
 }

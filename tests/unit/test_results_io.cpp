@@ -20,40 +20,14 @@
 #include "common/errors.hpp"
 #include "common/io/atomic_file.hpp"
 #include "common/io/csv.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 using namespace bagnold;
 namespace fs = std::filesystem;
 
 namespace {
 
-// A fresh folder under the system temp dir, removed with everything in it at scope exit.
-class ScratchDir {
-public:
-  ScratchDir() {
-    static std::atomic<int> counter{0};
-    path_ = fs::temp_directory_path() /
-            fmt::format("bagnold-test-results-io-{}-{}-{:x}", ::getpid(), counter++, std::random_device{}());
-    fs::create_directories(path_);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  [[nodiscard]] const fs::path& path() const { return path_; }
-  [[nodiscard]] fs::path operator/(const fs::path& name) const { return path_ / name; }
-  // Sorted names of everything directly inside: proves that no temporary was left behind.
-  [[nodiscard]] std::vector<std::string> entries() const {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(path_)) names.push_back(e.path().filename().string());
-    std::sort(names.begin(), names.end());
-    return names;
-  }
-
-private:
-  fs::path path_;
-};
+using test::ScratchDir;
 
 using Names = std::vector<std::string>;
 

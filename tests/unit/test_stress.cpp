@@ -9,13 +9,6 @@
 
 using namespace bagnold;
 
-namespace {
-double gaussian(test::TestRandom& rng) {
-  const double u1 = 1.0 - rng.uniform(), u2 = rng.uniform();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
-}
-} // namespace
-
 TEST_CASE("contact virial of a compressed pair: p = F |r| / (D V), positive in compression", "[stress]") {
   StressAccumulator<3> acc;
   const Vec<3> r(0.9, 0.0, 0.0); // x_i - x_j: i sits to the right of j, overlapping by 0.1
@@ -55,7 +48,7 @@ TEMPLATE_TEST_CASE_SIG("kinetic stress uses peculiar velocities: a sheared gas i
   for (int i = 0; i < n; ++i) {
     const Vec<D> x = rng.in_box<D>(L);
     Vec<D> c;
-    for (int k = 0; k < D; ++k) c[k] = std::sqrt(T) * gaussian(rng);
+    for (int k = 0; k < D; ++k) c[k] = std::sqrt(T) * rng.normal();
     const Vec<D> v = c + box.streaming_velocity(x);
     peculiar.add_kinetic(m, box.peculiar_velocity(x, v));
     lab.add_kinetic(m, v);
