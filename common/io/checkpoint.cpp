@@ -368,6 +368,31 @@ Box<D> load_box(const CheckpointReader& in, std::string_view prefix) {
   }
 }
 
+void save_random(CheckpointWriter& out, const Random& rng, std::string_view prefix) {
+  const RandomState st = rng.state();
+  out.put_u64s(section_key(prefix, "state"), st.s);
+  out.put_u64(section_key(prefix, "has_cached_normal"), st.has_cached_normal ? 1 : 0);
+  out.put_f64(section_key(prefix, "cached_normal"), st.cached_normal);
+}
+
+void load_random(const CheckpointReader& in, Random& rng, std::string_view prefix) {
+  const std::string name = section_key(prefix, "state");
+  const std::vector<std::uint64_t> words = in.get_u64s(name);
+  RandomState st;
+  if (words.size() != st.s.size())
+    in.fail(fmt::format("section {} has length {} values, expected {}", name, words.size(), st.s.size()));
+  std::copy(words.begin(), words.end(), st.s.begin());
+  const std::uint64_t cached = in.get_u64(section_key(prefix, "has_cached_normal"));
+  if (cached > 1) in.fail(fmt::format("section {} is {}, expected 0 or 1", section_key(prefix, "has_cached_normal"), cached));
+  st.has_cached_normal = cached == 1;
+  st.cached_normal = in.get_f64(section_key(prefix, "cached_normal"));
+  try {
+    rng.set_state(st);
+  } catch (const InputError& e) {
+    in.fail(e.what());
+  }
+}
+
 template void save_particles<2>(CheckpointWriter&, const ParticleSet<2>&, std::string_view);
 template void save_particles<3>(CheckpointWriter&, const ParticleSet<3>&, std::string_view);
 template void load_particles<2>(const CheckpointReader&, ParticleSet<2>&, std::string_view);

@@ -28,6 +28,7 @@
 
 #include "common/box.hpp"
 #include "common/particles.hpp"
+#include "common/random.hpp"
 
 namespace bagnold {
 
@@ -113,5 +114,10 @@ template <int D>
 void save_box(CheckpointWriter& out, const Box<D>& box, std::string_view prefix = "box");
 template <int D>
 [[nodiscard]] Box<D> load_box(const CheckpointReader& in, std::string_view prefix = "box");
+
+// The generator's complete state (engine words and any cached normal), so that a restored run draws
+// the same numbers it would have drawn.
+void save_random(CheckpointWriter& out, const Random& rng, std::string_view prefix = "random");
+void load_random(const CheckpointReader& in, Random& rng, std::string_view prefix = "random");
 
 } // namespace bagnold

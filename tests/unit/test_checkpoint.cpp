@@ -349,3 +349,23 @@ TEST_CASE("random corruption behind a valid checksum never crashes the reader", 
   }
   REQUIRE(parsed > 0); // some mutations only touch payloads and must still parse
 }
+
+TEST_CASE("the generator's state survives a checkpoint and the sequence continues identically", "[checkpoint]") {
+  Random rng(99, 3);
+  for (int k = 0; k < 17; ++k) rng.uniform();
+  rng.normal(); // leaves the second value of the pair cached
+  CheckpointWriter out;
+  save_random(out, rng);
+  const auto in = CheckpointReader::from_bytes(out.bytes(), "test");
+  Random restored(1);
+  load_random(in, restored);
+  CHECK(restored.state() == rng.state());
+  for (int k = 0; k < 100; ++k) CHECK(restored.normal() == rng.normal());
+
+  CheckpointWriter zero;
+  const std::uint64_t words[4] = {0, 0, 0, 0};
+  zero.put_u64s("random.state", words);
+  zero.put_u64("random.has_cached_normal", 0);
+  zero.put_f64("random.cached_normal", 0.0);
+  REQUIRE_THROWS_AS(load_random(CheckpointReader::from_bytes(zero.bytes(), "test"), restored), InputError);
+}
