@@ -23,6 +23,7 @@ target_compile_options(bagnold_warnings INTERFACE -Wall -Wextra -Wpedantic
                        $<$<BOOL:${BAGNOLD_WARNINGS_AS_ERRORS}>:-Werror>)
 
 add_subdirectory(common)
+add_subdirectory(engines)
 add_subdirectory(tools)
 
 if(BAGNOLD_BUILD_TESTS)

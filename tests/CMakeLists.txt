@@ -6,9 +6,12 @@ add_library(bagnold_catch_main STATIC catch_main.cpp)
 target_link_libraries(bagnold_catch_main PUBLIC Catch2::Catch2)
 
 # One executable per test file keeps rebuilds small and failures local.
+# bagnold_unit_test(name [LIBRARIES lib...]): tests/unit/test_<name>.cpp against the shared layer and
+# the given engine libraries.
 function(bagnold_unit_test name)
+  cmake_parse_arguments(ARG "" "" "LIBRARIES" ${ARGN})
   add_executable(test_${name} unit/test_${name}.cpp)
-  target_link_libraries(test_${name} PRIVATE bagnold::common bagnold_catch_main bagnold_warnings)
+  target_link_libraries(test_${name} PRIVATE bagnold::common ${ARG_LIBRARIES} bagnold_catch_main bagnold_warnings)
   catch_discover_tests(test_${name} TEST_PREFIX "${name}: " PROPERTIES LABELS unit)
 endfunction()
 
@@ -17,6 +20,10 @@ foreach(name
     stress contacts block_average case_file results_io snapshot checkpoint results_folder)
   bagnold_unit_test(${name})
 endforeach()
+
+# Each engine lists its own tests.
+include(unit/hard_particle.cmake)
+include(unit/soft_particle.cmake)
 
 # Command-line tests run the real `bagnold` executable.
 bagnold_unit_test(cli)

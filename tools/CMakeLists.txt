@@ -4,4 +4,4 @@ add_executable(bagnold
   command_run.cpp
   command_study.cpp
 )
-target_link_libraries(bagnold PRIVATE bagnold::common Boost::program_options bagnold_warnings)
+target_link_libraries(bagnold PRIVATE bagnold::common bagnold::hard bagnold::soft Boost::program_options bagnold_warnings)

@@ -1,0 +1,2 @@
+add_subdirectory(hard_particle)
+add_subdirectory(soft_particle)

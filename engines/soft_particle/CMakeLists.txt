@@ -1,0 +1,6 @@
+# The time-stepped soft-particle engine (library bagnold_soft).
+add_library(bagnold_soft
+  soft_engine.cpp
+)
+add_library(bagnold::soft ALIAS bagnold_soft)
+target_link_libraries(bagnold_soft PUBLIC bagnold::common PRIVATE bagnold_warnings)

@@ -1,0 +1,1 @@
+# Tests of the soft-particle engine: bagnold_unit_test(<name> LIBRARIES bagnold::soft)
