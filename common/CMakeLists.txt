@@ -7,7 +7,6 @@ add_library(bagnold_common
   packing.cpp
   contact_laws.cpp
   material.cpp
-  head_on_collision.cpp
   observables/stress.cpp
   observables/contacts.cpp
   observables/block_average.cpp

@@ -5,11 +5,28 @@
 namespace bagnold {
 
 namespace {
-// x mod L into [-L/2, L/2).
-double wrap_centred(double x, double L) {
-  x -= L * std::floor(x / L + 0.5);
-  if (x >= 0.5 * L) x -= L; // round-off at the upper edge
-  return x;
+// The number of whole boxes k such that x - k L lies in [-L/2, L/2), and that remainder. Round-off
+// near the edges is settled by stepping one box at a time and re-checking, so the remainder is
+// always inside and always equals x - k L as computed (k and the remainder never disagree).
+struct Folded {
+  double x;
+  int boxes;
+};
+Folded fold(double x, double L) {
+  int k = static_cast<int>(std::floor(x / L + 0.5));
+  double r = x - k * L;
+  for (int guard = 0; guard < 4; ++guard) {
+    if (r >= 0.5 * L) {
+      ++k;
+      r = x - k * L;
+    } else if (r < -0.5 * L) {
+      --k;
+      r = x - k * L;
+    } else {
+      break;
+    }
+  }
+  return {r, k};
 }
 } // namespace
 
@@ -36,16 +53,17 @@ void Box<D>::advance_offset(double dt) {
 
 template <int D>
 int Box<D>::wrap(Vec<D>& x, Vec<D>& v) const {
-  const double Ly = lengths_.y();
-  const int crossed = static_cast<int>(std::floor(x.y() / Ly + 0.5));
+  const Folded y = fold(x.y(), lengths_.y());
+  const int crossed = y.boxes;
   if (crossed != 0) {
     // Leaving through the top (crossed > 0) re-enters at the bottom as the image one box below,
     // which lags by the offset and moves slower by the image velocity.
-    x.y() -= crossed * Ly;
+    x.y() = y.x;
     x.x() -= crossed * offset_;
     v.x() -= crossed * image_velocity();
   }
-  for (int k = 0; k < D; ++k) x[k] = wrap_centred(x[k], lengths_[k]);
+  x.x() = fold(x.x(), lengths_.x()).x;
+  if constexpr (D == 3) x.z() = fold(x.z(), lengths_.z()).x;
   return crossed;
 }
 

@@ -45,7 +45,8 @@ SpringDashpot SpringDashpot::from_stiffness_and_damping(double K, double C, Pair
 SpringDashpot SpringDashpot::from_stiffness_and_restitution(double K, double e, PairMass m) {
   require_in_range("material.K", K, Range::positive());
   const double ln_e = std::log(check_restitution(e));
-  const double C = 2.0 * std::sqrt(m.reduced * K) * (-ln_e) / std::sqrt(pi * pi + ln_e * ln_e);
+  // sqrt(m) sqrt(K) rather than sqrt(m K): the product can underflow in extreme units.
+  const double C = 2.0 * std::sqrt(m.reduced) * std::sqrt(K) * (-ln_e) / std::sqrt(pi * pi + ln_e * ln_e);
   return {K, C};
 }
 

@@ -3,6 +3,7 @@
 //   x = flow direction, y = gradient direction, z = vorticity direction (3D only);
 //   angular velocity is a scalar (about z) in 2D and a vector in 3D.
 #include <Eigen/Core>
+#include <Eigen/Geometry> // cross products
 
 namespace bagnold {
 

@@ -106,7 +106,11 @@ std::optional<double> Material::kstar() const {
 }
 
 double Material::sticking_tangential_restitution() const {
-  return bagnold::sticking_tangential_restitution(input_.ks_over_k, inertia_factor());
+  if (!normal_ || hertz_) return bagnold::sticking_tangential_restitution(input_.ks_over_k, inertia_factor());
+  // The contact point oscillates at omega_t = sqrt((1 + 1/q) Ks / m_eff) for as long as the contact
+  // lasts; damping (and clamping) change that duration, not omega_t.
+  const double omega_t = std::sqrt((1.0 + 1.0 / inertia_factor()) * tangential_->Ks / reference_pair().reduced);
+  return -std::cos(omega_t * contact_time_);
 }
 
 CollisionLaw Material::hard_law() const {

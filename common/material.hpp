@@ -63,7 +63,9 @@ public:
   [[nodiscard]] double contact_time() const;
   // The restitution the soft law realises (= e unless the force is clamped at zero).
   [[nodiscard]] double realised_restitution() const { return realised_restitution_; }
-  // Walton's beta0 estimate for the tangential spring (undamped linear sticking contact).
+  // Walton's beta0 for the tangential spring: -cos(omega_t t_c) with the contact point's frequency
+  // omega_t = sqrt((1 + 1/q) Ks / m_eff) and the (damped, clamped) contact time; for Hertz and rigid
+  // materials the undamped linear estimate -cos(pi sqrt((1 + 1/q) Ks/K)).
   [[nodiscard]] double sticking_tangential_restitution() const;
   // The matched hard-particle law: realised e, mu, and beta0 (smooth, beta0 = -1, when mu = 0).
   [[nodiscard]] CollisionLaw hard_law() const;

@@ -15,12 +15,12 @@ namespace bagnold {
 namespace {
 
 template <int D>
-void validate(const PackingSpec& spec) {
+void validate_fields(const PackingSpec& spec) {
   require_in_range("state.N", static_cast<double>(spec.N), Range{2.0, 4294967295.0}); // 32-bit cell indices
   require_in_range("state.nu", spec.nu, Range::open_closed(0.0, packing_max_nu<D>));
-  require_in_range("state.diameter", spec.diameter, Range::positive());
+  require_in_range("material.d", spec.diameter, Range::positive());
   require_in_range("state.polydispersity", spec.polydispersity, Range::closed(0.0, 0.5));
-  require_in_range("state.density", spec.density, Range::positive());
+  require_in_range("material.rho_p", spec.density, Range::positive());
 }
 
 // Diameters uniform in d [1 - p, 1 + p].
@@ -212,8 +212,18 @@ typename Quench<D>::Outcome Quench<D>::run() {
 } // namespace
 
 template <int D>
+void check_packing_spec(const PackingSpec& spec) {
+  validate_fields<D>(spec);
+  // The box of the mean diameters against the largest contact distance: make_packing repeats the
+  // check with the drawn radii.
+  const double a_max = 0.5 * spec.diameter * (1.0 + spec.polydispersity);
+  const double side = std::pow(static_cast<double>(spec.N) * ball_volume<D>(0.5 * spec.diameter) / spec.nu, 1.0 / D);
+  require_box_fits<D>(spec, side, 2.0 * a_max * (1.0 + packing_inflation));
+}
+
+template <int D>
 InitialState<D> make_packing(const PackingSpec& spec, Random& rng, double shear_rate) {
-  validate<D>(spec);
+  validate_fields<D>(spec);
   const std::vector<double> radius = draw_radii(spec, rng);
   const double side = box_side<D>(radius, spec.nu);
   const double a_max = *std::max_element(radius.begin(), radius.end());
@@ -277,6 +287,8 @@ void add_shear_profile(ParticleSet<D>& particles, const Box<D>& box) {
     particles.velocity[i] += box.streaming_velocity(particles.position[i]);
 }
 
+template void check_packing_spec<2>(const PackingSpec&);
+template void check_packing_spec<3>(const PackingSpec&);
 template InitialState<2> make_packing<2>(const PackingSpec&, Random&, double);
 template InitialState<3> make_packing<3>(const PackingSpec&, Random&, double);
 template void set_maxwellian_velocities<2>(ParticleSet<2>&, Random&, double);

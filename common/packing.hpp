@@ -69,10 +69,15 @@ struct InitialState {
 
 // A random packing as described above, in a box with the given shear rate and Lees-Edwards offset 0.
 // Velocities and spins are zero; masses and inertia follow from the radius and spec.density.
-// Throws InputError for an invalid spec (fields 'state.N', 'state.nu', 'state.diameter',
-// 'state.polydispersity', 'state.density') and std::runtime_error if the quench does not finish.
+// Throws InputError for an invalid spec (fields 'state.N', 'state.nu', 'material.d',
+// 'state.polydispersity', 'material.rho_p') and std::runtime_error if the quench does not finish.
 template <int D>
 InitialState<D> make_packing(const PackingSpec& spec, Random& rng, double shear_rate);
+
+// The checks make_packing makes before it draws anything (fields and a box wide enough for the mean
+// diameters), so that a case can be rejected before a run starts.
+template <int D>
+void check_packing_spec(const PackingSpec& spec);
 
 // Replaces the velocities by Maxwellian peculiar velocities at temperature per unit mass
 //   T = sum_i m_i |c_i|^2 / (D sum_i m_i).
@@ -87,6 +92,8 @@ void set_maxwellian_velocities(ParticleSet<D>& particles, Random& rng, double te
 template <int D>
 void add_shear_profile(ParticleSet<D>& particles, const Box<D>& box);
 
+extern template void check_packing_spec<2>(const PackingSpec&);
+extern template void check_packing_spec<3>(const PackingSpec&);
 extern template InitialState<2> make_packing<2>(const PackingSpec&, Random&, double);
 extern template InitialState<3> make_packing<3>(const PackingSpec&, Random&, double);
 extern template void set_maxwellian_velocities<2>(ParticleSet<2>&, Random&, double);

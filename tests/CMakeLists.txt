@@ -12,11 +12,13 @@ function(bagnold_unit_test name)
   cmake_parse_arguments(ARG "" "" "LIBRARIES" ${ARGN})
   add_executable(test_${name} unit/test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE bagnold::common ${ARG_LIBRARIES} bagnold_catch_main bagnold_warnings)
-  catch_discover_tests(test_${name} TEST_PREFIX "${name}: " PROPERTIES LABELS unit)
+  # A name with ';' would be split by ctest into fragments that match nothing; --warn NoTests makes
+  # such a fragment fail instead of passing with no test run.
+  catch_discover_tests(test_${name} TEST_PREFIX "${name}: " EXTRA_ARGS --warn NoTests PROPERTIES LABELS unit)
 endfunction()
 
 foreach(name
-    box cell_grid random packing contact_laws material head_on_collision
+    box cell_grid random packing contact_laws material
     stress contacts block_average case_file results_io snapshot checkpoint results_folder)
   bagnold_unit_test(${name})
 endforeach()

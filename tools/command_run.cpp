@@ -32,6 +32,7 @@ int run(const Arguments& args) {
   if (!vm.count("case")) throw InputError("no case file given: bagnold run CASE.ini [--set section.key=value]...");
   const auto overrides = vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
   const Case c = read_case(vm["case"].as<std::string>(), overrides);
+  check_case_can_run(c);
   const Material resolved(material_input(c));
   fmt::print(stderr,
              "bagnold run: the case is valid ({}D, N = {}, nu = {}, e = {}, realised e = {}{}), but the {} engine is "

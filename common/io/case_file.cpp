@@ -244,7 +244,7 @@ const std::vector<Key>& keys() {
                                                            "drop the dashpot's pull at the end of a contact"),
 
       real_key<flow, &F::shear_rate>("flow", "shear_rate", "shear rate; 0 = no shear", non_negative),
-      real_key<flow, &F::kstar>("flow", "kstar", "K / (rho_p d^3 shear_rate^2); give kstar or K", positive),
+      real_key<flow, &F::kstar>("flow", "kstar", "K / (rho_p d^D shear_rate^2); give kstar or K", positive),
       real_key<flow, &F::K>("flow", "K", "normal contact stiffness; give kstar or K", positive),
 
       word_key<engine, &E::type, engine_words>("engine", "type", "soft (time-stepped) or hard (event-driven)"),
@@ -466,7 +466,7 @@ void check_flow(const Case& c) {
         "engine with engine.tc given or engine.tc_model = off needs neither)");
   if (f.kstar && !(f.shear_rate > 0))
     throw InputError(fmt::format("flow.kstar = {} needs flow.shear_rate > 0, but flow.shear_rate = {} "
-                                 "(k* = K / (rho_p d^3 shear_rate^2)): expected flow.K without shear",
+                                 "(k* = K / (rho_p d^D shear_rate^2)): expected flow.K without shear",
                                  *f.kstar, f.shear_rate));
 }
 
@@ -601,5 +601,21 @@ MaterialInput material_input(const Case& c) {
   return in;
 }
 
-} // namespace bagnold
+PackingSpec packing_spec(const Case& c) {
+  PackingSpec spec;
+  spec.N = c.state.N;
+  spec.nu = c.state.nu.value_or(0.0);
+  spec.diameter = c.material.d;
+  spec.polydispersity = c.state.polydispersity;
+  spec.density = c.material.rho_p;
+  return spec;
+}
 
+void check_case_can_run(const Case& c) {
+  validate_case(c);
+  const Material material(material_input(c));
+  if (c.state.D == 2) check_packing_spec<2>(packing_spec(c));
+  else check_packing_spec<3>(packing_spec(c));
+}
+
+} // namespace bagnold

@@ -23,6 +23,7 @@
 
 #include "common/contact_laws.hpp" // ContactLawKind
 #include "common/material.hpp"
+#include "common/packing.hpp"
 
 namespace bagnold {
 
@@ -53,7 +54,7 @@ struct MaterialSection {
 
 struct FlowSection {
   double shear_rate = 1.0;               // >= 0; 0 means no shear
-  std::optional<double> kstar;           // K / (rho_p d^3 shear_rate^2), > 0; needs shear
+  std::optional<double> kstar;           // K / (rho_p d^D shear_rate^2), > 0; needs shear
   std::optional<double> K;               // normal stiffness, > 0; exactly one of kstar and K
 
   bool operator==(const FlowSection&) const = default;
@@ -120,5 +121,11 @@ std::string_view to_string(EngineType type);
 
 // What the Material needs from a case: [material] plus D, the shear rate and the stiffness.
 MaterialInput material_input(const Case& c);
+
+// What make_packing needs from a case: N, nu, the diameter, polydispersity and density.
+PackingSpec packing_spec(const Case& c);
+
+// Everything that can be checked before a run starts: the case, the material and the packing.
+void check_case_can_run(const Case& c);
 
 } // namespace bagnold

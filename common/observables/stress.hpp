@@ -7,7 +7,8 @@
 //
 // P is the pressure tensor (positive in compression); C = v - gammadot y e_x is the peculiar velocity
 // with wrapped y; r_ij = x_i - x_j (minimum image) and f_ij, dp_i act on i. Reported quantities:
-//   pressure p = tr(P) / D, shear stress tau = -P_xy (positive for u_x = gammadot y),
+//   pressure p = tr(P) / D, shear stress tau = -(P_xy + P_yx)/2 (positive for u_x = gammadot y; with
+//   friction the contact virial is not symmetric at every instant, only on average),
 //   first normal-stress difference N1 = P_yy - P_xx (sigma_xx - sigma_yy with sigma = -P),
 //   second N2 = P_zz - P_yy (3D; 0 in 2D).
 // A soft engine sampling instantaneous stress uses weight 1 and duration 1; an event-driven engine
@@ -25,7 +26,10 @@ struct StressSample {
   [[nodiscard]] double pressure() const { return total().trace() / D; }
   [[nodiscard]] double kinetic_pressure() const { return kinetic.trace() / D; }
   [[nodiscard]] double contact_pressure() const { return contact.trace() / D; }
-  [[nodiscard]] double shear_stress() const { return -total()(0, 1); }
+  [[nodiscard]] double shear_stress() const {
+    const Mat<D> p = total();
+    return -0.5 * (p(0, 1) + p(1, 0));
+  }
   [[nodiscard]] double first_normal_difference() const { return total()(1, 1) - total()(0, 0); }
   [[nodiscard]] double second_normal_difference() const {
     if constexpr (D == 3) return total()(2, 2) - total()(1, 1);

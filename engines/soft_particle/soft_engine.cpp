@@ -1,0 +1,273 @@
+#include "engines/soft_particle/soft_engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/errors.hpp"
+#include "common/observables/temperature.hpp"
+
+namespace bagnold::soft {
+
+namespace {
+double largest_contact_distance(const std::vector<double>& radius) {
+  double a = 0.0;
+  for (double r : radius) a = std::max(a, r);
+  return 2.0 * a;
+}
+
+std::variant<LinearLaw, HertzLaw3> law_of(const Material& m) {
+  if (m.hertz_law()) return HertzLaw3::from(m);
+  return LinearLaw::from(m);
+}
+} // namespace
+
+template <int D>
+SoftEngine<D>::SoftEngine(ParticleSet<D> particles, Box<D> box, const Material& material, SoftSettings settings)
+    : particles_(std::move(particles)), box_(std::move(box)), settings_(settings), law_(law_of(material)),
+      friction_(material.input().friction), clamp_(material.clamp_attraction()),
+      list_(largest_contact_distance(particles_.radius), settings.skin) {
+  require_in_range("engine time step", settings_.dt, Range::positive());
+  require_in_range("engine.tangential_damping", settings_.tangential_damping, Range::non_negative());
+  if (material.dimension() != D)
+    throw InputError(fmt::format("the material is {}D but the particles are {}D", material.dimension(), D));
+  const std::size_t n = particles_.size();
+  acceleration_.assign(n, Vec<D>::Zero());
+  angular_acceleration_.assign(n, angular_zero<D>());
+  previous_acceleration_.assign(n, Vec<D>::Zero());
+  previous_angular_acceleration_.assign(n, angular_zero<D>());
+  contacts_per_particle_.assign(n, 0);
+  rebuild();
+  compute_forces();
+  // The state starts at rest in time: no acceleration history to extrapolate from.
+  previous_acceleration_ = acceleration_;
+  previous_angular_acceleration_ = angular_acceleration_;
+}
+
+template <int D>
+void SoftEngine<D>::rebuild() {
+  const std::vector<NeighbourPair<D>> old_pairs = list_.pairs();
+  const std::vector<Contact> old_contacts = std::move(contacts_);
+  list_.build(box_, particles_.position, particles_.velocity, time_);
+  // Carry every touching contact's history over: both lists are sorted by (i, j).
+  const auto& pairs = list_.pairs();
+  contacts_.assign(pairs.size(), Contact{});
+  std::size_t k = 0;
+  for (std::size_t m = 0; m < old_pairs.size(); ++m) {
+    if (old_contacts[m].start < 0.0) continue;
+    const auto key = [](const NeighbourPair<D>& p) { return (static_cast<std::uint64_t>(p.i) << 32) | p.j; };
+    const std::uint64_t wanted = key(old_pairs[m]);
+    while (k < pairs.size() && key(pairs[k]) < wanted) ++k;
+    if (k < pairs.size() && key(pairs[k]) == wanted) contacts_[k] = old_contacts[m];
+    // A touching pair is always within the cutoff, so it is always listed again.
+  }
+}
+
+template <int D>
+void SoftEngine<D>::step() {
+  const double dt = settings_.dt;
+  const double half = 0.5 * dt;
+  const double shear_rate = box_.shear_rate();
+  auto& p = particles_;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.velocity[i] += half * acceleration_[i];
+    const Vec<D> dx = dt * p.velocity[i];
+    Vec<D> peculiar = dx;
+    peculiar.x() -= shear_rate * (p.position[i].y() + 0.5 * dx.y()) * dt;
+    p.position[i] += dx;
+    list_.add_peculiar_displacement(i, peculiar);
+    p.spin[i] += half * angular_acceleration_[i];
+  }
+  time_ += dt;
+  ++steps_;
+  box_.advance_offset(dt);
+  if (list_.needs_rebuild(shear_rate, time_)) rebuild();
+  compute_forces();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.velocity[i] += half * acceleration_[i];
+    p.spin[i] += half * angular_acceleration_[i];
+  }
+}
+
+template <int D>
+void SoftEngine<D>::advance_to(double t) {
+  while (time_ < t) step();
+}
+
+template <int D>
+void SoftEngine<D>::compute_forces() {
+  std::visit([this](const auto& law) { contact_loop(law); }, law_);
+}
+
+template <int D>
+template <class Law>
+void SoftEngine<D>::contact_loop(const Law& law) {
+  auto& p = particles_;
+  const std::size_t n = p.size();
+  const double dt = settings_.dt;
+  const double half = 0.5 * dt;
+  // Forces accumulate here and become accelerations at the end; the predicted velocities use the
+  // previous accelerations, which are still in acceleration_ until then.
+  std::vector<Vec<D>> force(n, Vec<D>::Zero());
+  std::vector<Angular<D>> torque(n, angular_zero<D>());
+  contact_virial_.setZero();
+  enduring_virial_.setZero();
+  std::fill(contacts_per_particle_.begin(), contacts_per_particle_.end(), 0u);
+  touching_ = 0;
+  normal_elastic_energy_ = 0.0;
+  tangential_elastic_energy_ = 0.0;
+
+  const double image_velocity = box_.image_velocity();
+  const double growth = list_.offset_growth(image_velocity, time_);
+  const auto& pairs = list_.pairs();
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto& pair = pairs[k];
+    const std::size_t i = pair.i, j = pair.j;
+    Vec<D> r = p.position[i] - p.position[j] - pair.base_shift;
+    r.x() -= pair.image_y * growth;
+    const double reach = p.radius[i] + p.radius[j];
+    const double dist2 = r.squaredNorm();
+    Contact& c = contacts_[k];
+    if (dist2 >= reach * reach) {
+      if (c.start >= 0.0) { // the contact ended during this step: interpolate the instant of release
+        const double dist = std::sqrt(dist2);
+        Vec<D> g = p.velocity[i] - p.velocity[j];
+        g.x() -= pair.image_y * box_.image_velocity();
+        const double separating = g.dot(r) / dist;
+        const double end = time_ - (separating > 0.0 ? std::min(dt, (dist - reach) / separating) : half);
+        const double duration = end - c.start;
+        ++tallies_.ended_contacts;
+        tallies_.duration_sum += duration;
+        tallies_.duration_sum2 += duration * duration;
+        c = Contact{};
+      }
+      continue;
+    }
+    const double dist = std::sqrt(dist2);
+    const Vec<D> nrm = r / dist;
+    const double overlap = reach - dist;
+    // Predicted velocities at the end of the drift, with the acceleration extrapolated linearly
+    // from the last two steps (see the header).
+    const Vec<D> vi = p.velocity[i] + half * (2.0 * acceleration_[i] - previous_acceleration_[i]);
+    Vec<D> vj = p.velocity[j] + half * (2.0 * acceleration_[j] - previous_acceleration_[j]);
+    vj.x() += pair.image_y * image_velocity;
+    const Angular<D> wi =
+        p.spin[i] + half * (2.0 * angular_acceleration_[i] - previous_angular_acceleration_[i]);
+    const Angular<D> wj =
+        p.spin[j] + half * (2.0 * angular_acceleration_[j] - previous_angular_acceleration_[j]);
+    const Vec<D> g = vi - vj;
+    // Lever arms to the contact point in the middle of the overlap: with these the torques balance
+    // the moment of the tangential force pair exactly, so angular momentum is conserved.
+    const double arm_i = p.radius[i] - 0.5 * overlap, arm_j = p.radius[j] - 0.5 * overlap;
+    const Vec<D> vc = g - cross(arm_i * wi + arm_j * wj, nrm);
+    const double vn = vc.dot(nrm);
+    const double m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+    const double r_eff = p.radius[i] * p.radius[j] / reach;
+    const NormalResponse response = law.normal(overlap, m_eff, r_eff);
+    const double fn_raw = response.force(-vn);
+    const double fn = clamp_ ? std::max(fn_raw, 0.0) : fn_raw;
+
+    if (c.start < 0.0) {
+      // First touch: back-extrapolate to the instant of zero overlap (accurate to O(dt^2)).
+      c.start = time_ - (vn < 0.0 ? std::min(dt, overlap / -vn) : half);
+      ++tallies_.new_contacts;
+    }
+    // Tangential spring: rotate into the current tangent plane keeping its length, then stretch.
+    const Vec<D> vt = vc - vn * nrm;
+    const double old_length2 = c.spring.squaredNorm();
+    Vec<D> spring = c.spring - c.spring.dot(nrm) * nrm;
+    const double in_plane2 = spring.squaredNorm();
+    if (in_plane2 > 0.0) spring *= std::sqrt(old_length2 / in_plane2);
+    const double ks = response.tangential_stiffness;
+    const double spring_energy_before = 0.5 * ks * spring.squaredNorm();
+    spring += dt * vt;
+    const double cs = settings_.tangential_damping * response.damping;
+    Vec<D> ft = -ks * spring - cs * vt;
+    const double cap = friction_ * std::abs(fn);
+    const double ft_norm2 = ft.squaredNorm();
+    if (ft_norm2 > cap * cap) {
+      // Sliding: the force sits on the Coulomb cap and the spring is reset to give exactly that.
+      ft *= cap / std::sqrt(ft_norm2);
+      spring = ks > 0.0 ? Vec<D>(-(ft + cs * vt) / ks) : Vec<D>(Vec<D>::Zero());
+    }
+    c.spring = spring;
+    const double spring_energy = 0.5 * ks * spring.squaredNorm();
+
+    const Vec<D> f = fn * nrm + ft;
+    force[i] += f;
+    force[j] -= f;
+    const Angular<D> tau = -cross(nrm, ft);
+    torque[i] += arm_i * tau;
+    torque[j] += arm_j * tau;
+
+    // Observables of this evaluation.
+    const Mat<D> virial = r * f.transpose();
+    contact_virial_ += virial;
+    if (time_ - c.start > settings_.enduring_contact_time) enduring_virial_ += virial;
+    ++contacts_per_particle_[i];
+    ++contacts_per_particle_[j];
+    ++touching_;
+    normal_elastic_energy_ += response.energy;
+    tangential_elastic_energy_ += spring_energy;
+    tallies_.normal_dissipation += (fn - response.elastic) * (-vn) * dt;
+    tallies_.tangential_dissipation += -ft.dot(vt) * dt - (spring_energy - spring_energy_before);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    previous_acceleration_[i] = acceleration_[i];
+    previous_angular_acceleration_[i] = angular_acceleration_[i];
+    acceleration_[i] = force[i] / p.mass[i];
+    angular_acceleration_[i] = torque[i] / p.inertia[i];
+  }
+}
+
+template <int D>
+SoftSample<D> SoftEngine<D>::sample() const {
+  SoftSample<D> s;
+  StressAccumulator<D> acc;
+  for (std::size_t i = 0; i < particles_.size(); ++i)
+    acc.add_kinetic(particles_.mass[i], box_.peculiar_velocity(particles_.position[i], particles_.velocity[i]));
+  s.stress = acc.finish(box_.volume(), 1.0);
+  s.stress.contact = contact_virial_ / box_.volume();
+  s.enduring_contact = enduring_virial_ / box_.volume();
+  const std::size_t n = particles_.size();
+  s.contacts.contacts = touching_;
+  s.contacts.coordination = n ? 2.0 * static_cast<double>(touching_) / static_cast<double>(n) : 0.0;
+  const auto multi = std::count_if(contacts_per_particle_.begin(), contacts_per_particle_.end(),
+                                   [](std::uint32_t c) { return c >= 2; });
+  s.contacts.multi_contact_fraction = n ? static_cast<double>(multi) / static_cast<double>(n) : 0.0;
+  s.translational_temperature = translational_temperature(particles_, box_);
+  s.rotational_temperature = rotational_temperature(particles_);
+  return s;
+}
+
+template <int D>
+ParticleSet<D> SoftEngine<D>::wrapped_particles() const {
+  ParticleSet<D> p = particles_;
+  for (std::size_t i = 0; i < p.size(); ++i) box_.wrap(p.position[i], p.velocity[i]);
+  return p;
+}
+
+template <int D>
+double SoftEngine<D>::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < particles_.size(); ++i)
+    e += 0.5 * particles_.mass[i] * particles_.velocity[i].squaredNorm() +
+         0.5 * particles_.inertia[i] * angular_norm2(particles_.spin[i]);
+  return e;
+}
+
+template <int D>
+Vec<D> SoftEngine<D>::momentum() const {
+  Vec<D> m = Vec<D>::Zero();
+  for (std::size_t i = 0; i < particles_.size(); ++i) m += particles_.mass[i] * particles_.velocity[i];
+  return m;
+}
+
+template <int D>
+double SoftEngine<D>::elastic_energy() const {
+  return normal_elastic_energy_ + tangential_elastic_energy_;
+}
+
+template class SoftEngine<2>;
+template class SoftEngine<3>;
+
+} // namespace bagnold::soft

@@ -1,1 +1,2 @@
-# Tests of the soft-particle engine: bagnold_unit_test(<name> LIBRARIES bagnold::soft)
+# Tests of the soft-particle engine.
+bagnold_unit_test(soft_collisions LIBRARIES bagnold::soft)

@@ -96,3 +96,30 @@ TEST_CASE("a box with a non-positive or non-finite length is rejected with the f
   REQUIRE_THROWS_WITH(Box<3>(Vec<3>(NAN, 1.0, 1.0)), Catch::Contains("box.Lx = nan"));
   REQUIRE_THROWS_AS(Box<3>(Vec<3>(1.0, 1.0, 1.0), INFINITY), InputError);
 }
+
+TEMPLATE_TEST_CASE_SIG("wrap at the box edges, to the last bit, keeps the particle inside and its image", "[box]",
+                       ((int D), D), 2, 3) {
+  // Positions within a few ulp of +-L/2 are where round-off decides the side; the event-driven
+  // engine puts particles exactly there at every boundary crossing.
+  Vec<D> L;
+  L[0] = 6.36;
+  L[1] = 6.066881612090306;
+  if constexpr (D == 3) L[2] = 5.0;
+  Box<D> box(L, 1.0, 2.0);
+  for (int k = 0; k < D; ++k)
+    for (double edge : {-0.5 * L[k], 0.5 * L[k], -1.5 * L[k], 1.5 * L[k]})
+      for (int ulps = -3; ulps <= 3; ++ulps) {
+        Vec<D> x = Vec<D>::Constant(0.1);
+        double value = edge;
+        for (int u = 0; u < std::abs(ulps); ++u) value = std::nextafter(value, ulps > 0 ? INFINITY : -INFINITY);
+        x[k] = value;
+        Vec<D> v = Vec<D>::Constant(0.3);
+        const Vec<D> c_before = box.peculiar_velocity(x, v);
+        const Vec<D> x_before = x;
+        box.wrap(x, v);
+        INFO("direction " << k << ", edge " << edge << ", " << ulps << " ulp");
+        REQUIRE(box.contains(x));
+        REQUIRE((box.peculiar_velocity(x, v) - c_before).norm() < 1e-9);
+        REQUIRE(box.separation(x, x_before).r.norm() < 1e-9);
+      }
+}

@@ -51,7 +51,7 @@ TEST_CASE("bagnold collide prints a CSV table over the default restitutions", "[
   REQUIRE(r.status == 0);
   const auto rows = lines(r.out);
   REQUIRE(rows.size() == 7);
-  CHECK(rows[0].rfind("engine,law,dimension,stiffness,damping,mass,vn,dt_fraction,phase,e_predicted,e_measured", 0) == 0);
+  CHECK(rows[0].rfind("engine,law,dimension,stiffness,damping,mass,vn,angle,dt_fraction,phase,e_predicted,e_measured", 0) == 0);
   const double expected[] = {0.1, 0.3, 0.5, 0.7, 0.9, 0.99};
   for (int k = 0; k < 6; ++k) {
     CHECK(column(rows[0], rows[k + 1], "e_predicted") == Approx(expected[k]));
@@ -83,7 +83,11 @@ TEST_CASE("bagnold rejects bad input with the option, the value and the range, a
                            Bad{"collide --K -3", "--K = -3 is outside the allowed range (0, inf)"},
                            Bad{"collide --K abc", "the argument ('abc') for option '--K' is invalid"},
                            Bad{"collide --phase 1", "--phase = 1 is outside the allowed range [0, 1)"},
-                           Bad{"collide --dt-fraction 0.9", "--dt-fraction = 0.9 is outside the allowed range (0, 0.5]"},
+                           Bad{"collide --dt-fraction 0.9", "--dt-fraction = 0.9 is outside the allowed range [1e-06, 0.5]"},
+                           Bad{"collide --vn 1000", "--vn = 1000 would press the spheres"},
+                           Bad{"collide --e 1e-300", "makes the dashpot unstable at e = 1e-300"},
+                           Bad{"collide --K 1e300", "too extreme for double precision"},
+                           Bad{"collide --angle 90", "--angle = 90 is outside the allowed range [0, 90)"},
                            Bad{"collide --mass 0", "--mass = 0 is outside the allowed range (0, inf)"},
                            Bad{"collide --dimension 4", "--dimension = 4 is invalid: expected 2 or 3"},
                            Bad{"collide --K 1 --tc 1", "--K and --tc are both given"},
@@ -107,6 +111,12 @@ TEST_CASE("bagnold run checks the case file and the material before saying the e
   const auto bad = run_bagnold("run " + cases + "sheared_soft_3d.ini --set material.e=3");
   CHECK(bad.status == 2);
   CHECK_THAT(bad.out, Catch::Contains("material.e = 3 is outside the allowed range (0, 1]"));
+  const auto dense = run_bagnold("run " + cases + "sheared_soft_3d.ini --set state.nu=0.9999");
+  CHECK(dense.status == 2);
+  CHECK_THAT(dense.out, Catch::Contains("state.nu = 0.9999 is outside the allowed range (0, 0.62]"));
+  const auto few = run_bagnold("run " + cases + "sheared_soft_3d.ini --set state.N=2");
+  CHECK(few.status == 2);
+  CHECK_THAT(few.out, Catch::Contains("state.N = '2' is invalid"));
   const auto unknown = run_bagnold("run " + cases + "sheared_soft_3d.ini --set state.colour=blue");
   CHECK(unknown.status == 2);
   CHECK_THAT(unknown.out, Catch::Contains("state.colour"));
@@ -116,7 +126,7 @@ TEST_CASE("bagnold run checks the case file and the material before saying the e
   CHECK(run_bagnold("run").status == 2);
 }
 
-TEST_CASE("every subcommand has --help; the unbuilt ones say so with exit status 3", "[cli]") {
+TEST_CASE("every subcommand has --help, and the unbuilt ones say so with exit status 3", "[cli]") {
   for (const char* command : {"collide", "run", "study", "bench"}) {
     const auto help = run_bagnold(std::string(command) + " --help");
     INFO(command);

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <functional>
 
@@ -138,6 +139,21 @@ TEST_CASE("Hertz damping gives the chosen restitution at every impact speed", "[
     INFO("e = " << e << ", v = " << v);
     CHECK(impact.restitution == Approx(e).margin(2e-4));
   }
+}
+
+TEST_CASE("Hertz with the force clamped at zero: the realised restitution against direct integration", "[contact_laws]") {
+  const double e = GENERATE(0.3, 0.7, 0.9);
+  const auto law = HertzLaw::from_material(1e6, 0.25, e);
+  const double R = 0.25;
+  const PairMass pair = PairMass::equal(0.5);
+  const double step = law.elastic_contact_time(pair, R, 1.0) / 1e5;
+  // Once the clamped force reaches zero the spheres separate freely, so the speed at zero overlap is
+  // the speed at the end of the force.
+  const auto impact = integrate_two_body(
+      0.5, 0.5, 1.0, [&](double d, double u) { return std::max(0.0, law.normal_force(d, u, pair, R)); }, step);
+  INFO("e = " << e);
+  CHECK(law.restitution(true) == Approx(impact.restitution).margin(2e-4));
+  CHECK(law.restitution(true) > e);
 }
 
 TEST_CASE("Walton's sticking restitution from the tangential spring (VALIDATION 7.2 table)", "[contact_laws]") {

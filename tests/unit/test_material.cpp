@@ -69,7 +69,10 @@ TEST_CASE("the matched hard law: realised e, mu, and beta0 from the tangential s
   const CollisionLaw hard = m.hard_law();
   CHECK(hard.e == Approx(0.5503).margin(1e-4)); // clamped realisation, VALIDATION 8.1
   CHECK(hard.mu == 0.5);
-  CHECK(hard.beta0 == Approx(0.284).margin(1.5e-3)); // VALIDATION 7.2
+  // beta0 = -cos(omega_t t_c): omega_t / omega_0 = sqrt(3.5 Ks/K), the damped contact lasts
+  // sqrt(1 + ln^2 e / pi^2) undamped half-periods, the clamped one 0.8618 of that (VALIDATION 8.1).
+  const double phase = pi * std::sqrt(3.5 * 0.1) * std::sqrt(1 + std::log(0.5) * std::log(0.5) / (pi * pi)) * 0.86175;
+  CHECK(hard.beta0 == Approx(-std::cos(phase)).margin(1e-3));
   CHECK(m.contact_time() / m.normal_law().contact_time(m.reference_pair()) == Approx(0.862).margin(6e-4));
   CHECK(m.tangential_law().Ks == Approx(0.1 * m.stiffness()));
   CHECK(m.tangential_law().mu == 0.5);
@@ -89,8 +92,22 @@ TEST_CASE("a Hertz material gets its stiffness from E and nu and a contact time 
   REQUIRE(m.hertz_law().has_value());
   CHECK(m.hertz_law()->restitution() == Approx(0.8).margin(1e-6));
   CHECK(m.hertz_law()->effective_modulus == Approx(1e7 / (2 * (1 - 0.09))));
-  CHECK(m.contact_time() == Approx(m.hertz_law()->elastic_contact_time(m.reference_pair(), 0.25, 1.0)));
-  CHECK(m.kstar().has_value());
+  // The equivalent linear stiffness is the secant k_H sqrt(delta_max) of an impact at gammadot d = 1:
+  // k_H = (4/3) E* sqrt(R*), delta_max from m_eff v^2 / 2 = (2/5) k_H delta_max^(5/2).
+  const double E_star = 1e7 / (2 * (1 - 0.09)), R = 0.25, m_eff = pi / 12;
+  const double k_H = 4.0 / 3.0 * E_star * std::sqrt(R);
+  const double delta_max = std::pow(5.0 * m_eff / (4.0 * k_H), 0.4);
+  CHECK(m.stiffness() == Approx(k_H * std::sqrt(delta_max)).epsilon(1e-12));
+  CHECK(*m.kstar() == Approx(m.stiffness()).epsilon(1e-12)); // rho_p = d = gammadot = 1
+  CHECK(m.contact_time() == Approx(2.9432 * delta_max).epsilon(1e-12));
+}
+
+TEST_CASE("beta0 of an undamped linear contact is the VALIDATION 7.2 table", "[material]") {
+  auto in = linear_input(1.0, 1e4);
+  in.ks_over_k = 0.4;
+  CHECK(Material(in).sticking_tangential_restitution() == Approx(0.839).margin(1.5e-3));
+  in.ks_over_k = 2.0 / 7.0;
+  CHECK(Material(in).sticking_tangential_restitution() == Approx(1.0).margin(1e-12));
 }
 
 TEST_CASE("a rigid material (hard run with its own TC time) yields the hard law only", "[material]") {

@@ -141,7 +141,7 @@ TEMPLATE_TEST_CASE_SIG("polydisperse diameters are uniform in d [1 - p, 1 + p]",
   CHECK(hi > spec.diameter * (1 + spec.polydispersity) - width / 100);
 }
 
-TEMPLATE_TEST_CASE_SIG("the same seed gives bit-identical packings; another seed or stream does not", "[packing]",
+TEMPLATE_TEST_CASE_SIG("the same seed gives bit-identical packings, another seed or stream does not", "[packing]",
                        ((int D), D), 2, 3) {
   const PackingSpec spec{500, dense_nu<D>(), 1.0, 0.2};
   Random a(123, 4), b(123, 4), other_seed(124, 4), other_stream(123, 5);
@@ -176,10 +176,10 @@ TEMPLATE_TEST_CASE_SIG("invalid packing specs are rejected with the field, value
   rejects({100, -0.2}, "state.nu = -0.2");
   rejects({100, packing_max_nu<D> + 0.01}, "state.nu = " + too_dense + " is outside the allowed range (0, " + max_nu + "]");
   rejects({100, NAN}, "state.nu = nan");
-  rejects({100, 0.3, 0.0}, "state.diameter = 0 is outside the allowed range (0, inf)");
+  rejects({100, 0.3, 0.0}, "material.d = 0 is outside the allowed range (0, inf)");
   rejects({100, 0.3, 1.0, -0.1}, "state.polydispersity = -0.1 is outside the allowed range [0, 0.5]");
   rejects({100, 0.3, 1.0, 0.6}, "state.polydispersity = 0.6 is outside the allowed range [0, 0.5]");
-  rejects({100, 0.3, 1.0, 0.0, -1.0}, "state.density = -1 is outside the allowed range (0, inf)");
+  rejects({100, 0.3, 1.0, 0.0, -1.0}, "material.rho_p = -1 is outside the allowed range (0, inf)");
   // Too few particles for minimum image at this nu: the box would be under ~2 diameters wide.
   rejects({3, 0.55}, "state.N = '3' is invalid: expected a box side of at least");
   CHECK_THROWS_WITH(make_packing<D>({100, 0.3}, rng, NAN), Catch::Contains("flow.shear_rate"));

@@ -106,7 +106,7 @@ TEST_CASE("uniform, uniform_index and normal match the independent reference", "
   for (double e : normals) CHECK(n.normal() == Approx(e).epsilon(1e-14));
 }
 
-TEST_CASE("the same seed and stream reproduce the sequence; other seeds and streams differ", "[random]") {
+TEST_CASE("the same seed and stream reproduce the sequence, other seeds and streams differ", "[random]") {
   Random a(7, 3), b(7, 3), other_seed(8, 3), other_stream(7, 4);
   int same_seed_matches = 0, stream_matches = 0;
   for (int i = 0; i < 1000; ++i) {

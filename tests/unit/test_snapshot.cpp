@@ -162,7 +162,7 @@ TEMPLATE_TEST_CASE_SIG("extxyz particle lines have 11 columns whose values read 
   }
 }
 
-TEMPLATE_TEST_CASE_SIG("extxyz frames append into a trajectory; a single frame is written atomically",
+TEMPLATE_TEST_CASE_SIG("extxyz frames append into a trajectory, a single frame is written atomically",
                        "[io][snapshot]", ((int D), D), 2, 3) {
   ScratchDir dir;
   const Box<D> box = test_box<D>();

@@ -30,7 +30,7 @@ TEST_CASE("shear stress, normal-stress differences and pressure from a known ten
   CHECK(s.first_normal_difference() == Approx(-1.0));
   CHECK(s.second_normal_difference() == Approx(-1.0));
   StressSample<2> s2;
-  s2.contact << 1, -0.5, -0.5, 3;
+  s2.contact << 1, -0.3, -0.7, 3; // not symmetric (frictional torques): tau is the symmetric part
   CHECK(s2.pressure() == Approx(2.0));
   CHECK(s2.shear_stress() == Approx(0.5));
   CHECK(s2.second_normal_difference() == 0.0);

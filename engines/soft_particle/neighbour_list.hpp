@@ -1,0 +1,84 @@
+#pragma once
+// Verlet neighbour list with a skin, over the shared cell grid, Lees-Edwards aware.
+//
+// Between rebuilds particles are NOT wrapped back into the box: each listed pair keeps the image
+// shift it was built with, so r_ij = x_i - x_j - shift_ij(t) needs no rounding in the force loop.
+// For a pair seen through a y-image (image_y = +-1) the shift grows with the Lees-Edwards offset:
+//   shift_ij(t) = base_shift_ij + image_y * shear_rate * L_y * (t - t_build) e_x.
+// The peculiar velocity C = v - shear_rate y e_x is the same for an unwrapped particle and its
+// wrapped image, so observables need no wrapping either.
+//
+// Rebuild rule (exact): a pair not listed had |r| > cutoff + skin at the build. Since then each
+// particle moved by its peculiar displacement (at most max_peculiar_displacement) and the shear
+// stretched the pair by at most strain * (cutoff + skin). The list stays complete while
+//   2 * max_peculiar_displacement + strain_since_build * (cutoff + skin) < skin.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "common/box.hpp"
+#include "common/cell_grid.hpp"
+
+namespace bagnold::soft {
+
+template <int D>
+struct NeighbourPair {
+  std::uint32_t i;
+  std::uint32_t j;
+  int image_y;       // which y-image of j the pair uses (-1, 0, +1)
+  Vec<D> base_shift; // x_j(image) - x_j at the build
+};
+
+template <int D>
+class NeighbourList {
+public:
+  // cutoff: the largest contact distance a_i + a_j; skin > 0.
+  NeighbourList(double cutoff, double skin);
+
+  // Wraps every particle into the box (shifting velocities across y), bins them and lists every pair
+  // closer than cutoff + skin. `time` is the simulation time of the build.
+  void build(Box<D>& box, std::vector<Vec<D>>& positions, std::vector<Vec<D>>& velocities, double time);
+
+  // Accumulates the peculiar displacement of each particle over a step.
+  void add_peculiar_displacement(std::size_t i, const Vec<D>& dx) {
+    displacement_[i] += dx;
+    const double d2 = displacement_[i].squaredNorm();
+    if (d2 > max_displacement2_) max_displacement2_ = d2;
+  }
+  [[nodiscard]] bool needs_rebuild(double shear_rate, double time) const;
+
+  [[nodiscard]] const std::vector<NeighbourPair<D>>& pairs() const { return pairs_; }
+  // Extra x-shift of image_y = +1 pairs since the build: shear_rate * L_y * (t - t_build).
+  [[nodiscard]] double offset_growth(double image_velocity, double time) const {
+    return image_velocity * (time - build_time_);
+  }
+  [[nodiscard]] double build_time() const { return build_time_; }
+  [[nodiscard]] double cutoff() const { return cutoff_; }
+  [[nodiscard]] double skin() const { return skin_; }
+  [[nodiscard]] std::size_t builds() const { return builds_; }
+
+  // For checkpoints: the complete list state.
+  struct State {
+    std::vector<NeighbourPair<D>> pairs;
+    std::vector<Vec<D>> displacement;
+    double max_displacement2;
+    double build_time;
+    std::size_t builds;
+  };
+  [[nodiscard]] State state() const { return {pairs_, displacement_, max_displacement2_, build_time_, builds_}; }
+  void set_state(State s);
+
+private:
+  double cutoff_;
+  double skin_;
+  std::vector<NeighbourPair<D>> pairs_; // sorted by (i, j), i < j
+  std::vector<Vec<D>> displacement_;
+  double max_displacement2_ = 0.0;
+  double build_time_ = 0.0;
+  std::size_t builds_ = 0;
+};
+
+extern template class NeighbourList<2>;
+extern template class NeighbourList<3>;
+
+} // namespace bagnold::soft

@@ -1,0 +1,133 @@
+#pragma once
+// SoftEngine<D>: time-stepped soft spheres (disks) in a periodic Lees-Edwards box (Cundall & Strack 1979).
+//
+// Contact of touching particles i, j (r = x_i - x_j minimum image, n = r/|r|, overlap
+// delta = a_i + a_j - |r|, contact-point velocity v_c = g_ij - (a_i w_i + a_j w_j) x n):
+//   normal      F_n = law.normal(delta, -v_c.n) (contact_model.hpp); with clamp_attraction max(F_n, 0)
+//   tangential  spring xi on the accumulated tangential displacement, rotated into the current tangent
+//               plane every step: F_t = -Ks xi - Cs v_t, capped at mu |F_n| (the spring is reset to the
+//               cap while sliding); torques -l_i n x F_t on i and -l_j n x F_t on j with the lever
+//               arms l = a - delta/2 to the middle of the overlap (angular momentum is conserved).
+// The contact ends when the overlap does; the spring is kept across neighbour-list rebuilds.
+//
+// Integrator: velocity Verlet (kick-drift-kick) for translation and rotation. Dashpots need the
+// velocity at the end of the drift, not known yet; it is predicted as v_half + (2 a_n - a_(n-1)) dt/2,
+// i.e. with the acceleration extrapolated from the last two steps. Predicting with a_n alone leaves an
+// O(dt^2) bias in the restitution (8e-4 at e = 0.5, dt = t_c/50); the extrapolation cuts it 10-30 fold.
+// One collision still carries an O(dt) error for the contact phases where the force switches on or
+// off just inside a step (docs/collide.md).
+#include <cstdint>
+#include <variant>
+#include <vector>
+
+#include "common/box.hpp"
+#include "common/io/checkpoint.hpp"
+#include "common/material.hpp"
+#include "common/observables/contacts.hpp"
+#include "common/observables/stress.hpp"
+#include "common/particles.hpp"
+#include "engines/soft_particle/contact_model.hpp"
+#include "engines/soft_particle/neighbour_list.hpp"
+
+namespace bagnold::soft {
+
+struct SoftSettings {
+  double dt = 0.0;                 // time step (> 0)
+  double skin = 0.2;               // neighbour-list skin, a length
+  double tangential_damping = 0.0; // Cs as a fraction of the pair's normal damping coefficient
+  double enduring_contact_time = 0.0; // contacts older than this count as enduring (e.g. 2 t_c)
+};
+
+// Tallies since the last reset (for collision rate, contact durations, dissipation).
+struct ContactTallies {
+  std::uint64_t new_contacts = 0;
+  std::uint64_t ended_contacts = 0;
+  double duration_sum = 0.0;
+  double duration_sum2 = 0.0;
+  double normal_dissipation = 0.0;
+  double tangential_dissipation = 0.0;
+};
+
+template <int D>
+struct SoftSample {
+  StressSample<D> stress;          // kinetic (peculiar velocities) + contact virial, per volume
+  Mat<D> enduring_contact = Mat<D>::Zero(); // the contact virial of contacts older than enduring_contact_time
+  ContactSample contacts;
+  double translational_temperature = 0.0;
+  double rotational_temperature = 0.0;
+};
+
+template <int D>
+class SoftEngine {
+public:
+  // Particles inside the box; the Material must have a stiffness (linear or Hertz).
+  SoftEngine(ParticleSet<D> particles, Box<D> box, const Material& material, SoftSettings settings);
+
+  void step();
+  // Steps until time() >= t (whole steps).
+  void advance_to(double t);
+
+  [[nodiscard]] double time() const { return time_; }
+  [[nodiscard]] std::uint64_t steps() const { return steps_; }
+  [[nodiscard]] double dt() const { return settings_.dt; }
+  [[nodiscard]] const ParticleSet<D>& particles() const { return particles_; }
+  [[nodiscard]] const Box<D>& box() const { return box_; }
+  [[nodiscard]] std::size_t neighbour_pairs() const { return list_.pairs().size(); }
+  [[nodiscard]] std::size_t list_builds() const { return list_.builds(); }
+  // Positions wrapped into the box (the engine keeps them unwrapped between list rebuilds).
+  [[nodiscard]] ParticleSet<D> wrapped_particles() const;
+
+  // The state after the last step: forces of the last force evaluation.
+  [[nodiscard]] SoftSample<D> sample() const;
+  [[nodiscard]] const ContactTallies& tallies() const { return tallies_; }
+  void reset_tallies() { tallies_ = {}; }
+  // Total kinetic energy (translational + rotational) in the lab frame and total momentum.
+  [[nodiscard]] double kinetic_energy() const;
+  [[nodiscard]] Vec<D> momentum() const;
+  // Elastic energy stored in the contacts (normal springs; tangential springs).
+  [[nodiscard]] double elastic_energy() const;
+
+  void save(CheckpointWriter& out) const;
+  // Replaces the whole state by a checkpoint written by save() of an engine with the same settings.
+  void restore(const CheckpointReader& in);
+
+private:
+  struct Contact {
+    Vec<D> spring = Vec<D>::Zero();
+    double start = -1.0; // time the contact began; < 0: not touching
+  };
+
+  void rebuild();
+  void compute_forces();
+  template <class Law>
+  void contact_loop(const Law& law);
+
+  ParticleSet<D> particles_;
+  Box<D> box_;
+  SoftSettings settings_;
+  std::variant<LinearLaw, HertzLaw3> law_;
+  double friction_;
+  bool clamp_;
+  NeighbourList<D> list_;
+  std::vector<Contact> contacts_; // parallel to list_.pairs()
+  std::vector<Vec<D>> acceleration_;
+  std::vector<Angular<D>> angular_acceleration_;
+  std::vector<Vec<D>> previous_acceleration_; // of the step before, for the velocity predictor
+  std::vector<Angular<D>> previous_angular_acceleration_;
+  double time_ = 0.0;
+  std::uint64_t steps_ = 0;
+  ContactTallies tallies_;
+
+  // From the last force evaluation, for sample().
+  Mat<D> contact_virial_ = Mat<D>::Zero();
+  Mat<D> enduring_virial_ = Mat<D>::Zero();
+  std::vector<std::uint32_t> contacts_per_particle_;
+  std::size_t touching_ = 0;
+  double normal_elastic_energy_ = 0.0;
+  double tangential_elastic_energy_ = 0.0;
+};
+
+extern template class SoftEngine<2>;
+extern template class SoftEngine<3>;
+
+} // namespace bagnold::soft
