@@ -1,12 +1,16 @@
 // bagnold run CASE.ini [--set section.key=value]... [--out DIR]
-// The case is read, resolved and checked (case file and material) now; the engines that run it land
-// with their own issues, so for now a valid case ends with a clear "not built yet" and exit status 3,
-// and nothing is written.
+// The case is read, resolved and checked (case file, material, packing) before anything runs; the
+// soft engine runs it and writes the results folder. The hard engine lands with its own issue: a
+// valid hard case ends with a clear "not built yet" and exit status 3, and nothing is written.
+#include <cstdio>
+#include <filesystem>
+
 #include <fmt/format.h>
 
 #include "common/errors.hpp"
 #include "common/io/case_file.hpp"
 #include "common/material.hpp"
+#include "engines/soft_particle/soft_run.hpp"
 #include "tools/commands.hpp"
 #include "tools/options.hpp"
 
@@ -33,14 +37,27 @@ int run(const Arguments& args) {
   const auto overrides = vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
   const Case c = read_case(vm["case"].as<std::string>(), overrides);
   check_case_can_run(c);
-  const Material resolved(material_input(c));
-  fmt::print(stderr,
-             "bagnold run: the case is valid ({}D, N = {}, nu = {}, e = {}, realised e = {}{}), but the {} engine is "
-             "not built yet: it lands with its own issue. Nothing was written.\n",
-             c.state.D, c.state.N, *c.state.nu, *c.material.e, resolved.realised_restitution(),
-             resolved.kstar() ? fmt::format(", k* = {}", *resolved.kstar()) : std::string(),
-             to_string(c.engine.type));
-  return exit_not_built;
+  if (c.engine.type == EngineType::hard) {
+    fmt::print(stderr, "bagnold run: the case is valid, but the hard-particle engine is not built yet: it lands with "
+                       "its own issue. Nothing was written.\n");
+    return exit_not_built;
+  }
+  const std::filesystem::path out =
+      vm.count("out") ? std::filesystem::path(vm["out"].as<std::string>())
+                      : std::filesystem::path(vm["case"].as<std::string>()).replace_extension("").concat("-results");
+  soft::RunOptions run_options;
+  run_options.out = out;
+  run_options.warn = [](const std::string& w) { fmt::print(stderr, "bagnold run: warning: {}\n", w); };
+  run_options.progress = [&](const soft::RunProgress& p) {
+    fmt::print(stderr, "\r{} {:.4g} of {:.4g} ({:.0f} %), {:.3g} particle-steps/s, {:.0f} s left   ",
+               c.flow.shear_rate > 0 ? "strain" : "time", p.done, p.total, 100.0 * p.done / p.total,
+               p.particle_steps_per_second, p.seconds_left);
+  };
+  const auto result = soft::run_soft_case(c, run_options);
+  fmt::print(stderr, "\rbagnold run: done, {} steps in {:.1f} s; results in {}\n", result.steps, result.wall_seconds,
+             out.string());
+  std::fputs(result.summary.str().c_str(), stdout);
+  return exit_ok;
 }
 
 } // namespace bagnold::cli

@@ -2,12 +2,17 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
 #include <vector>
 
 #include <catch2/catch.hpp>
+
+#include "common/io/atomic_file.hpp"
+#include "common/io/csv.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 namespace {
 struct Outcome {
@@ -100,14 +105,32 @@ TEST_CASE("bagnold rejects bad input with the option, the value and the range, a
   CHECK_THAT(r.out, Catch::Contains(bad.message));
 }
 
-TEST_CASE("bagnold run checks the case file and the material before saying the engine is not built",
-          "[cli][input]") {
+TEST_CASE("bagnold run runs a soft case into its results folder", "[cli]") {
   const std::string cases = std::string(BAGNOLD_SOURCE_DIR) + "/tests/data/cases/";
-  const auto valid = run_bagnold("run " + cases + "sheared_soft_3d.ini");
-  CHECK(valid.status == 3);
-  CHECK_THAT(valid.out, Catch::Contains("the case is valid") && Catch::Contains("not built yet"));
+  bagnold::test::ScratchDir dir("cli-run");
+  const std::string out = (dir / "run").string();
+  const auto r = run_bagnold("run " + cases + "sheared_soft_3d.ini --set state.N=300 --set run.warmup_strain=0.2 "
+                             "--set run.measure_strain=0.5 --set run.sample_interval=0.02 --set flow.kstar=1e4 "
+                             "--set run.snapshot_interval=0.25 --out " + out);
+  INFO(r.out);
+  REQUIRE(r.status == 0);
+  for (const char* file : {"case.ini", "summary.csv", "timeseries.csv", "snapshots/frame_000000.extxyz"})
+    CHECK(std::filesystem::exists(dir / "run" / file));
+  // The resolved case re-runs as is and records the seed and every override.
+  const std::string resolved = bagnold::read_file(dir / "run" / "case.ini");
+  CHECK_THAT(resolved, Catch::Contains("seed = 42") && Catch::Contains("N = 300") && Catch::Contains("kstar = 10000"));
+  const auto summary = bagnold::read_csv(dir / "run" / "summary.csv");
+  REQUIRE(summary.row_count() == 1);
+  CHECK(summary.at(0, "state").text() == "ok");
+  CHECK(summary.at(0, "tau_bagnold").number() > 0.0);
+  CHECK(summary.at(0, "p_bagnold").number() > 0.0);
+}
+
+TEST_CASE("bagnold run checks the case file, the material and the packing before it runs", "[cli][input]") {
+  const std::string cases = std::string(BAGNOLD_SOURCE_DIR) + "/tests/data/cases/";
   const auto hard = run_bagnold("run " + cases + "cooling_hard_2d.ini");
   CHECK(hard.status == 3);
+  CHECK_THAT(hard.out, Catch::Contains("the case is valid") && Catch::Contains("not built yet"));
   const auto bad = run_bagnold("run " + cases + "sheared_soft_3d.ini --set material.e=3");
   CHECK(bad.status == 2);
   CHECK_THAT(bad.out, Catch::Contains("material.e = 3 is outside the allowed range (0, 1]"));

@@ -1,0 +1,232 @@
+#include "engines/soft_particle/soft_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "common/errors.hpp"
+#include "common/io/results_folder.hpp"
+#include "common/io/snapshot.hpp"
+#include "common/observables/block_average.hpp"
+#include "common/packing.hpp"
+#include "common/random.hpp"
+#include "engines/soft_particle/soft_engine.hpp"
+
+namespace bagnold::soft {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// One named series per observable, block-averaged at the end.
+struct Series {
+  BlockAverager tau, p, n1, n2, temperature, rotational_temperature, coordination, multi, enduring_tau;
+};
+
+// Summary columns in the order of docs/outputs.md; `add` keeps names and values together.
+struct SummaryBuilder {
+  std::vector<std::string> names;
+  CsvRow row;
+  void add(std::string name, CsvCell value) {
+    names.push_back(std::move(name));
+    row.push_back(std::move(value));
+  }
+  void add(const std::string& name, const MeanAndError& m, double scale) {
+    add(name, m.mean * scale);
+    add(name + "_err", m.error * scale);
+  }
+  CsvTable table() && {
+    CsvTable t(std::move(names));
+    t.add_row(std::move(row));
+    return t;
+  }
+};
+
+// Contact time of the lightest pair relative to the reference pair of two diameter-d particles.
+template <int D>
+double fastest_pair_factor(const ParticleSet<D>& p, const Material& m) {
+  double m_min = INFINITY, a_min = INFINITY;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    m_min = std::min(m_min, p.mass[i]);
+    a_min = std::min(a_min, p.radius[i]);
+  }
+  const double mass_ratio = m_min / m.particle_mass();
+  if (m.hertz_law()) return std::pow(mass_ratio, 0.4) * std::pow(0.5 * m.diameter() / a_min, 0.2);
+  return std::sqrt(mass_ratio); // linear law with e per pair: t_c ~ sqrt(m_eff / K)
+}
+
+template <int D>
+RunResult run(const Case& c, const RunOptions& opt) {
+  check_case_can_run(c);
+  const Material material(material_input(c));
+  const double shear_rate = c.flow.shear_rate;
+  const bool sheared = shear_rate > 0.0;
+  const double d = c.material.d;
+
+  Random packing_rng(c.state.seed, 0);
+  InitialState<D> init = make_packing<D>(packing_spec(c), packing_rng, shear_rate);
+  Random velocity_rng(c.state.seed, 1);
+  const double initial_temperature =
+      c.state.temperature.value_or(sheared ? 0.1 * shear_rate * shear_rate * d * d : 1.0);
+  set_maxwellian_velocities(init.particles, velocity_rng, initial_temperature);
+  add_shear_profile(init.particles, init.box);
+
+  const double tc = material.contact_time();
+  const double dt = c.engine.dt_fraction * tc * fastest_pair_factor(init.particles, material);
+  if (c.engine.dt_fraction > 0.05 && opt.warn)
+    opt.warn(fmt::format("engine.dt_fraction = {} is above 0.05: single collisions lose accuracy (docs/collide.md); "
+                         "0.02 is the default",
+                         c.engine.dt_fraction));
+  SoftSettings settings;
+  settings.dt = dt;
+  settings.skin = c.engine.skin * d;
+  settings.enduring_contact_time = 2.0 * tc;
+  const std::size_t n = init.particles.size();
+  SoftEngine<D> engine(std::move(init.particles), init.box, material, settings);
+
+  // Progress is counted in strain with shear, in time without.
+  const double time_per_unit = sheared ? 1.0 / shear_rate : 1.0;
+  const double warmup = sheared ? c.run.warmup_strain.value_or(0.0) : c.run.warmup_time.value_or(0.0);
+  const double measure = sheared ? *c.run.measure_strain : *c.run.measure_time;
+  const double interval = c.run.sample_interval.value_or(std::min(measure / 400.0, sheared ? 0.05 : INFINITY));
+  const std::size_t samples = std::max<std::size_t>(1, static_cast<std::size_t>(std::floor(measure / interval + 1e-9)));
+  if (samples < 20 && opt.warn)
+    opt.warn(fmt::format("only {} samples in the measurement: block errors need at least 20 (lower run.sample_interval)",
+                         samples));
+
+  std::optional<ResultsFolder> folder;
+  if (!opt.out.empty()) folder.emplace(opt.out);
+  const auto start = Clock::now();
+  auto last_report = start;
+  const double total = warmup + measure;
+  auto advance = [&](double target_time) {
+    while (engine.time() < target_time) {
+      engine.step();
+      if ((engine.steps() & 255u) == 0 && opt.progress && seconds_since(last_report) > 1.0) {
+        last_report = Clock::now();
+        const double done = engine.time() / time_per_unit;
+        const double elapsed = seconds_since(start);
+        opt.progress({done, total, static_cast<double>(engine.steps()) * static_cast<double>(n) / elapsed,
+                      elapsed * (total - done) / std::max(done, 1e-300)});
+      }
+    }
+  };
+
+  advance(warmup * time_per_unit);
+  engine.reset_tallies();
+  const double measure_start = engine.time();
+  Series series;
+  const double bagnold = sheared ? material.bagnold_stress_scale() : NAN;
+  const double temperature_scale = sheared ? shear_rate * shear_rate * d * d : NAN;
+  std::optional<TimeSeriesWriter> timeseries;
+  if (folder)
+    timeseries.emplace(folder->time_series({sheared ? "strain" : "time", "tau_bagnold", "p_bagnold", "t_bagnold",
+                                            "coordination", "pressure", "shear_stress", "temperature"}));
+  std::size_t snapshot = 0;
+  double next_snapshot = c.run.snapshot_interval > 0 ? warmup : INFINITY;
+  for (std::size_t k = 1; k <= samples; ++k) {
+    advance((warmup + static_cast<double>(k) * interval) * time_per_unit);
+    const SoftSample<D> s = engine.sample();
+    const double tau = s.stress.shear_stress();
+    const double p = s.stress.pressure();
+    series.tau.add(tau);
+    series.p.add(p);
+    series.n1.add(s.stress.first_normal_difference());
+    series.n2.add(s.stress.second_normal_difference());
+    series.temperature.add(s.translational_temperature);
+    series.rotational_temperature.add(s.rotational_temperature);
+    series.coordination.add(s.contacts.coordination);
+    series.multi.add(s.contacts.multi_contact_fraction);
+    series.enduring_tau.add(-0.5 * (s.enduring_contact(0, 1) + s.enduring_contact(1, 0)));
+    const double progress = engine.time() / time_per_unit;
+    if (timeseries) {
+      timeseries->append({progress, tau / bagnold, p / bagnold, s.translational_temperature / temperature_scale,
+                          s.contacts.coordination, p, tau, s.translational_temperature});
+      if (k % 100 == 0) timeseries->flush();
+    }
+    if (folder && progress + 1e-12 >= next_snapshot) {
+      write_extxyz(folder->snapshot_path(snapshot++, "extxyz"), engine.wrapped_particles(), engine.box(), engine.time());
+      next_snapshot += c.run.snapshot_interval;
+    }
+  }
+  if (timeseries) timeseries->flush();
+  const double measured_time = engine.time() - measure_start;
+  const double wall = seconds_since(start);
+
+  // Summary.
+  const ContactTallies& tally = engine.tallies();
+  const double volume = engine.box().volume();
+  const double collision_rate = 2.0 * static_cast<double>(tally.new_contacts) / (static_cast<double>(n) * measured_time);
+  const double elastic = material.elastic_stress_scale();
+  const auto tau = series.tau.result(), p = series.p.result();
+  const double mu_eff = tau.mean / p.mean;
+  const double mu_eff_err = std::abs(mu_eff) * std::hypot(tau.error / tau.mean, p.error / p.mean);
+  const double dissipation_rate = (tally.normal_dissipation + tally.tangential_dissipation) / (volume * measured_time);
+  double total_mass = 0.0;
+  for (double m : engine.particles().mass) total_mass += m;
+
+  SummaryBuilder b;
+  b.add("state", "ok");
+  b.add("engine", "soft");
+  b.add("dimension", static_cast<long long>(D));
+  b.add("n", static_cast<unsigned long long>(n));
+  b.add("nu", *c.state.nu);
+  b.add("seed", static_cast<unsigned long long>(c.state.seed));
+  b.add("e", *c.material.e);
+  b.add("e_realised", material.realised_restitution());
+  b.add("mu", c.material.mu);
+  b.add("kstar", material.kstar().value_or(NAN));
+  b.add("stiffness", material.stiffness());
+  b.add("tc", tc);
+  b.add("dt", dt);
+  b.add("steps", static_cast<unsigned long long>(engine.steps()));
+  b.add("tau_bagnold", tau, 1.0 / bagnold);
+  b.add("p_bagnold", p, 1.0 / bagnold);
+  b.add("tau_elastic", tau, 1.0 / elastic);
+  b.add("p_elastic", p, 1.0 / elastic);
+  b.add("mu_eff", mu_eff);
+  b.add("mu_eff_err", mu_eff_err);
+  b.add("t_bagnold", series.temperature.result(), 1.0 / temperature_scale);
+  b.add("t_rot_bagnold", series.rotational_temperature.result(), 1.0 / temperature_scale);
+  b.add("n1_bagnold", series.n1.result(), 1.0 / bagnold);
+  b.add("n2_bagnold", series.n2.result(), 1.0 / bagnold);
+  b.add("coordination", series.coordination.result(), 1.0);
+  b.add("multi_contact_fraction", series.multi.result(), 1.0);
+  b.add("collision_rate", collision_rate);
+  b.add("tc_omega", tc * collision_rate);
+  b.add("mean_contact_time_over_tc",
+        tally.ended_contacts ? tally.duration_sum / static_cast<double>(tally.ended_contacts) / tc : NAN);
+  b.add("enduring_stress_fraction", series.enduring_tau.result().mean / tau.mean);
+  b.add("dissipation_balance", sheared ? dissipation_rate / (tau.mean * shear_rate) : NAN);
+  const auto temperature = series.temperature.result();
+  b.add("compressibility", sheared ? NAN : p.mean * volume / (static_cast<double>(n) * (total_mass / n) * temperature.mean));
+  b.add("temperature", temperature.mean);
+  b.add("wall_seconds", wall);
+  b.add("particle_steps_per_second", static_cast<double>(engine.steps()) * static_cast<double>(n) / wall);
+
+  RunResult result;
+  result.summary = std::move(b).table();
+  result.steps = engine.steps();
+  result.wall_seconds = wall;
+  if (folder) {
+    folder->write_case(c);
+    folder->write_summary(result.summary);
+  }
+  return result;
+}
+} // namespace
+
+RunResult run_soft_case(const Case& c, const RunOptions& options) {
+  if (c.engine.type != EngineType::soft)
+    throw InputError("engine.type = hard: this case is for the hard-particle engine, not the soft one");
+  return c.state.D == 2 ? run<2>(c, options) : run<3>(c, options);
+}
+
+} // namespace bagnold::soft
