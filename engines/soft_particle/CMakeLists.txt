@@ -4,6 +4,7 @@ add_library(bagnold_soft
   soft_engine.cpp
   pair_collision.cpp
   soft_run.cpp
+  soft_checkpoint.cpp
 )
 add_library(bagnold::soft ALIAS bagnold_soft)
 target_link_libraries(bagnold_soft PUBLIC bagnold::common PRIVATE bagnold_warnings)

@@ -1,2 +1,3 @@
 # Tests of the soft-particle engine.
 bagnold_unit_test(soft_collisions LIBRARIES bagnold::soft)
+bagnold_unit_test(soft_engine LIBRARIES bagnold::soft)

@@ -1,0 +1,181 @@
+// SoftEngine::save / restore: the complete state, so that a restored engine continues bit for bit.
+// Positions are saved unwrapped, with the neighbour list that refers to them, the acceleration
+// history of the velocity predictor, every contact's tangential spring and the tallies.
+#include <fmt/format.h>
+
+#include "common/errors.hpp"
+#include "engines/soft_particle/soft_engine.hpp"
+
+namespace bagnold::soft {
+
+namespace {
+template <int D>
+std::vector<double> flatten(const std::vector<Vec<D>>& v) {
+  std::vector<double> out;
+  out.reserve(v.size() * D);
+  for (const auto& x : v)
+    for (int k = 0; k < D; ++k) out.push_back(x[k]);
+  return out;
+}
+
+
+template <int D>
+std::vector<Vec<D>> unflatten(const CheckpointReader& in, const std::string& name, std::size_t count) {
+  const std::vector<double> flat = in.get_f64s(name);
+  if (flat.size() != count * D)
+    in.fail(fmt::format("section {} has {} values, expected {}", name, flat.size(), count * D));
+  std::vector<Vec<D>> out(count);
+  for (std::size_t i = 0; i < count; ++i)
+    for (int k = 0; k < D; ++k) out[i][k] = flat[i * D + k];
+  return out;
+}
+
+template <int D>
+std::vector<double> flatten_angular(const std::vector<Angular<D>>& v) {
+  if constexpr (D == 2) return v;
+  else return flatten<3>(v);
+}
+
+template <int D>
+std::vector<Angular<D>> unflatten_angular(const CheckpointReader& in, const std::string& name, std::size_t count) {
+  if constexpr (D == 2) {
+    std::vector<double> flat = in.get_f64s(name);
+    if (flat.size() != count) in.fail(fmt::format("section {} has {} values, expected {}", name, flat.size(), count));
+    return flat;
+  } else {
+    return unflatten<3>(in, name, count);
+  }
+}
+
+template <int D>
+std::vector<double> flatten_matrix(const Mat<D>& m) {
+  return std::vector<double>(m.data(), m.data() + D * D);
+}
+
+template <int D>
+Mat<D> unflatten_matrix(const CheckpointReader& in, const std::string& name) {
+  const std::vector<double> flat = in.get_f64s(name);
+  if (flat.size() != D * D) in.fail(fmt::format("section {} has {} values, expected {}", name, flat.size(), D * D));
+  Mat<D> m;
+  for (int k = 0; k < D * D; ++k) m.data()[k] = flat[k];
+  return m;
+}
+} // namespace
+
+template <int D>
+void SoftEngine<D>::save(CheckpointWriter& out) const {
+  save_particles(out, particles_, "soft.particles");
+  save_box(out, box_, "soft.box");
+  out.put_f64("soft.time", time_);
+  out.put_u64("soft.steps", steps_);
+  out.put_f64("soft.dt", settings_.dt);
+  out.put_f64s("soft.acceleration", flatten<D>(acceleration_));
+  out.put_f64s("soft.previous_acceleration", flatten<D>(previous_acceleration_));
+  out.put_f64s("soft.angular_acceleration", flatten_angular<D>(angular_acceleration_));
+  out.put_f64s("soft.previous_angular_acceleration", flatten_angular<D>(previous_angular_acceleration_));
+
+  const auto list = list_.state();
+  std::vector<std::uint64_t> pair_ids;
+  std::vector<double> shifts, springs, starts;
+  for (std::size_t k = 0; k < list.pairs.size(); ++k) {
+    const auto& pair = list.pairs[k];
+    pair_ids.push_back(pair.i);
+    pair_ids.push_back(pair.j);
+    pair_ids.push_back(static_cast<std::uint64_t>(pair.image_y + 1));
+    for (int c = 0; c < D; ++c) shifts.push_back(pair.base_shift[c]);
+    for (int c = 0; c < D; ++c) springs.push_back(contacts_[k].spring[c]);
+    starts.push_back(contacts_[k].start);
+  }
+  out.put_u64s("soft.list.pairs", pair_ids);
+  out.put_f64s("soft.list.shifts", shifts);
+  out.put_f64s("soft.list.displacement", flatten<D>(list.displacement));
+  out.put_f64("soft.list.max_displacement2", list.max_displacement2);
+  out.put_f64("soft.list.build_time", list.build_time);
+  out.put_u64("soft.list.builds", list.builds);
+  out.put_f64s("soft.contacts.spring", springs);
+  out.put_f64s("soft.contacts.start", starts);
+
+  out.put_u64s("soft.tallies.counts", std::vector<std::uint64_t>{tallies_.new_contacts, tallies_.ended_contacts});
+  out.put_f64s("soft.tallies.sums", std::vector<double>{tallies_.duration_sum, tallies_.duration_sum2,
+                                                         tallies_.normal_dissipation, tallies_.tangential_dissipation});
+  out.put_f64s("soft.sample.contact_virial", flatten_matrix<D>(contact_virial_));
+  out.put_f64s("soft.sample.enduring_virial", flatten_matrix<D>(enduring_virial_));
+  out.put_u64s("soft.sample.contacts_per_particle",
+               std::vector<std::uint64_t>(contacts_per_particle_.begin(), contacts_per_particle_.end()));
+  out.put_u64("soft.sample.touching", touching_);
+  out.put_f64s("soft.sample.elastic_energy", std::vector<double>{normal_elastic_energy_, tangential_elastic_energy_});
+}
+
+template <int D>
+void SoftEngine<D>::restore(const CheckpointReader& in) {
+  ParticleSet<D> particles;
+  load_particles(in, particles, "soft.particles");
+  Box<D> box = load_box<D>(in, "soft.box");
+  const double dt = in.get_f64("soft.dt");
+  if (dt != settings_.dt)
+    in.fail(fmt::format("the checkpoint was written with time step {}, this run uses {}", dt, settings_.dt));
+  const std::size_t n = particles.size();
+
+  typename NeighbourList<D>::State list;
+  const auto ids = in.get_u64s("soft.list.pairs");
+  const auto shifts = in.get_f64s("soft.list.shifts");
+  const auto springs = in.get_f64s("soft.contacts.spring");
+  const auto starts = in.get_f64s("soft.contacts.start");
+  const std::size_t pairs = starts.size();
+  if (ids.size() != 3 * pairs || shifts.size() != D * pairs || springs.size() != D * pairs)
+    in.fail("the neighbour-list sections disagree in length");
+  std::vector<Contact> contacts(pairs);
+  for (std::size_t k = 0; k < pairs; ++k) {
+    if (ids[3 * k] >= n || ids[3 * k + 1] >= n || ids[3 * k + 2] > 2)
+      in.fail(fmt::format("neighbour pair {} refers to particle {} of {}", k, std::max(ids[3 * k], ids[3 * k + 1]), n));
+    NeighbourPair<D> p{static_cast<std::uint32_t>(ids[3 * k]), static_cast<std::uint32_t>(ids[3 * k + 1]),
+                       static_cast<int>(ids[3 * k + 2]) - 1, Vec<D>::Zero()};
+    for (int c = 0; c < D; ++c) {
+      p.base_shift[c] = shifts[D * k + c];
+      contacts[k].spring[c] = springs[D * k + c];
+    }
+    contacts[k].start = starts[k];
+    list.pairs.push_back(p);
+  }
+  list.displacement = unflatten<D>(in, "soft.list.displacement", n);
+  list.max_displacement2 = in.get_f64("soft.list.max_displacement2");
+  list.build_time = in.get_f64("soft.list.build_time");
+  list.builds = in.get_u64("soft.list.builds");
+
+  auto acceleration = unflatten<D>(in, "soft.acceleration", n);
+  auto previous = unflatten<D>(in, "soft.previous_acceleration", n);
+  auto angular = unflatten_angular<D>(in, "soft.angular_acceleration", n);
+  auto previous_angular = unflatten_angular<D>(in, "soft.previous_angular_acceleration", n);
+  const auto counts = in.get_u64s("soft.tallies.counts");
+  const auto sums = in.get_f64s("soft.tallies.sums");
+  const auto per_particle = in.get_u64s("soft.sample.contacts_per_particle");
+  const auto energies = in.get_f64s("soft.sample.elastic_energy");
+  if (counts.size() != 2 || sums.size() != 4 || per_particle.size() != n || energies.size() != 2)
+    in.fail("the tally sections have the wrong length");
+
+  // Everything read and checked: now replace the state.
+  particles_ = std::move(particles);
+  box_ = box;
+  time_ = in.get_f64("soft.time");
+  steps_ = in.get_u64("soft.steps");
+  list_.set_state(std::move(list));
+  contacts_ = std::move(contacts);
+  acceleration_ = std::move(acceleration);
+  previous_acceleration_ = std::move(previous);
+  angular_acceleration_ = std::move(angular);
+  previous_angular_acceleration_ = std::move(previous_angular);
+  tallies_ = {counts[0], counts[1], sums[0], sums[1], sums[2], sums[3]};
+  contact_virial_ = unflatten_matrix<D>(in, "soft.sample.contact_virial");
+  enduring_virial_ = unflatten_matrix<D>(in, "soft.sample.enduring_virial");
+  contacts_per_particle_.assign(per_particle.begin(), per_particle.end());
+  touching_ = in.get_u64("soft.sample.touching");
+  normal_elastic_energy_ = energies[0];
+  tangential_elastic_energy_ = energies[1];
+}
+
+template void SoftEngine<2>::save(CheckpointWriter&) const;
+template void SoftEngine<3>::save(CheckpointWriter&) const;
+template void SoftEngine<2>::restore(const CheckpointReader&);
+template void SoftEngine<3>::restore(const CheckpointReader&);
+
+} // namespace bagnold::soft

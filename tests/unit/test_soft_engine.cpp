@@ -1,0 +1,209 @@
+// The soft engine on many particles: restart, conservation, Lees-Edwards consistency.
+#include <cmath>
+
+#include <catch2/catch.hpp>
+
+#include "common/io/checkpoint.hpp"
+#include "common/packing.hpp"
+#include "common/random.hpp"
+#include "engines/soft_particle/soft_engine.hpp"
+
+using namespace bagnold;
+using soft::SoftEngine;
+using soft::SoftSettings;
+
+namespace {
+struct Setup {
+  double nu = 0.5, e = 0.7, mu = 0.5, kstar = 1e4, shear_rate = 1.0, temperature = 0.1, dt_fraction = 0.02;
+  std::size_t N = 300;
+  std::uint64_t seed = 3;
+};
+
+Material material_of(const Setup& s, int dimension) {
+  MaterialInput in;
+  in.dimension = dimension;
+  in.restitution = s.e;
+  in.friction = s.mu;
+  in.shear_rate = s.shear_rate;
+  if (s.shear_rate > 0) in.kstar = s.kstar;
+  else in.stiffness = s.kstar;
+  return Material(in);
+}
+
+template <int D>
+InitialState<D> initial_state(const Setup& s) {
+  Random rng(s.seed);
+  auto state = make_packing<D>({s.N, s.nu}, rng, s.shear_rate);
+  Random velocities(s.seed, 1);
+  set_maxwellian_velocities(state.particles, velocities, s.temperature);
+  add_shear_profile(state.particles, state.box);
+  return state;
+}
+
+template <int D>
+SoftEngine<D> make_engine(const Setup& s, InitialState<D> state) {
+  const Material m = material_of(s, D);
+  SoftSettings settings;
+  settings.dt = s.dt_fraction * m.contact_time();
+  settings.skin = 0.2;
+  settings.enduring_contact_time = 2 * m.contact_time();
+  return SoftEngine<D>(std::move(state.particles), state.box, m, settings);
+}
+
+template <int D>
+bool identical(const ParticleSet<D>& a, const ParticleSet<D>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a.position[i] != b.position[i] || a.velocity[i] != b.velocity[i] || a.spin[i] != b.spin[i]) return false;
+  return true;
+}
+} // namespace
+
+TEMPLATE_TEST_CASE_SIG("2n steps equal n steps, a checkpoint, a restore and n steps, bit for bit", "[soft][checkpoint]",
+                       ((int D), D), 2, 3) {
+  const Setup s;
+  auto straight = make_engine<D>(s, initial_state<D>(s));
+  auto first = make_engine<D>(s, initial_state<D>(s));
+  const int n = 1500; // several list rebuilds and Lees-Edwards crossings
+  for (int k = 0; k < n; ++k) {
+    straight.step();
+    first.step();
+  }
+  CheckpointWriter out;
+  first.save(out);
+  const auto in = CheckpointReader::from_bytes(out.bytes(), "test");
+  Setup other = s;
+  other.seed = 99; // a different state, entirely replaced by the restore
+  auto restored = make_engine<D>(other, initial_state<D>(other));
+  restored.restore(in);
+  for (int k = 0; k < n; ++k) {
+    straight.step();
+    restored.step();
+  }
+  CHECK(straight.list_builds() > 3);
+  CHECK(restored.time() == straight.time());
+  CHECK(restored.steps() == straight.steps());
+  CHECK(restored.box().offset() == straight.box().offset());
+  CHECK(identical(restored.particles(), straight.particles()));
+  CHECK(restored.tallies().new_contacts == straight.tallies().new_contacts);
+  CHECK(restored.sample().stress.total() == straight.sample().stress.total());
+}
+
+TEST_CASE("a checkpoint of another time step is refused", "[soft][checkpoint][input]") {
+  Setup s;
+  auto a = make_engine<3>(s, initial_state<3>(s));
+  CheckpointWriter out;
+  a.save(out);
+  s.dt_fraction = 0.01;
+  auto b = make_engine<3>(s, initial_state<3>(s));
+  REQUIRE_THROWS_WITH(b.restore(CheckpointReader::from_bytes(out.bytes(), "ckpt")), Catch::Contains("time step"));
+}
+
+TEMPLATE_TEST_CASE_SIG("elastic frictionless spheres conserve energy to O(dt^2) and momentum to round-off",
+                       "[soft][conservation]", ((int D), D), 2, 3) {
+  Setup s;
+  s.e = 1.0;
+  s.mu = 0.0;
+  s.shear_rate = 0.0;
+  s.kstar = 1e4; // K without shear
+  s.nu = 0.4;
+  s.temperature = 1.0;
+  double drift[3];
+  const double fractions[3] = {0.04, 0.02, 0.01};
+  for (int k = 0; k < 3; ++k) {
+    s.dt_fraction = fractions[k];
+    auto engine = make_engine<D>(s, initial_state<D>(s));
+    const double e0 = engine.kinetic_energy() + engine.elastic_energy();
+    double worst = 0.0;
+    while (engine.time() < 2.0) {
+      engine.step();
+      worst = std::max(worst, std::abs(engine.kinetic_energy() + engine.elastic_energy() - e0) / e0);
+      REQUIRE(engine.momentum().norm() < 1e-11 * std::sqrt(2 * engine.kinetic_energy() * s.N));
+    }
+    drift[k] = worst;
+  }
+  INFO("energy error " << drift[0] << " at dt = t_c/25, " << drift[1] << " at t_c/50, " << drift[2] << " at t_c/100");
+  // Below a bound that shrinks as dt^2: |dE|/E < 0.5 (dt/t_c)^2 at every dt (measured 0.14-0.43 of
+  // it). A 4 times smaller step gives an error 9.7 (2D) and 23 (3D) times smaller; at least 8 is required.
+  for (int k = 0; k < 3; ++k) CHECK(drift[k] < 0.5 * fractions[k] * fractions[k]);
+  CHECK(drift[0] / drift[2] > 8.0);
+}
+
+TEMPLATE_TEST_CASE_SIG("a dissipative frictional sheared flow conserves momentum to round-off", "[soft][conservation]",
+                       ((int D), D), 2, 3) {
+  const Setup s;
+  auto engine = make_engine<D>(s, initial_state<D>(s));
+  // Momentum is invariant under Lees-Edwards wrapping only up to image shifts: compare peculiar totals.
+  auto peculiar_momentum = [&] {
+    Vec<D> m = Vec<D>::Zero();
+    const auto& p = engine.particles();
+    for (std::size_t i = 0; i < p.size(); ++i) m += p.mass[i] * engine.box().peculiar_velocity(p.position[i], p.velocity[i]);
+    return m;
+  };
+  const Vec<D> before = peculiar_momentum();
+  for (int k = 0; k < 3000; ++k) engine.step();
+  // Contact forces cancel pairwise; the only drift is round-off.
+  CHECK((peculiar_momentum() - before).norm() < 1e-10);
+}
+
+TEMPLATE_TEST_CASE_SIG("a long sheared run keeps every particle, a linear profile and only physical overlaps",
+                       "[soft][lees-edwards]", ((int D), D), 2, 3) {
+  Setup s;
+  s.nu = 0.4;
+  s.e = 0.9;
+  auto engine = make_engine<D>(s, initial_state<D>(s));
+  const double L = engine.box().length(1);
+  const int bins = 4;
+  std::vector<double> sum(bins, 0.0), count(bins, 0.0);
+  double deepest = 0.0;
+  while (engine.time() < 20.0) { // strain 20: the images have slid past each other several times
+    for (int k = 0; k < 200; ++k) engine.step();
+    const ParticleSet<D> p = engine.wrapped_particles();
+    REQUIRE(p.size() == s.N);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      REQUIRE(engine.box().contains(p.position[i]));
+      const int b = std::min(bins - 1, static_cast<int>((p.position[i].y() / L + 0.5) * bins));
+      sum[b] += p.velocity[i].x();
+      count[b] += 1;
+      for (std::size_t j = i + 1; j < p.size(); ++j) {
+        const double gap = engine.box().separation(p.position[i], p.position[j]).r.norm() - p.radius[i] - p.radius[j];
+        deepest = std::max(deepest, -gap);
+      }
+    }
+  }
+  // The mean flow follows u_x = gammadot y: bin centres at y = (b + 1/2) L / bins - L/2.
+  for (int b = 0; b < bins; ++b) {
+    const double y = (b + 0.5) * L / bins - 0.5 * L;
+    INFO("bin " << b << ": <v_x> = " << sum[b] / count[b] << ", gammadot y = " << y);
+    CHECK(sum[b] / count[b] == Approx(s.shear_rate * y).margin(0.1 * s.shear_rate * L / bins));
+  }
+  // Overlaps stay physical: a fraction of a diameter at k* = 1e4 (collisions at ~gammadot d press ~ v/omega).
+  CHECK(deepest < 0.05);
+}
+
+TEMPLATE_TEST_CASE_SIG("where the box is cut does not matter: a shifted origin gives the same flow", "[soft][lees-edwards]",
+                       ((int D), D), 2, 3) {
+  const Setup s;
+  auto state = initial_state<D>(s);
+  auto shifted = state;
+  // Move the origin by a fraction of the box in every direction; a Galilean boost by gammadot dy keeps
+  // every peculiar velocity, wrapping keeps every particle the same physical image.
+  Vec<D> shift;
+  for (int k = 0; k < D; ++k) shift[k] = (0.31 + 0.1 * k) * state.box.length(k);
+  for (std::size_t i = 0; i < shifted.particles.size(); ++i) {
+    shifted.particles.position[i] += shift;
+    shifted.particles.velocity[i].x() += s.shear_rate * shift.y();
+    shifted.box.wrap(shifted.particles.position[i], shifted.particles.velocity[i]);
+  }
+  auto a = make_engine<D>(s, state);
+  auto b = make_engine<D>(s, shifted);
+  for (int k = 0; k < 1000; ++k) {
+    a.step();
+    b.step();
+  }
+  const auto sa = a.sample(), sb = b.sample();
+  // Same trajectory up to round-off (the run is short enough that chaos has not amplified it).
+  CHECK((sa.stress.total() - sb.stress.total()).norm() < 1e-8 * sa.stress.total().norm());
+  CHECK(sa.translational_temperature == Approx(sb.translational_temperature).epsilon(1e-8));
+  CHECK(sa.contacts.contacts == sb.contacts.contacts);
+}
