@@ -1,6 +1,14 @@
-// bagnold study and bagnold bench: their engines and runner have not landed yet. They exist so that
-// scripts and users meet a clear message (and a distinct exit status) rather than an unknown command.
+// bagnold study (the runner has not landed yet: a clear message and exit status 3) and bagnold bench
+// (soft: throughput of the soft engine; hard: not built yet).
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+
 #include <fmt/format.h>
+
+#include "common/errors.hpp"
+#include "common/io/csv.hpp"
+#include "engines/soft_particle/soft_bench.hpp"
 
 #include "tools/commands.hpp"
 #include "tools/options.hpp"
@@ -37,12 +45,20 @@ int study(const Arguments& args) {
 int bench(const Arguments& args) {
   po::options_description options(
       "bagnold bench soft|hard [options]\n\n"
-      "Throughput of an engine on a standard sheared case: particle-steps per second (soft) or\n"
-      "collisions and events per second (hard). NOT BUILT YET: it needs the engines.\n\noptions");
+      "Throughput of an engine on a standard sheared case. soft: particle-steps per second (N x steps /\n"
+      "wall time of the stepping loop, after an untimed warm-up) for a sheared packing at nu with\n"
+      "e = 0.7, mu = 0.5, Ks/K = 2/7, dt = t_c/50, skin 0.2 d unless set. hard: not built yet.\n\noptions");
   options.add_options()("help,h", "show this help")("engine", po::value<std::string>(), "soft | hard")(
-      "N", po::value<long>(), "particles")("nu", po::value<double>(), "solid fraction")(
-      "kstar", po::value<double>(), "stiffness k* (soft)")("steps", po::value<long>(), "time steps (soft)")(
-      "e", po::value<double>(), "restitution (hard)")("shear", "impose Lees-Edwards shear (hard)");
+      "N", po::value<long>()->default_value(2000), "particles")(
+      "nu", po::value<double>()->default_value(0.55), "solid fraction")(
+      "kstar", po::value<double>()->default_value(1e5), "stiffness k*")(
+      "steps", po::value<long>()->default_value(2000), "timed steps")(
+      "warmup-steps", po::value<long>()->default_value(500), "untimed steps first")(
+      "e", po::value<double>()->default_value(0.7), "restitution")(
+      "mu", po::value<double>()->default_value(0.5), "friction")(
+      "dimension", po::value<int>()->default_value(3), "2 or 3")(
+      "seed", po::value<std::uint64_t>()->default_value(1), "seed of the packing")(
+      "shear", "impose Lees-Edwards shear (hard)");
   po::positional_options_description positional;
   positional.add("engine", 1);
   const auto vm = parse_options(args, options, positional);
@@ -50,7 +66,32 @@ int bench(const Arguments& args) {
     print_help(options);
     return exit_ok;
   }
-  return not_built("bench", "the soft- and hard-particle engine issues");
+  const std::string engine = vm.count("engine") ? vm["engine"].as<std::string>() : "";
+  if (engine == "hard") return not_built("bench hard", "the hard-particle engine issue");
+  if (engine != "soft") fail_input("engine", engine, "soft or hard (bagnold bench soft|hard)");
+  soft::BenchSpec spec;
+  spec.dimension = vm["dimension"].as<int>();
+  if (spec.dimension != 2 && spec.dimension != 3)
+    throw InputError(fmt::format("--dimension = {} is invalid: expected 2 or 3", spec.dimension));
+  const long n = vm["N"].as<long>();
+  if (n < 2) throw InputError(fmt::format("--N = {} is outside the allowed range [2, inf)", n));
+  spec.N = static_cast<std::size_t>(n);
+  spec.nu = vm["nu"].as<double>();
+  spec.kstar = vm["kstar"].as<double>();
+  spec.steps = vm["steps"].as<long>();
+  spec.warmup_steps = std::max(0L, vm["warmup-steps"].as<long>());
+  spec.e = vm["e"].as<double>();
+  spec.mu = vm["mu"].as<double>();
+  spec.seed = vm["seed"].as<std::uint64_t>();
+  const auto r = soft::bench_soft(spec);
+  CsvTable table({"engine", "dimension", "n", "nu", "kstar", "steps", "seconds", "particle_steps_per_second",
+                  "pairs_per_particle", "contacts_per_particle", "list_builds", "bytes_per_particle"});
+  table.add_row({"soft", static_cast<long long>(spec.dimension), static_cast<unsigned long long>(spec.N), spec.nu,
+                 spec.kstar, static_cast<long long>(spec.steps), r.seconds, r.particle_steps_per_second,
+                 r.pairs_per_particle, r.contacts_per_particle, static_cast<unsigned long long>(r.list_builds),
+                 r.bytes_per_particle});
+  std::fputs(table.str().c_str(), stdout);
+  return exit_ok;
 }
 
 } // namespace bagnold::cli

@@ -5,6 +5,7 @@ add_library(bagnold_soft
   pair_collision.cpp
   soft_run.cpp
   soft_checkpoint.cpp
+  soft_bench.cpp
 )
 add_library(bagnold::soft ALIAS bagnold_soft)
 target_link_libraries(bagnold_soft PUBLIC bagnold::common PRIVATE bagnold_warnings)

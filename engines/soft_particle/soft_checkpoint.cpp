@@ -103,6 +103,7 @@ void SoftEngine<D>::save(CheckpointWriter& out) const {
   out.put_u64s("soft.sample.contacts_per_particle",
                std::vector<std::uint64_t>(contacts_per_particle_.begin(), contacts_per_particle_.end()));
   out.put_u64("soft.sample.touching", touching_);
+  out.put_u64("soft.sample.observed", observed_ ? 1 : 0);
   out.put_f64s("soft.sample.elastic_energy", std::vector<double>{normal_elastic_energy_, tangential_elastic_energy_});
 }
 
@@ -169,6 +170,7 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   enduring_virial_ = unflatten_matrix<D>(in, "soft.sample.enduring_virial");
   contacts_per_particle_.assign(per_particle.begin(), per_particle.end());
   touching_ = in.get_u64("soft.sample.touching");
+  observed_ = in.get_u64("soft.sample.observed") == 1;
   normal_elastic_energy_ = energies[0];
   tangential_elastic_energy_ = energies[1];
 }

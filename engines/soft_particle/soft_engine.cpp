@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "common/errors.hpp"
 #include "common/observables/temperature.hpp"
@@ -37,6 +38,7 @@ SoftEngine<D>::SoftEngine(ParticleSet<D> particles, Box<D> box, const Material& 
   previous_angular_acceleration_.assign(n, angular_zero<D>());
   contacts_per_particle_.assign(n, 0);
   rebuild();
+  observe_ = true;
   compute_forces();
   // The state starts at rest in time: no acceleration history to extrapolate from.
   previous_acceleration_ = acceleration_;
@@ -63,7 +65,8 @@ void SoftEngine<D>::rebuild() {
 }
 
 template <int D>
-void SoftEngine<D>::step() {
+void SoftEngine<D>::step(bool observe) {
+  observe_ = observe;
   const double dt = settings_.dt;
   const double half = 0.5 * dt;
   const double shear_rate = box_.shear_rate();
@@ -90,7 +93,7 @@ void SoftEngine<D>::step() {
 
 template <int D>
 void SoftEngine<D>::advance_to(double t) {
-  while (time_ < t) step();
+  while (time_ < t) step(time_ + settings_.dt >= t);
 }
 
 template <int D>
@@ -107,11 +110,17 @@ void SoftEngine<D>::contact_loop(const Law& law) {
   const double half = 0.5 * dt;
   // Forces accumulate here and become accelerations at the end; the predicted velocities use the
   // previous accelerations, which are still in acceleration_ until then.
-  std::vector<Vec<D>> force(n, Vec<D>::Zero());
-  std::vector<Angular<D>> torque(n, angular_zero<D>());
-  contact_virial_.setZero();
-  enduring_virial_.setZero();
-  std::fill(contacts_per_particle_.begin(), contacts_per_particle_.end(), 0u);
+  auto& force = force_;
+  auto& torque = torque_;
+  force.assign(n, Vec<D>::Zero());
+  torque.assign(n, angular_zero<D>());
+  const bool observe = observe_;
+  if (observe) {
+    contact_virial_.setZero();
+    enduring_virial_.setZero();
+    std::fill(contacts_per_particle_.begin(), contacts_per_particle_.end(), 0u);
+  }
+  observed_ = observe;
   touching_ = 0;
   normal_elastic_energy_ = 0.0;
   tangential_elastic_energy_ = 0.0;
@@ -122,11 +131,22 @@ void SoftEngine<D>::contact_loop(const Law& law) {
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const auto& pair = pairs[k];
     const std::size_t i = pair.i, j = pair.j;
-    Vec<D> r = p.position[i] - p.position[j] - pair.base_shift;
-    r.x() -= pair.image_y * growth;
+    // Most listed pairs do not touch: test that in scalars first (cheap, and no temporaries that
+    // defeat store forwarding).
+    const double* xi = p.position[i].data();
+    const double* xj = p.position[j].data();
+    const double* shift = pair.base_shift.data();
+    double r_c[D];
+    r_c[0] = xi[0] - xj[0] - shift[0] - pair.image_y * growth;
+    double dist2 = r_c[0] * r_c[0];
+    for (int a = 1; a < D; ++a) {
+      r_c[a] = xi[a] - xj[a] - shift[a];
+      dist2 += r_c[a] * r_c[a];
+    }
     const double reach = p.radius[i] + p.radius[j];
-    const double dist2 = r.squaredNorm();
     Contact& c = contacts_[k];
+    if (dist2 >= reach * reach && c.start < 0.0) continue;
+    const Vec<D> r = Eigen::Map<const Vec<D>>(r_c);
     if (dist2 >= reach * reach) {
       if (c.start >= 0.0) { // the contact ended during this step: interpolate the instant of release
         const double dist = std::sqrt(dist2);
@@ -200,11 +220,13 @@ void SoftEngine<D>::contact_loop(const Law& law) {
     torque[j] += arm_j * tau;
 
     // Observables of this evaluation.
-    const Mat<D> virial = r * f.transpose();
-    contact_virial_ += virial;
-    if (time_ - c.start > settings_.enduring_contact_time) enduring_virial_ += virial;
-    ++contacts_per_particle_[i];
-    ++contacts_per_particle_[j];
+    if (observe) {
+      const Mat<D> virial = r * f.transpose();
+      contact_virial_ += virial;
+      if (time_ - c.start > settings_.enduring_contact_time) enduring_virial_ += virial;
+      ++contacts_per_particle_[i];
+      ++contacts_per_particle_[j];
+    }
     ++touching_;
     normal_elastic_energy_ += response.energy;
     tangential_elastic_energy_ += spring_energy;
@@ -221,6 +243,7 @@ void SoftEngine<D>::contact_loop(const Law& law) {
 
 template <int D>
 SoftSample<D> SoftEngine<D>::sample() const {
+  if (!observed_) throw std::logic_error("SoftEngine::sample() needs the last step to be step(true) or advance_to()");
   SoftSample<D> s;
   StressAccumulator<D> acc;
   for (std::size_t i = 0; i < particles_.size(); ++i)

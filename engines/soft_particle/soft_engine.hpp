@@ -63,8 +63,10 @@ public:
   // Particles inside the box; the Material must have a stiffness (linear or Hertz).
   SoftEngine(ParticleSet<D> particles, Box<D> box, const Material& material, SoftSettings settings);
 
-  void step();
-  // Steps until time() >= t (whole steps).
+  // One time step. With observe, the force evaluation also records what sample() reports (the
+  // contact virial and contact counts), which costs a little; tallies and energies are always kept.
+  void step(bool observe = false);
+  // Steps until time() >= t (whole steps), observing the last one.
   void advance_to(double t);
 
   [[nodiscard]] double time() const { return time_; }
@@ -77,7 +79,8 @@ public:
   // Positions wrapped into the box (the engine keeps them unwrapped between list rebuilds).
   [[nodiscard]] ParticleSet<D> wrapped_particles() const;
 
-  // The state after the last step: forces of the last force evaluation.
+  // The state after the last step: forces of the last force evaluation, which must have been
+  // observed (step(true), advance_to, or the constructor); std::logic_error otherwise.
   [[nodiscard]] SoftSample<D> sample() const;
   [[nodiscard]] const ContactTallies& tallies() const { return tallies_; }
   void reset_tallies() { tallies_ = {}; }
@@ -111,6 +114,10 @@ private:
   NeighbourList<D> list_;
   std::vector<Contact> contacts_; // parallel to list_.pairs()
   std::vector<Vec<D>> acceleration_;
+  std::vector<Vec<D>> force_; // scratch of the force loop, kept to avoid reallocating every step
+  std::vector<Angular<D>> torque_;
+  bool observe_ = false;  // record observables in the next force evaluation
+  bool observed_ = false; // the last force evaluation recorded them
   std::vector<Angular<D>> angular_acceleration_;
   std::vector<Vec<D>> previous_acceleration_; // of the step before, for the velocity predictor
   std::vector<Angular<D>> previous_angular_acceleration_;

@@ -108,7 +108,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const double total = warmup + measure;
   auto advance = [&](double target_time) {
     while (engine.time() < target_time) {
-      engine.step();
+      engine.step(engine.time() + engine.dt() >= target_time);
       if ((engine.steps() & 255u) == 0 && opt.progress && seconds_since(last_report) > 1.0) {
         last_report = Clock::now();
         const double done = engine.time() / time_per_unit;

@@ -161,9 +161,14 @@ TEST_CASE("every subcommand has --help, and the unbuilt ones say so with exit st
   const auto study = run_bagnold("study regime-map --quick");
   CHECK(study.status == 3);
   CHECK_THAT(study.out, Catch::Contains("not built yet"));
-  const auto bench = run_bagnold("bench soft --N 1000");
+  const auto bench = run_bagnold("bench hard --N 1000");
   CHECK(bench.status == 3);
   CHECK_THAT(bench.out, Catch::Contains("not built yet"));
+  const auto soft = run_bagnold("bench soft --N 300 --steps 50 --warmup-steps 10");
+  CHECK(soft.status == 0);
+  CHECK_THAT(soft.out, Catch::Contains("particle_steps_per_second"));
+  CHECK(run_bagnold("bench soft --N 1").status == 2);
+  CHECK(run_bagnold("bench lattice").status == 2);
   const auto hard = run_bagnold("collide --engine hard");
   CHECK(hard.status == 3);
   CHECK_THAT(hard.out, Catch::Contains("hard-particle engine is not built yet"));

@@ -77,8 +77,8 @@ TEMPLATE_TEST_CASE_SIG("2n steps equal n steps, a checkpoint, a restore and n st
   auto restored = make_engine<D>(other, initial_state<D>(other));
   restored.restore(in);
   for (int k = 0; k < n; ++k) {
-    straight.step();
-    restored.step();
+    straight.step(k + 1 == n);
+    restored.step(k + 1 == n);
   }
   CHECK(straight.list_builds() > 3);
   CHECK(restored.time() == straight.time());
@@ -198,8 +198,8 @@ TEMPLATE_TEST_CASE_SIG("where the box is cut does not matter: a shifted origin g
   auto a = make_engine<D>(s, state);
   auto b = make_engine<D>(s, shifted);
   for (int k = 0; k < 1000; ++k) {
-    a.step();
-    b.step();
+    a.step(k + 1 == 1000);
+    b.step(k + 1 == 1000);
   }
   const auto sa = a.sample(), sb = b.sample();
   // Same trajectory up to round-off (the run is short enough that chaos has not amplified it).

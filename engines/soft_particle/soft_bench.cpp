@@ -1,0 +1,59 @@
+#include "engines/soft_particle/soft_bench.hpp"
+
+#include <chrono>
+
+#include "common/errors.hpp"
+#include "common/packing.hpp"
+#include "common/random.hpp"
+#include "engines/soft_particle/soft_engine.hpp"
+
+namespace bagnold::soft {
+
+namespace {
+template <int D>
+BenchResult run(const BenchSpec& spec) {
+  require_in_range("--steps", static_cast<double>(spec.steps), Range{1.0, 1e12});
+  MaterialInput in;
+  in.dimension = D;
+  in.restitution = spec.e;
+  in.friction = spec.mu;
+  in.ks_over_k = spec.ks_over_k;
+  in.kstar = spec.kstar;
+  const Material material(in);
+  Random rng(spec.seed);
+  InitialState<D> state = make_packing<D>({spec.N, spec.nu}, rng, 1.0);
+  Random velocities(spec.seed, 1);
+  set_maxwellian_velocities(state.particles, velocities, 0.1);
+  add_shear_profile(state.particles, state.box);
+  SoftSettings settings;
+  settings.dt = require_in_range("--dt-fraction", spec.dt_fraction, Range::open_closed(0.0, 0.2)) * material.contact_time();
+  settings.skin = spec.skin;
+  settings.enduring_contact_time = 2.0 * material.contact_time();
+  SoftEngine<D> engine(std::move(state.particles), state.box, material, settings);
+  for (long k = 0; k < spec.warmup_steps; ++k) engine.step();
+  const std::size_t builds_before = engine.list_builds();
+  const auto start = std::chrono::steady_clock::now();
+  for (long k = 0; k < spec.steps; ++k) engine.step();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  engine.step(true); // untimed: records the contacts reported below
+
+  const double n = static_cast<double>(spec.N);
+  BenchResult r;
+  r.seconds = seconds;
+  r.particle_steps_per_second = n * static_cast<double>(spec.steps) / seconds;
+  r.pairs_per_particle = static_cast<double>(engine.neighbour_pairs()) / n;
+  r.contacts_per_particle = static_cast<double>(engine.sample().contacts.contacts) / n;
+  r.list_builds = engine.list_builds() - builds_before;
+  // Per particle: position, velocity, 4 accelerations (2 linear, 2 angular), spin, radius, mass,
+  // inertia, list displacement, contact count; per pair: the list entry and the contact history.
+  const double angular = D == 2 ? 1 : 3;
+  const double per_particle = sizeof(double) * (D * 4 + angular * 3 + 3) + sizeof(std::uint32_t);
+  const double per_pair = sizeof(NeighbourPair<D>) + sizeof(double) * (D + 1);
+  r.bytes_per_particle = per_particle + r.pairs_per_particle * per_pair;
+  return r;
+}
+} // namespace
+
+BenchResult bench_soft(const BenchSpec& spec) { return spec.dimension == 2 ? run<2>(spec) : run<3>(spec); }
+
+} // namespace bagnold::soft

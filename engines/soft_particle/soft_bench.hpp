@@ -1,0 +1,35 @@
+#pragma once
+// The soft engine's throughput on a standard sheared state (`bagnold bench soft`): particle-steps per
+// second = N x steps / wall time of the stepping loop, after an untimed warm-up.
+#include <cstddef>
+#include <cstdint>
+
+namespace bagnold::soft {
+
+struct BenchSpec {
+  int dimension = 3;
+  std::size_t N = 2000;
+  double nu = 0.55;
+  double kstar = 1e5;
+  double e = 0.7;
+  double mu = 0.5;
+  double ks_over_k = 2.0 / 7.0;
+  double dt_fraction = 0.02;
+  double skin = 0.2;
+  long steps = 2000;
+  long warmup_steps = 500;
+  std::uint64_t seed = 1;
+};
+
+struct BenchResult {
+  double seconds;
+  double particle_steps_per_second;
+  double pairs_per_particle;   // neighbour-list pairs per particle
+  double contacts_per_particle; // touching pairs per particle at the end
+  std::size_t list_builds;      // during the timed steps
+  double bytes_per_particle;    // engine state, neighbour list included
+};
+
+BenchResult bench_soft(const BenchSpec& spec);
+
+} // namespace bagnold::soft
