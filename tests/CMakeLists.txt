@@ -23,6 +23,14 @@ foreach(name
   bagnold_unit_test(${name})
 endforeach()
 
+# Physics validations (VALIDATION.md) in CI-sized versions: tests/validation/test_<name>.cpp.
+function(bagnold_validation_test name)
+  cmake_parse_arguments(ARG "" "" "LIBRARIES" ${ARGN})
+  add_executable(test_${name} validation/test_${name}.cpp)
+  target_link_libraries(test_${name} PRIVATE bagnold::common ${ARG_LIBRARIES} bagnold_catch_main bagnold_warnings)
+  catch_discover_tests(test_${name} TEST_PREFIX "${name}: " EXTRA_ARGS --warn NoTests PROPERTIES LABELS validation)
+endfunction()
+
 # Each engine lists its own tests.
 include(unit/hard_particle.cmake)
 include(unit/soft_particle.cmake)

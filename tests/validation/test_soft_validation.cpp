@@ -1,0 +1,73 @@
+// Physics of the soft engine against independent numbers (VALIDATION.md), in CI-sized versions.
+// The full-size versions are documented in docs/validation.md.
+#include <cmath>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "common/io/case_file.hpp"
+#include "common/observables/temperature.hpp"
+#include "common/packing.hpp"
+#include "common/random.hpp"
+#include "engines/soft_particle/soft_engine.hpp"
+#include "engines/soft_particle/soft_run.hpp"
+
+using namespace bagnold;
+
+TEST_CASE("homogeneous cooling follows Haff's law with the Enskog t0 (nu = 0.1, e = 0.9)", "[soft][validation]") {
+  // VALIDATION 5.1: sqrt(T0/T) = 1 + t/t0, t0 sqrt(T0)/d = 17.90 at nu = 0.1, e = 0.9 (Carnahan-Starling
+  // g0). The box, L = 13.8 d for N = 500, is below half the clustering length 2 pi / k_perp = 28.5 d
+  // (VALIDATION 5.2), and t_c omega_E = 0.01 at the start (less later), so the contacts are binary.
+  const std::size_t N = 500;
+  const double nu = 0.1, e = 0.9, T0 = 1.0, t0 = 17.90;
+  MaterialInput in;
+  in.restitution = e;
+  in.shear_rate = 0.0;
+  in.stiffness = 6.3e4; // t_c = 6.4e-3
+  const Material m(in);
+  Random rng(11);
+  auto state = make_packing<3>({N, nu}, rng, 0.0);
+  Random velocities(11, 1);
+  set_maxwellian_velocities(state.particles, velocities, T0);
+  soft::SoftSettings settings;
+  settings.dt = 0.02 * m.contact_time();
+  settings.skin = 0.3;
+  soft::SoftEngine<3> engine(std::move(state.particles), state.box, m, settings);
+  // Least-squares slope of sqrt(T0/T) against t through (0, 1) over t in [0, 2 t0].
+  double sxy = 0.0, sxx = 0.0;
+  for (int k = 1; k <= 40; ++k) {
+    const double t = k * 2.0 * t0 / 40;
+    engine.advance_to(t);
+    const double y = std::sqrt(T0 / translational_temperature(engine.particles(), engine.box())) - 1.0;
+    sxy += t * y;
+    sxx += t * t;
+  }
+  const double slope = sxy / sxx;
+  INFO("measured t0 = " << 1.0 / slope << " (Enskog 17.90)");
+  // N = 500 particles: T of one sample scatters by sqrt(2/(3N)) = 3.7 %, the fit over 40 correlated
+  // samples by about 2 %; Enskog itself is good to a few % at nu = 0.1. 8 % covers both.
+  CHECK(1.0 / slope == Approx(t0).epsilon(0.08));
+}
+
+TEST_CASE("steady shear at nu = 0.3, e = 0.9, k* = 1e6 lies in the kinetic-theory band", "[soft][validation]") {
+  // VALIDATION 3.2 (Lun et al. 1984, CS g0): T/(gammadot d)^2 = 1.210, p* = 1.389, tau* = 0.382; the
+  // stated tolerances are 10 % for T and 5 % for p*, tau* (event-driven runs sit a few % below KT),
+  // to which two block standard errors of this short run are added.
+  const Case c = parse_case("[state]\nN = 500\nnu = 0.3\nseed = 5\n[material]\ne = 0.9\n[flow]\nkstar = 1e6\n"
+                            "[run]\nwarmup_strain = 10\nmeasure_strain = 20\n");
+  const auto result = soft::run_soft_case(c, {});
+  const auto& s = result.summary;
+  auto within = [&](const char* column, double reference, double tolerance) {
+    const double value = s.at(0, column).number();
+    const double error = s.at(0, std::string(column) + "_err").number();
+    INFO(column << " = " << value << " +- " << error << ", kinetic theory " << reference);
+    CHECK(std::abs(value / reference - 1.0) < tolerance + 2.0 * error / reference);
+  };
+  within("t_bagnold", 1.210, 0.10);
+  within("p_bagnold", 1.389, 0.05);
+  within("tau_bagnold", 0.382, 0.05);
+  // Energy balance of the steady state: the shear work tau gammadot is dissipated in the contacts.
+  CHECK(s.at(0, "dissipation_balance").number() == Approx(1.0).margin(0.03));
+  // Binary, brief contacts: the hard-particle regime.
+  CHECK(s.at(0, "tc_omega").number() < 0.05);
+}
