@@ -76,6 +76,7 @@ PairCollisionResult run(const Material& material, const PairCollisionSetup& s) {
   SoftSettings settings;
   settings.dt = dt;
   settings.skin = 0.2 * d;
+  settings.spatial_sort = false; // keep sphere 0 at index 0
   SoftEngine<D> engine(std::move(p), box, material, settings);
   const long max_steps = static_cast<long>(std::ceil(20.0 / s.dt_fraction)) + 10;
   long steps = 0;

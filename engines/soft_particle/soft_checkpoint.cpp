@@ -104,6 +104,7 @@ void SoftEngine<D>::save(CheckpointWriter& out) const {
                std::vector<std::uint64_t>(contacts_per_particle_.begin(), contacts_per_particle_.end()));
   out.put_u64("soft.sample.touching", touching_);
   out.put_u64("soft.sample.observed", observed_ ? 1 : 0);
+  out.put_u64s("soft.ids", std::vector<std::uint64_t>(id_.begin(), id_.end()));
   out.put_f64s("soft.sample.elastic_energy", std::vector<double>{normal_elastic_energy_, tangential_elastic_energy_});
 }
 
@@ -171,6 +172,9 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   contacts_per_particle_.assign(per_particle.begin(), per_particle.end());
   touching_ = in.get_u64("soft.sample.touching");
   observed_ = in.get_u64("soft.sample.observed") == 1;
+  const auto original_index = in.get_u64s("soft.ids");
+  if (original_index.size() != particles_.size()) in.fail("section soft.ids has the wrong length");
+  id_.assign(original_index.begin(), original_index.end());
   normal_elastic_energy_ = energies[0];
   tangential_elastic_energy_ = energies[1];
 }

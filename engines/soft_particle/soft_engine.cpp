@@ -37,6 +37,17 @@ SoftEngine<D>::SoftEngine(ParticleSet<D> particles, Box<D> box, const Material& 
   previous_acceleration_.assign(n, Vec<D>::Zero());
   previous_angular_acceleration_.assign(n, angular_zero<D>());
   contacts_per_particle_.assign(n, 0);
+  id_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) id_[i] = static_cast<std::uint32_t>(i);
+  if (settings_.sort_every_builds == 0) throw std::invalid_argument("SoftSettings::sort_every_builds must be >= 1");
+  monodisperse_ = n > 0 && std::all_of(particles_.radius.begin(), particles_.radius.end(),
+                                       [&](double a) { return a == particles_.radius[0]; }) &&
+                  std::all_of(particles_.mass.begin(), particles_.mass.end(),
+                              [&](double m) { return m == particles_.mass[0]; });
+  if (monodisperse_) {
+    pair_mass_ = particles_.mass[0] * particles_.mass[0] / (2.0 * particles_.mass[0]);
+    pair_radius_ = particles_.radius[0] * particles_.radius[0] / (2.0 * particles_.radius[0]);
+  }
   rebuild();
   observe_ = true;
   compute_forces();
@@ -45,8 +56,75 @@ SoftEngine<D>::SoftEngine(ParticleSet<D> particles, Box<D> box, const Material& 
   previous_angular_acceleration_ = angular_acceleration_;
 }
 
+namespace {
+template <class T>
+void permute(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
+  std::vector<T> out;
+  out.reserve(v.size());
+  for (std::uint32_t old : order) out.push_back(v[old]);
+  v = std::move(out);
+}
+} // namespace
+
+template <int D>
+void SoftEngine<D>::sort_particles() {
+  // Order the particles by cell so that neighbours sit close in memory (the force loop then misses
+  // the cache far less at large N). order[new] = old.
+  auto& p = particles_;
+  for (std::size_t i = 0; i < p.size(); ++i) box_.wrap(p.position[i], p.velocity[i]);
+  CellGrid<D> grid(box_, list_.cutoff() + list_.skin());
+  std::vector<std::pair<std::size_t, std::uint32_t>> keyed(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i)
+    keyed[i] = {grid.cell_index(grid.cell_coordinates(p.position[i])), static_cast<std::uint32_t>(i)};
+  std::stable_sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::uint32_t> order(p.size()), position_of(p.size());
+  for (std::size_t k = 0; k < keyed.size(); ++k) {
+    order[k] = keyed[k].second;
+    position_of[keyed[k].second] = static_cast<std::uint32_t>(k);
+  }
+  permute(p.position, order);
+  permute(p.velocity, order);
+  permute(p.spin, order);
+  permute(p.radius, order);
+  permute(p.mass, order);
+  permute(p.inertia, order);
+  permute(acceleration_, order);
+  permute(previous_acceleration_, order);
+  permute(angular_acceleration_, order);
+  permute(previous_angular_acceleration_, order);
+  permute(id_, order);
+  // The old list's pairs now refer to new indices; keep them sorted by (i, j), i < j, for the merge.
+  auto state = list_.state();
+  std::vector<std::pair<NeighbourPair<D>, Contact>> touching;
+  for (std::size_t k = 0; k < state.pairs.size(); ++k) {
+    if (contacts_[k].start < 0.0) continue;
+    NeighbourPair<D> pair = state.pairs[k];
+    Contact contact = contacts_[k];
+    pair.i = position_of[pair.i];
+    pair.j = position_of[pair.j];
+    if (pair.i > pair.j) {
+      // Seen from the other particle: r, the image and the relative tangential displacement flip.
+      std::swap(pair.i, pair.j);
+      pair.image_y = -pair.image_y;
+      pair.base_shift = -pair.base_shift;
+      contact.spring = -contact.spring;
+    }
+    touching.emplace_back(pair, contact);
+  }
+  std::sort(touching.begin(), touching.end(),
+            [](const auto& a, const auto& b) { return a.first.i != b.first.i ? a.first.i < b.first.i : a.first.j < b.first.j; });
+  state.pairs.clear();
+  contacts_.clear();
+  for (auto& [pair, contact] : touching) {
+    state.pairs.push_back(pair);
+    contacts_.push_back(contact);
+  }
+  list_.set_state(std::move(state));
+}
+
 template <int D>
 void SoftEngine<D>::rebuild() {
+  if (settings_.spatial_sort && (list_.builds() % settings_.sort_every_builds == 0)) sort_particles();
   const std::vector<NeighbourPair<D>> old_pairs = list_.pairs();
   const std::vector<Contact> old_contacts = std::move(contacts_);
   list_.build(box_, particles_.position, particles_.velocity, time_);
@@ -163,7 +241,7 @@ void SoftEngine<D>::contact_loop(const Law& law) {
       continue;
     }
     const double dist = std::sqrt(dist2);
-    const Vec<D> nrm = r / dist;
+    const Vec<D> nrm = r * (1.0 / dist);
     const double overlap = reach - dist;
     // Predicted velocities at the end of the drift, with the acceleration extrapolated linearly
     // from the last two steps (see the header).
@@ -180,8 +258,9 @@ void SoftEngine<D>::contact_loop(const Law& law) {
     const double arm_i = p.radius[i] - 0.5 * overlap, arm_j = p.radius[j] - 0.5 * overlap;
     const Vec<D> vc = g - cross(arm_i * wi + arm_j * wj, nrm);
     const double vn = vc.dot(nrm);
-    const double m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-    const double r_eff = p.radius[i] * p.radius[j] / reach;
+    // Equal particles share one reduced mass and radius: skip two divisions per contact.
+    const double m_eff = monodisperse_ ? pair_mass_ : p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+    const double r_eff = monodisperse_ ? pair_radius_ : p.radius[i] * p.radius[j] / reach;
     const NormalResponse response = law.normal(overlap, m_eff, r_eff);
     const double fn_raw = response.force(-vn);
     const double fn = clamp_ ? std::max(fn_raw, 0.0) : fn_raw;

@@ -36,6 +36,8 @@ struct SoftSettings {
   double skin = 0.2;               // neighbour-list skin, a length
   double tangential_damping = 0.0; // Cs as a fraction of the pair's normal damping coefficient
   double enduring_contact_time = 0.0; // contacts older than this count as enduring (e.g. 2 t_c)
+  bool spatial_sort = true;           // reorder particles by cell at list rebuilds (cache locality)
+  std::size_t sort_every_builds = 4;  // ... at every this many rebuilds
 };
 
 // Tallies since the last reset (for collision rate, contact durations, dissipation).
@@ -72,7 +74,10 @@ public:
   [[nodiscard]] double time() const { return time_; }
   [[nodiscard]] std::uint64_t steps() const { return steps_; }
   [[nodiscard]] double dt() const { return settings_.dt; }
+  // The particles in the engine's order, which spatial sorting changes; ids()[k] is the index the
+  // particle k had in the ParticleSet given to the constructor.
   [[nodiscard]] const ParticleSet<D>& particles() const { return particles_; }
+  [[nodiscard]] const std::vector<std::uint32_t>& ids() const { return id_; }
   [[nodiscard]] const Box<D>& box() const { return box_; }
   [[nodiscard]] std::size_t neighbour_pairs() const { return list_.pairs().size(); }
   [[nodiscard]] std::size_t list_builds() const { return list_.builds(); }
@@ -101,6 +106,7 @@ private:
   };
 
   void rebuild();
+  void sort_particles();
   void compute_forces();
   template <class Law>
   void contact_loop(const Law& law);
@@ -116,6 +122,10 @@ private:
   std::vector<Vec<D>> acceleration_;
   std::vector<Vec<D>> force_; // scratch of the force loop, kept to avoid reallocating every step
   std::vector<Angular<D>> torque_;
+  std::vector<std::uint32_t> id_; // constructor index of each particle
+  bool monodisperse_ = false; // all particles alike: one reduced mass and radius for every pair
+  double pair_mass_ = 0.0;
+  double pair_radius_ = 0.0;
   bool observe_ = false;  // record observables in the next force evaluation
   bool observed_ = false; // the last force evaluation recorded them
   std::vector<Angular<D>> angular_acceleration_;

@@ -155,13 +155,14 @@ TEMPLATE_TEST_CASE_SIG("a long sheared run keeps every particle, a linear profil
   const double L = engine.box().length(1);
   const int bins = 4;
   std::vector<double> sum(bins, 0.0), count(bins, 0.0);
-  double deepest = 0.0;
+  double deepest = 0.0, fastest = 0.0;
   while (engine.time() < 20.0) { // strain 20: the images have slid past each other several times
     for (int k = 0; k < 200; ++k) engine.step();
     const ParticleSet<D> p = engine.wrapped_particles();
     REQUIRE(p.size() == s.N);
     for (std::size_t i = 0; i < p.size(); ++i) {
       REQUIRE(engine.box().contains(p.position[i]));
+      fastest = std::max(fastest, engine.box().peculiar_velocity(p.position[i], p.velocity[i]).norm());
       const int b = std::min(bins - 1, static_cast<int>((p.position[i].y() / L + 0.5) * bins));
       sum[b] += p.velocity[i].x();
       count[b] += 1;
@@ -177,8 +178,13 @@ TEMPLATE_TEST_CASE_SIG("a long sheared run keeps every particle, a linear profil
     INFO("bin " << b << ": <v_x> = " << sum[b] / count[b] << ", gammadot y = " << y);
     CHECK(sum[b] / count[b] == Approx(s.shear_rate * y).margin(0.1 * s.shear_rate * L / bins));
   }
-  // Overlaps stay physical: a fraction of a diameter at k* = 1e4 (collisions at ~gammadot d press ~ v/omega).
-  CHECK(deepest < 0.05);
+  // Overlaps stay physical: an impact at relative speed g presses at most g / omega_0 (undamped);
+  // the fastest pair approaches at up to 2 c_max + gammadot d. Margin 1.5 for speeds between samples.
+  const Material m = material_of(s, D);
+  const double omega0 = std::sqrt(m.stiffness() / m.reference_pair().reduced);
+  INFO("deepest overlap " << deepest << ", fastest peculiar speed " << fastest);
+  CHECK(deepest < 1.5 * (2.0 * fastest + s.shear_rate) / omega0);
+  CHECK(deepest < 0.1);
 }
 
 TEMPLATE_TEST_CASE_SIG("where the box is cut does not matter: a shifted origin gives the same flow", "[soft][lees-edwards]",
