@@ -162,6 +162,7 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   steps_ = in.get_u64("soft.steps");
   list_.set_state(std::move(list));
   contacts_ = std::move(contacts);
+  sync_touching_flags();
   acceleration_ = std::move(acceleration);
   previous_acceleration_ = std::move(previous);
   angular_acceleration_ = std::move(angular);

@@ -47,6 +47,7 @@ SoftEngine<D>::SoftEngine(ParticleSet<D> particles, Box<D> box, const Material& 
   if (monodisperse_) {
     pair_mass_ = particles_.mass[0] * particles_.mass[0] / (2.0 * particles_.mass[0]);
     pair_radius_ = particles_.radius[0] * particles_.radius[0] / (2.0 * particles_.radius[0]);
+    pair_reach_ = 2.0 * particles_.radius[0];
   }
   rebuild();
   observe_ = true;
@@ -140,6 +141,13 @@ void SoftEngine<D>::rebuild() {
     if (k < pairs.size() && key(pairs[k]) == wanted) contacts_[k] = old_contacts[m];
     // A touching pair is always within the cutoff, so it is always listed again.
   }
+  sync_touching_flags();
+}
+
+template <int D>
+void SoftEngine<D>::sync_touching_flags() {
+  touching_flag_.resize(contacts_.size());
+  for (std::size_t k = 0; k < contacts_.size(); ++k) touching_flag_[k] = contacts_[k].start >= 0.0 ? 1 : 0;
 }
 
 template <int D>
@@ -150,12 +158,19 @@ void SoftEngine<D>::step(bool observe) {
   const double shear_rate = box_.shear_rate();
   auto& p = particles_;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    p.velocity[i] += half * acceleration_[i];
-    const Vec<D> dx = dt * p.velocity[i];
-    Vec<D> peculiar = dx;
-    peculiar.x() -= shear_rate * (p.position[i].y() + 0.5 * dx.y()) * dt;
-    p.position[i] += dx;
-    list_.add_peculiar_displacement(i, peculiar);
+    // Written in scalars: Eigen temporaries with one component changed stall store forwarding here.
+    double* v = p.velocity[i].data();
+    double* x = p.position[i].data();
+    const double* a = acceleration_[i].data();
+    double peculiar[D];
+    for (int k = 0; k < D; ++k) {
+      v[k] += half * a[k];
+      peculiar[k] = dt * v[k];
+    }
+    peculiar[0] -= shear_rate * (x[1] + 0.5 * peculiar[1]) * dt;
+    x[0] += dt * v[0];
+    for (int k = 1; k < D; ++k) x[k] += peculiar[k];
+    list_.add_peculiar_displacement(i, Eigen::Map<const Vec<D>>(peculiar));
     p.spin[i] += half * angular_acceleration_[i];
   }
   time_ += dt;
@@ -221,9 +236,9 @@ void SoftEngine<D>::contact_loop(const Law& law) {
       r_c[a] = xi[a] - xj[a] - shift[a];
       dist2 += r_c[a] * r_c[a];
     }
-    const double reach = p.radius[i] + p.radius[j];
+    const double reach = monodisperse_ ? pair_reach_ : p.radius[i] + p.radius[j];
+    if (dist2 >= reach * reach && !touching_flag_[k]) continue;
     Contact& c = contacts_[k];
-    if (dist2 >= reach * reach && c.start < 0.0) continue;
     const Vec<D> r = Eigen::Map<const Vec<D>>(r_c);
     if (dist2 >= reach * reach) {
       if (c.start >= 0.0) { // the contact ended during this step: interpolate the instant of release
@@ -237,6 +252,7 @@ void SoftEngine<D>::contact_loop(const Law& law) {
         tallies_.duration_sum += duration;
         tallies_.duration_sum2 += duration * duration;
         c = Contact{};
+        touching_flag_[k] = 0;
       }
       continue;
     }
@@ -268,6 +284,7 @@ void SoftEngine<D>::contact_loop(const Law& law) {
     if (c.start < 0.0) {
       // First touch: back-extrapolate to the instant of zero overlap (accurate to O(dt^2)).
       c.start = time_ - (vn < 0.0 ? std::min(dt, overlap / -vn) : half);
+      touching_flag_[k] = 1;
       ++tallies_.new_contacts;
     }
     // Tangential spring: rotate into the current tangent plane keeping its length, then stretch.

@@ -107,6 +107,7 @@ private:
 
   void rebuild();
   void sort_particles();
+  void sync_touching_flags();
   void compute_forces();
   template <class Law>
   void contact_loop(const Law& law);
@@ -119,6 +120,7 @@ private:
   bool clamp_;
   NeighbourList<D> list_;
   std::vector<Contact> contacts_; // parallel to list_.pairs()
+  std::vector<std::uint8_t> touching_flag_; // contacts_[k].start >= 0, compact for the force loop
   std::vector<Vec<D>> acceleration_;
   std::vector<Vec<D>> force_; // scratch of the force loop, kept to avoid reallocating every step
   std::vector<Angular<D>> torque_;
@@ -126,6 +128,7 @@ private:
   bool monodisperse_ = false; // all particles alike: one reduced mass and radius for every pair
   double pair_mass_ = 0.0;
   double pair_radius_ = 0.0;
+  double pair_reach_ = 0.0;
   bool observe_ = false;  // record observables in the next force evaluation
   bool observed_ = false; // the last force evaluation recorded them
   std::vector<Angular<D>> angular_acceleration_;
