@@ -2,6 +2,8 @@
 // The case is read, resolved and checked (case file, material, packing) before anything runs; the
 // soft engine runs it and writes the results folder. The hard engine lands with its own issue: a
 // valid hard case ends with a clear "not built yet" and exit status 3, and nothing is written.
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 
@@ -17,6 +19,12 @@
 namespace bagnold::cli {
 
 namespace po = boost::program_options;
+
+namespace {
+// SIGINT / SIGTERM ask the run to stop at its next sample, after writing a checkpoint.
+volatile std::sig_atomic_t stop_signal = 0;
+extern "C" void request_stop(int signal) { stop_signal = signal; }
+} // namespace
 
 int run(const Arguments& args) {
   po::options_description options("bagnold run CASE.ini [--set section.key=value]... [--out DIR]\n\n"
@@ -53,7 +61,16 @@ int run(const Arguments& args) {
                c.flow.shear_rate > 0 ? "strain" : "time", p.done, p.total, 100.0 * p.done / p.total,
                p.particle_steps_per_second, p.seconds_left);
   };
+  run_options.stop_requested = [] { return stop_signal != 0; };
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
   const auto result = soft::run_soft_case(c, run_options);
+  if (!result.finished) {
+    fmt::print(stderr, "\rbagnold run: stopped by signal {} after {} steps; the checkpoint is in {}: run the same "
+                       "command again to continue\n",
+               static_cast<int>(stop_signal), result.steps, out.string());
+    return exit_failure;
+  }
   fmt::print(stderr, "\rbagnold run: done, {} steps in {:.1f} s; results in {}\n", result.steps, result.wall_seconds,
              out.string());
   std::fputs(result.summary.str().c_str(), stdout);

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "common/errors.hpp"
+#include "common/io/checkpoint.hpp"
 #include "common/io/results_folder.hpp"
 #include "common/io/snapshot.hpp"
 #include "common/observables/block_average.hpp"
@@ -25,10 +26,55 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// One named series per observable, block-averaged at the end.
+// One named series per observable, block-averaged at the end; `progress` is the strain (time) of
+// each sample.
 struct Series {
-  BlockAverager tau, p, n1, n2, temperature, rotational_temperature, coordination, multi, enduring_tau;
+  BlockAverager progress, tau, p, n1, n2, temperature, rotational_temperature, coordination, multi, enduring_tau;
+
+  template <class F>
+  void for_each(F&& f) {
+    f("progress", progress);
+    f("tau", tau);
+    f("p", p);
+    f("n1", n1);
+    f("n2", n2);
+    f("temperature", temperature);
+    f("rotational_temperature", rotational_temperature);
+    f("coordination", coordination);
+    f("multi", multi);
+    f("enduring_tau", enduring_tau);
+  }
 };
+
+// Where a run stands, beyond the engine: what a checkpoint needs to continue it exactly.
+struct RunState {
+  bool warmed_up = false;
+  double measure_start = 0.0;
+  std::size_t samples_done = 0;
+  std::size_t snapshots = 0;
+  Series series;
+};
+
+void save_run(CheckpointWriter& out, const std::string& case_text, RunState& r) {
+  out.put_string("run.case", case_text);
+  out.put_u64("run.warmed_up", r.warmed_up ? 1 : 0);
+  out.put_f64("run.measure_start", r.measure_start);
+  out.put_u64("run.samples_done", r.samples_done);
+  out.put_u64("run.snapshots", r.snapshots);
+  r.series.for_each([&](const char* name, BlockAverager& a) { out.put_f64s(std::string("run.series.") + name, a.samples()); });
+}
+
+void load_run(const CheckpointReader& in, RunState& r) {
+  r.warmed_up = in.get_u64("run.warmed_up") == 1;
+  r.measure_start = in.get_f64("run.measure_start");
+  r.samples_done = in.get_u64("run.samples_done");
+  r.snapshots = in.get_u64("run.snapshots");
+  r.series.for_each([&](const char* name, BlockAverager& a) {
+    a.clear();
+    for (double x : in.get_f64s(std::string("run.series.") + name)) a.add(x);
+    if (a.size() != r.samples_done) in.fail(fmt::format("series {} holds {} samples, expected {}", name, a.size(), r.samples_done));
+  });
+}
 
 // Summary columns in the order of docs/outputs.md; `add` keeps names and values together.
 struct SummaryBuilder {
@@ -103,6 +149,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
 
   std::optional<ResultsFolder> folder;
   if (!opt.out.empty()) folder.emplace(opt.out);
+  if (folder && !std::filesystem::exists(folder->checkpoint_path())) folder->write_case(c);
   const auto start = Clock::now();
   auto last_report = start;
   const double total = warmup + measure;
@@ -119,25 +166,66 @@ RunResult run(const Case& c, const RunOptions& opt) {
     }
   };
 
-  advance(warmup * time_per_unit);
-  engine.reset_tallies();
-  const double measure_start = engine.time();
-  Series series;
+  // A checkpoint in the results folder of this very case continues the run; one of another case is
+  // refused rather than mixed in.
+  const std::string case_text = to_ini(c);
+  RunState run_state;
+  const bool checkpointing = folder && c.run.checkpoint_interval > 0;
+  if (folder && std::filesystem::exists(folder->checkpoint_path())) {
+    const auto in = CheckpointReader::read(folder->checkpoint_path());
+    if (in.get_string("run.case") != case_text)
+      throw InputError(fmt::format("{} holds a checkpoint of a different case: use another --out, or remove it to "
+                                   "start again",
+                                   folder->checkpoint_path().string()));
+    engine.restore(in);
+    load_run(in, run_state);
+  }
+  const std::uint64_t steps_at_start = engine.steps();
+  double next_checkpoint = INFINITY;
+  auto write_checkpoint = [&] {
+    CheckpointWriter out;
+    engine.save(out);
+    save_run(out, case_text, run_state);
+    out.write(folder->checkpoint_path());
+    next_checkpoint = engine.time() / time_per_unit + c.run.checkpoint_interval;
+  };
+  if (checkpointing) next_checkpoint = engine.time() / time_per_unit + c.run.checkpoint_interval;
+
+  // Warm-up, in pieces between checkpoints (pieces do not change the trajectory: observing a step only
+  // records observables).
+  while (!run_state.warmed_up && engine.time() < warmup * time_per_unit) {
+    advance(std::min(warmup, next_checkpoint) * time_per_unit);
+    if (checkpointing && engine.time() / time_per_unit >= next_checkpoint && engine.time() < warmup * time_per_unit)
+      write_checkpoint();
+  }
+  if (!run_state.warmed_up) {
+    engine.reset_tallies();
+    run_state.warmed_up = true;
+    run_state.measure_start = engine.time();
+  }
+  const double measure_start = run_state.measure_start;
+  Series& series = run_state.series;
   const double bagnold = sheared ? material.bagnold_stress_scale() : NAN;
   const double temperature_scale = sheared ? shear_rate * shear_rate * d * d : NAN;
   std::optional<TimeSeriesWriter> timeseries;
-  if (folder)
+  auto series_row = [&](std::size_t k) -> CsvRow {
+    const auto& S = series;
+    return {S.progress.samples()[k], S.tau.samples()[k] / bagnold, S.p.samples()[k] / bagnold,
+            S.temperature.samples()[k] / temperature_scale, S.coordination.samples()[k], S.p.samples()[k],
+            S.tau.samples()[k], S.temperature.samples()[k]};
+  };
+  if (folder) {
     timeseries.emplace(folder->time_series({sheared ? "strain" : "time", "tau_bagnold", "p_bagnold", "t_bagnold",
                                             "coordination", "pressure", "shear_stress", "temperature"}));
-  std::size_t snapshot = 0;
-  double next_snapshot = c.run.snapshot_interval > 0 ? warmup : INFINITY;
-  for (std::size_t k = 1; k <= samples; ++k) {
+    for (std::size_t k = 0; k < run_state.samples_done; ++k) timeseries->append(series_row(k));
+  }
+  for (std::size_t k = run_state.samples_done + 1; k <= samples; ++k) {
     advance((warmup + static_cast<double>(k) * interval) * time_per_unit);
     const SoftSample<D> s = engine.sample();
-    const double tau = s.stress.shear_stress();
-    const double p = s.stress.pressure();
-    series.tau.add(tau);
-    series.p.add(p);
+    const double progress = engine.time() / time_per_unit;
+    series.progress.add(progress);
+    series.tau.add(s.stress.shear_stress());
+    series.p.add(s.stress.pressure());
     series.n1.add(s.stress.first_normal_difference());
     series.n2.add(s.stress.second_normal_difference());
     series.temperature.add(s.translational_temperature);
@@ -145,15 +233,26 @@ RunResult run(const Case& c, const RunOptions& opt) {
     series.coordination.add(s.contacts.coordination);
     series.multi.add(s.contacts.multi_contact_fraction);
     series.enduring_tau.add(-0.5 * (s.enduring_contact(0, 1) + s.enduring_contact(1, 0)));
-    const double progress = engine.time() / time_per_unit;
+    run_state.samples_done = k;
     if (timeseries) {
-      timeseries->append({progress, tau / bagnold, p / bagnold, s.translational_temperature / temperature_scale,
-                          s.contacts.coordination, p, tau, s.translational_temperature});
+      timeseries->append(series_row(k - 1));
       if (k % 100 == 0) timeseries->flush();
     }
-    if (folder && progress + 1e-12 >= next_snapshot) {
-      write_extxyz(folder->snapshot_path(snapshot++, "extxyz"), engine.wrapped_particles(), engine.box(), engine.time());
-      next_snapshot += c.run.snapshot_interval;
+    const double next_snapshot = warmup + static_cast<double>(run_state.snapshots) * c.run.snapshot_interval;
+    if (folder && c.run.snapshot_interval > 0 && progress + 1e-12 >= next_snapshot) {
+      write_extxyz(folder->snapshot_path(run_state.snapshots++, "extxyz"), engine.wrapped_particles(), engine.box(),
+                   engine.time());
+    }
+    const bool stop = opt.stop_requested && opt.stop_requested() && k < samples;
+    if (folder && k < samples && (stop || (checkpointing && progress >= next_checkpoint))) {
+      if (timeseries) timeseries->flush();
+      write_checkpoint();
+    }
+    if (stop) {
+      RunResult stopped;
+      stopped.steps = engine.steps();
+      stopped.wall_seconds = seconds_since(start);
+      return stopped;
     }
   }
   if (timeseries) timeseries->flush();
@@ -209,15 +308,18 @@ RunResult run(const Case& c, const RunOptions& opt) {
   b.add("compressibility", sheared ? NAN : p.mean * volume / (static_cast<double>(n) * (total_mass / n) * temperature.mean));
   b.add("temperature", temperature.mean);
   b.add("wall_seconds", wall);
-  b.add("particle_steps_per_second", static_cast<double>(engine.steps()) * static_cast<double>(n) / wall);
+  b.add("particle_steps_per_second", static_cast<double>(engine.steps() - steps_at_start) * static_cast<double>(n) / wall);
 
   RunResult result;
+  result.finished = true;
   result.summary = std::move(b).table();
   result.steps = engine.steps();
   result.wall_seconds = wall;
   if (folder) {
     folder->write_case(c);
     folder->write_summary(result.summary);
+    // The run is complete: its checkpoint has served.
+    std::filesystem::remove(folder->checkpoint_path());
   }
   return result;
 }

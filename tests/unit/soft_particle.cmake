@@ -2,3 +2,4 @@
 bagnold_unit_test(soft_collisions LIBRARIES bagnold::soft)
 bagnold_unit_test(soft_engine LIBRARIES bagnold::soft)
 bagnold_validation_test(soft_validation LIBRARIES bagnold::soft)
+bagnold_unit_test(soft_run LIBRARIES bagnold::soft)

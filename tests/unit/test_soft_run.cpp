@@ -1,0 +1,74 @@
+// The soft run protocol: results folder, checkpoints, and continuing a stopped run.
+#include <filesystem>
+
+#include <catch2/catch.hpp>
+
+#include "common/errors.hpp"
+#include "common/io/atomic_file.hpp"
+#include "common/io/case_file.hpp"
+#include "common/io/csv.hpp"
+#include "engines/soft_particle/soft_run.hpp"
+#include "tests/support/scratch_dir.hpp"
+
+using namespace bagnold;
+
+namespace {
+const char* small_case = "[state]\nN = 200\nnu = 0.4\nseed = 8\n[material]\ne = 0.8\nmu = 0.3\n[flow]\nkstar = 1e4\n"
+                         "[run]\nwarmup_strain = 0.5\nmeasure_strain = 1\nsample_interval = 0.05\n"
+                         "checkpoint_interval = 0.2\nsnapshot_interval = 0.5\n";
+
+// Columns that depend on the machine's speed, not on the physics.
+bool timing_column(const std::string& name) { return name == "wall_seconds" || name == "particle_steps_per_second"; }
+} // namespace
+
+TEST_CASE("a stopped soft run continues from its checkpoint to the very same results", "[soft][run][checkpoint]") {
+  test::ScratchDir dir("soft-run");
+  const Case c = parse_case(small_case);
+
+  soft::RunOptions straight_options;
+  straight_options.out = dir / "straight";
+  const auto straight = soft::run_soft_case(c, straight_options);
+  REQUIRE(straight.finished);
+  CHECK_FALSE(std::filesystem::exists(dir / "straight" / "checkpoint.bin")); // removed when finished
+
+  // Stop after the seventh sample (a checkpoint is written), then run the same case again.
+  int samples = 0;
+  soft::RunOptions stopping;
+  stopping.out = dir / "resumed";
+  stopping.stop_requested = [&] { return ++samples == 7; };
+  const auto first = soft::run_soft_case(c, stopping);
+  CHECK_FALSE(first.finished);
+  REQUIRE(std::filesystem::exists(dir / "resumed" / "checkpoint.bin"));
+  CHECK_FALSE(std::filesystem::exists(dir / "resumed" / "summary.csv"));
+  soft::RunOptions again;
+  again.out = dir / "resumed";
+  const auto second = soft::run_soft_case(c, again);
+  REQUIRE(second.finished);
+  CHECK(second.steps == straight.steps);
+
+  const auto a = read_csv(dir / "straight" / "summary.csv");
+  const auto b = read_csv(dir / "resumed" / "summary.csv");
+  REQUIRE(a.header() == b.header());
+  for (const auto& column : a.header()) {
+    if (timing_column(column)) continue;
+    INFO(column);
+    CHECK(a.at(0, column).text() == b.at(0, column).text());
+  }
+  CHECK(read_file(dir / "straight" / "timeseries.csv") == read_file(dir / "resumed" / "timeseries.csv"));
+  CHECK(read_file(dir / "straight" / "snapshots" / "frame_000001.extxyz") ==
+        read_file(dir / "resumed" / "snapshots" / "frame_000001.extxyz"));
+  CHECK(read_file(dir / "straight" / "case.ini") == read_file(dir / "resumed" / "case.ini"));
+}
+
+TEST_CASE("a checkpoint of another case in the results folder is refused, not mixed in", "[soft][run][input]") {
+  test::ScratchDir dir("soft-run-mismatch");
+  int samples = 0;
+  soft::RunOptions stopping;
+  stopping.out = dir / "run";
+  stopping.stop_requested = [&] { return ++samples == 3; };
+  REQUIRE_FALSE(soft::run_soft_case(parse_case(small_case), stopping).finished);
+  soft::RunOptions again;
+  again.out = dir / "run";
+  const Case changed = parse_case(small_case, {"material.e=0.7"});
+  REQUIRE_THROWS_WITH(soft::run_soft_case(changed, again), Catch::Contains("checkpoint of a different case"));
+}
