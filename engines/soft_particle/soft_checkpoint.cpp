@@ -100,6 +100,7 @@ void SoftEngine<D>::save(CheckpointWriter& out) const {
                                                          tallies_.normal_dissipation, tallies_.tangential_dissipation});
   out.put_f64s("soft.sample.contact_virial", flatten_matrix<D>(contact_virial_));
   out.put_f64s("soft.sample.enduring_virial", flatten_matrix<D>(enduring_virial_));
+  out.put_u64("soft.sample.virial_evaluations", virial_evaluations_);
   out.put_u64s("soft.sample.contacts_per_particle",
                std::vector<std::uint64_t>(contacts_per_particle_.begin(), contacts_per_particle_.end()));
   out.put_u64("soft.sample.touching", touching_);
@@ -170,6 +171,7 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   tallies_ = {counts[0], counts[1], sums[0], sums[1], sums[2], sums[3]};
   contact_virial_ = unflatten_matrix<D>(in, "soft.sample.contact_virial");
   enduring_virial_ = unflatten_matrix<D>(in, "soft.sample.enduring_virial");
+  virial_evaluations_ = in.get_u64("soft.sample.virial_evaluations");
   contacts_per_particle_.assign(per_particle.begin(), per_particle.end());
   touching_ = in.get_u64("soft.sample.touching");
   observed_ = in.get_u64("soft.sample.observed") == 1;

@@ -208,11 +208,8 @@ void SoftEngine<D>::contact_loop(const Law& law) {
   force.assign(n, Vec<D>::Zero());
   torque.assign(n, angular_zero<D>());
   const bool observe = observe_;
-  if (observe) {
-    contact_virial_.setZero();
-    enduring_virial_.setZero();
-    std::fill(contacts_per_particle_.begin(), contacts_per_particle_.end(), 0u);
-  }
+  if (observe) std::fill(contacts_per_particle_.begin(), contacts_per_particle_.end(), 0u);
+  ++virial_evaluations_;
   observed_ = observe;
   touching_ = 0;
   normal_elastic_energy_ = 0.0;
@@ -315,11 +312,12 @@ void SoftEngine<D>::contact_loop(const Law& law) {
     torque[i] += arm_i * tau;
     torque[j] += arm_j * tau;
 
-    // Observables of this evaluation.
+    // Observables. The contact virial is summed over every evaluation: collisions are brief, and an
+    // instantaneous virial would be a poor, spiky estimate of the stress.
+    const Mat<D> virial = r * f.transpose();
+    contact_virial_ += virial;
+    if (time_ - c.start > settings_.enduring_contact_time) enduring_virial_ += virial;
     if (observe) {
-      const Mat<D> virial = r * f.transpose();
-      contact_virial_ += virial;
-      if (time_ - c.start > settings_.enduring_contact_time) enduring_virial_ += virial;
       ++contacts_per_particle_[i];
       ++contacts_per_particle_[j];
     }
@@ -345,8 +343,9 @@ SoftSample<D> SoftEngine<D>::sample() const {
   for (std::size_t i = 0; i < particles_.size(); ++i)
     acc.add_kinetic(particles_.mass[i], box_.peculiar_velocity(particles_.position[i], particles_.velocity[i]));
   s.stress = acc.finish(box_.volume(), 1.0);
-  s.stress.contact = contact_virial_ / box_.volume();
-  s.enduring_contact = enduring_virial_ / box_.volume();
+  const double evaluations = std::max<double>(1.0, static_cast<double>(virial_evaluations_));
+  s.stress.contact = contact_virial_ / (box_.volume() * evaluations);
+  s.enduring_contact = enduring_virial_ / (box_.volume() * evaluations);
   const std::size_t n = particles_.size();
   s.contacts.contacts = touching_;
   s.contacts.coordination = n ? 2.0 * static_cast<double>(touching_) / static_cast<double>(n) : 0.0;
@@ -356,6 +355,13 @@ SoftSample<D> SoftEngine<D>::sample() const {
   s.translational_temperature = translational_temperature(particles_, box_);
   s.rotational_temperature = rotational_temperature(particles_);
   return s;
+}
+
+template <int D>
+void SoftEngine<D>::reset_stress_average() {
+  contact_virial_.setZero();
+  enduring_virial_.setZero();
+  virial_evaluations_ = 0;
 }
 
 template <int D>

@@ -84,9 +84,12 @@ public:
   // Positions wrapped into the box (the engine keeps them unwrapped between list rebuilds).
   [[nodiscard]] ParticleSet<D> wrapped_particles() const;
 
-  // The state after the last step: forces of the last force evaluation, which must have been
-  // observed (step(true), advance_to, or the constructor); std::logic_error otherwise.
+  // The state after the last step. Kinetic stress, temperatures and contact counts are those of the
+  // last force evaluation, which must have been observed (step(true), advance_to, or the
+  // constructor; std::logic_error otherwise); the contact stress is the mean over every force
+  // evaluation since reset_stress_average() (or construction).
   [[nodiscard]] SoftSample<D> sample() const;
+  void reset_stress_average();
   [[nodiscard]] const ContactTallies& tallies() const { return tallies_; }
   void reset_tallies() { tallies_ = {}; }
   // Total kinetic energy (translational + rotational) in the lab frame and total momentum.
@@ -138,9 +141,10 @@ private:
   std::uint64_t steps_ = 0;
   ContactTallies tallies_;
 
-  // From the last force evaluation, for sample().
+  // For sample(): virial sums since reset_stress_average(), and the last evaluation's counts.
   Mat<D> contact_virial_ = Mat<D>::Zero();
   Mat<D> enduring_virial_ = Mat<D>::Zero();
+  std::uint64_t virial_evaluations_ = 0;
   std::vector<std::uint32_t> contacts_per_particle_;
   std::size_t touching_ = 0;
   double normal_elastic_energy_ = 0.0;

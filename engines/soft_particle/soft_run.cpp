@@ -200,6 +200,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   }
   if (!run_state.warmed_up) {
     engine.reset_tallies();
+    engine.reset_stress_average();
     run_state.warmed_up = true;
     run_state.measure_start = engine.time();
   }
@@ -222,6 +223,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   for (std::size_t k = run_state.samples_done + 1; k <= samples; ++k) {
     advance((warmup + static_cast<double>(k) * interval) * time_per_unit);
     const SoftSample<D> s = engine.sample();
+    engine.reset_stress_average(); // the next sample's contact stress averages the next interval
     const double progress = engine.time() / time_per_unit;
     series.progress.add(progress);
     series.tau.add(s.stress.shear_stress());

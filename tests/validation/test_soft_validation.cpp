@@ -67,7 +67,10 @@ TEST_CASE("steady shear at nu = 0.3, e = 0.9, k* = 1e6 lies in the kinetic-theor
   within("p_bagnold", 1.389, 0.05);
   within("tau_bagnold", 0.382, 0.05);
   // Energy balance of the steady state: the shear work tau gammadot is dissipated in the contacts.
-  CHECK(s.at(0, "dissipation_balance").number() == Approx(1.0).margin(0.03));
+  // The dissipation is integrated exactly, tau is a mean of samples: its error bounds the balance.
+  const double relative_tau_error = s.at(0, "tau_bagnold_err").number() / s.at(0, "tau_bagnold").number();
+  INFO("dissipation balance " << s.at(0, "dissipation_balance").number() << ", tau relative error " << relative_tau_error);
+  CHECK(std::abs(s.at(0, "dissipation_balance").number() - 1.0) < 0.02 + 2.5 * relative_tau_error);
   // Binary, brief contacts: the hard-particle regime.
   CHECK(s.at(0, "tc_omega").number() < 0.05);
 }
