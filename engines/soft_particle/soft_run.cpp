@@ -298,13 +298,23 @@ RunResult run(const Case& c, const RunOptions& opt) {
   b.add("t_rot_bagnold", series.rotational_temperature.result(), 1.0 / temperature_scale);
   b.add("n1_bagnold", series.n1.result(), 1.0 / bagnold);
   b.add("n2_bagnold", series.n2.result(), 1.0 / bagnold);
+  b.add("n1_elastic", series.n1.result(), 1.0 / elastic);
+  b.add("n2_elastic", series.n2.result(), 1.0 / elastic);
   b.add("coordination", series.coordination.result(), 1.0);
   b.add("multi_contact_fraction", series.multi.result(), 1.0);
   b.add("collision_rate", collision_rate);
   b.add("tc_omega", tc * collision_rate);
-  b.add("mean_contact_time_over_tc",
-        tally.ended_contacts ? tally.duration_sum / static_cast<double>(tally.ended_contacts) / tc : NAN);
+  const double ended = static_cast<double>(tally.ended_contacts);
+  const double mean_duration = tally.ended_contacts ? tally.duration_sum / ended : NAN;
+  const double duration_spread =
+      tally.ended_contacts > 1 ? std::sqrt(std::max(0.0, tally.duration_sum2 / ended - mean_duration * mean_duration)) : NAN;
+  b.add("mean_contact_time_over_tc", mean_duration / tc);
+  b.add("contact_time_spread_over_tc", duration_spread / tc);
   b.add("enduring_stress_fraction", series.enduring_tau.result().mean / tau.mean);
+  // Dissipation per unit volume and time, in Bagnold units rho_p d^2 gammadot^3.
+  const double dissipation_scale = sheared ? bagnold * shear_rate : NAN;
+  b.add("normal_dissipation_bagnold", tally.normal_dissipation / (volume * measured_time) / dissipation_scale);
+  b.add("tangential_dissipation_bagnold", tally.tangential_dissipation / (volume * measured_time) / dissipation_scale);
   b.add("dissipation_balance", sheared ? dissipation_rate / (tau.mean * shear_rate) : NAN);
   const auto temperature = series.temperature.result();
   b.add("compressibility", sheared ? NAN : p.mean * volume / (static_cast<double>(n) * (total_mass / n) * temperature.mean));
