@@ -23,6 +23,8 @@ void check_input(const MaterialInput& in) {
   require_in_range("material.ks_over_k", in.ks_over_k, Range::non_negative());
   require_in_range("flow.shear_rate", in.shear_rate, Range::non_negative());
   const bool hertz = in.law == ContactLawKind::hertz;
+  if (hertz && in.dimension != 3)
+    throw InputError("material.law = hertz is the law of spheres: use state.D = 3, or the linear law for disks");
   if (hertz && !(in.youngs_modulus && in.poisson_ratio))
     throw InputError("material.law = hertz needs material.youngs_modulus and material.poisson_ratio");
   if (!hertz && (in.youngs_modulus || in.poisson_ratio))

@@ -39,7 +39,8 @@ void NeighbourList<D>::build(Box<D>& box, std::vector<Vec<D>>& positions, std::v
 template <int D>
 bool NeighbourList<D>::needs_rebuild(double shear_rate, double time) const {
   const double strain = std::abs(shear_rate) * (time - build_time_);
-  return 2.0 * std::sqrt(max_displacement2_) + strain * (cutoff_ + skin_) >= skin_;
+  const double moved = std::sqrt(max_displacement2_);
+  return 2.0 * moved * (1.0 + strain) + strain * (cutoff_ + skin_) >= skin_;
 }
 
 template <int D>

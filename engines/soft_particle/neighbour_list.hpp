@@ -8,10 +8,12 @@
 // The peculiar velocity C = v - shear_rate y e_x is the same for an unwrapped particle and its
 // wrapped image, so observables need no wrapping either.
 //
-// Rebuild rule (exact): a pair not listed had |r| > cutoff + skin at the build. Since then each
-// particle moved by its peculiar displacement (at most max_peculiar_displacement) and the shear
-// stretched the pair by at most strain * (cutoff + skin). The list stays complete while
-//   2 * max_peculiar_displacement + strain_since_build * (cutoff + skin) < skin.
+// Rebuild rule: a pair not listed had |r| > cutoff + skin at the build. Since then each particle moved
+// by its peculiar displacement (at most delta = max_peculiar_displacement), which changed r by at most
+// 2 delta, and the shear changed r_x by strain times the pair's y-separation, which was at most
+// cutoff + skin and has itself changed by at most 2 delta. So |r| cannot have fallen below the cutoff
+// while
+//   2 delta (1 + strain) + strain (cutoff + skin) < skin    (strain since the build).
 #include <cstddef>
 #include <cstdint>
 #include <vector>

@@ -44,11 +44,12 @@ BenchResult run(const BenchSpec& spec) {
   r.pairs_per_particle = static_cast<double>(engine.neighbour_pairs()) / n;
   r.contacts_per_particle = static_cast<double>(engine.sample().contacts.contacts) / n;
   r.list_builds = engine.list_builds() - builds_before;
-  // Per particle: position, velocity, 4 accelerations (2 linear, 2 angular), spin, radius, mass,
-  // inertia, list displacement, contact count; per pair: the list entry and the contact history.
+  // Per particle: position, velocity, two linear and two angular accelerations, spin, radius, mass,
+  // inertia, list displacement, force and torque scratch, contact count and id; per pair: the list
+  // entry, the contact history (spring, start, spring energy) and its touching flag.
   const double angular = D == 2 ? 1 : 3;
-  const double per_particle = sizeof(double) * (D * 4 + angular * 3 + 3) + sizeof(std::uint32_t);
-  const double per_pair = sizeof(NeighbourPair<D>) + sizeof(double) * (D + 1);
+  const double per_particle = sizeof(double) * (D * 6 + angular * 4 + 3) + 2 * sizeof(std::uint32_t);
+  const double per_pair = sizeof(NeighbourPair<D>) + sizeof(double) * (D + 2) + sizeof(std::uint8_t);
   r.bytes_per_particle = per_particle + r.pairs_per_particle * per_pair;
   return r;
 }

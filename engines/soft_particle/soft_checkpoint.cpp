@@ -76,7 +76,7 @@ void SoftEngine<D>::save(CheckpointWriter& out) const {
 
   const auto list = list_.state();
   std::vector<std::uint64_t> pair_ids;
-  std::vector<double> shifts, springs, starts;
+  std::vector<double> shifts, springs, starts, energies;
   for (std::size_t k = 0; k < list.pairs.size(); ++k) {
     const auto& pair = list.pairs[k];
     pair_ids.push_back(pair.i);
@@ -85,6 +85,7 @@ void SoftEngine<D>::save(CheckpointWriter& out) const {
     for (int c = 0; c < D; ++c) shifts.push_back(pair.base_shift[c]);
     for (int c = 0; c < D; ++c) springs.push_back(contacts_[k].spring[c]);
     starts.push_back(contacts_[k].start);
+    energies.push_back(contacts_[k].spring_energy);
   }
   out.put_u64s("soft.list.pairs", pair_ids);
   out.put_f64s("soft.list.shifts", shifts);
@@ -94,6 +95,7 @@ void SoftEngine<D>::save(CheckpointWriter& out) const {
   out.put_u64("soft.list.builds", list.builds);
   out.put_f64s("soft.contacts.spring", springs);
   out.put_f64s("soft.contacts.start", starts);
+  out.put_f64s("soft.contacts.spring_energy", energies);
 
   out.put_u64s("soft.tallies.counts", std::vector<std::uint64_t>{tallies_.new_contacts, tallies_.ended_contacts});
   out.put_f64s("soft.tallies.sums", std::vector<double>{tallies_.duration_sum, tallies_.duration_sum2,
@@ -124,8 +126,10 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   const auto shifts = in.get_f64s("soft.list.shifts");
   const auto springs = in.get_f64s("soft.contacts.spring");
   const auto starts = in.get_f64s("soft.contacts.start");
+  const auto spring_energies = in.get_f64s("soft.contacts.spring_energy");
   const std::size_t pairs = starts.size();
-  if (ids.size() != 3 * pairs || shifts.size() != D * pairs || springs.size() != D * pairs)
+  if (ids.size() != 3 * pairs || shifts.size() != D * pairs || springs.size() != D * pairs ||
+      spring_energies.size() != pairs)
     in.fail("the neighbour-list sections disagree in length");
   std::vector<Contact> contacts(pairs);
   for (std::size_t k = 0; k < pairs; ++k) {
@@ -138,6 +142,7 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
       contacts[k].spring[c] = springs[D * k + c];
     }
     contacts[k].start = starts[k];
+    contacts[k].spring_energy = spring_energies[k];
     list.pairs.push_back(p);
   }
   list.displacement = unflatten<D>(in, "soft.list.displacement", n);

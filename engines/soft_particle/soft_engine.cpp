@@ -17,7 +17,7 @@ double largest_contact_distance(const std::vector<double>& radius) {
 }
 
 std::variant<LinearLaw, HertzLaw3> law_of(const Material& m) {
-  if (m.hertz_law()) return HertzLaw3::from(m);
+  if (m.hertz_law()) return HertzLaw3::from(m); // the Material admits Hertz for spheres only
   return LinearLaw::from(m);
 }
 } // namespace
@@ -248,6 +248,8 @@ void SoftEngine<D>::contact_loop(const Law& law) {
         ++tallies_.ended_contacts;
         tallies_.duration_sum += duration;
         tallies_.duration_sum2 += duration * duration;
+        // The energy left in the tangential spring is lost with the contact: friction dissipated it.
+        tallies_.tangential_dissipation += c.spring_energy;
         c = Contact{};
         touching_flag_[k] = 0;
       }
@@ -292,7 +294,12 @@ void SoftEngine<D>::contact_loop(const Law& law) {
     if (in_plane2 > 0.0) spring *= std::sqrt(old_length2 / in_plane2);
     const double ks = response.tangential_stiffness;
     const double spring_energy_before = 0.5 * ks * spring.squaredNorm();
-    spring += dt * vt;
+    // The spring stretches by the contact point's actual displacement over the step, which the
+    // half-step velocities made (second order); the dashpots use the predicted velocities.
+    Vec<D> g_half = p.velocity[i] - p.velocity[j];
+    g_half.x() -= pair.image_y * image_velocity;
+    const Vec<D> vc_half = g_half - cross(arm_i * p.spin[i] + arm_j * p.spin[j], nrm);
+    spring += dt * (vc_half - vc_half.dot(nrm) * nrm);
     const double cs = settings_.tangential_damping * response.damping;
     Vec<D> ft = -ks * spring - cs * vt;
     const double cap = friction_ * std::abs(fn);
@@ -304,6 +311,7 @@ void SoftEngine<D>::contact_loop(const Law& law) {
     }
     c.spring = spring;
     const double spring_energy = 0.5 * ks * spring.squaredNorm();
+    c.spring_energy = spring_energy;
 
     const Vec<D> f = fn * nrm + ft;
     force[i] += f;

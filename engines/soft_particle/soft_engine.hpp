@@ -105,7 +105,8 @@ public:
 private:
   struct Contact {
     Vec<D> spring = Vec<D>::Zero();
-    double start = -1.0; // time the contact began; < 0: not touching
+    double start = -1.0;        // time the contact began; < 0: not touching
+    double spring_energy = 0.0; // stored in the tangential spring at the last evaluation
   };
 
   void rebuild();

@@ -178,6 +178,14 @@ TEST_CASE("material errors name the field, the value and the allowed range", "[m
     in.law = ContactLawKind::hertz;
     REQUIRE_THROWS_WITH(Material(in), Catch::Contains("needs material.youngs_modulus"));
   }
+  SECTION("hertz for disks") {
+    in.kstar.reset();
+    in.law = ContactLawKind::hertz;
+    in.youngs_modulus = 1e7;
+    in.poisson_ratio = 0.3;
+    in.dimension = 2;
+    REQUIRE_THROWS_WITH(Material(in), Catch::Contains("law of spheres"));
+  }
   SECTION("modulus with the linear law") {
     in.youngs_modulus = 1e9;
     REQUIRE_THROWS_WITH(Material(in), Catch::Contains("apply only to material.law = hertz"));

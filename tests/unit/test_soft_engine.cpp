@@ -213,3 +213,33 @@ TEMPLATE_TEST_CASE_SIG("where the box is cut does not matter: a shifted origin g
   CHECK(sa.translational_temperature == Approx(sb.translational_temperature).epsilon(1e-8));
   CHECK(sa.contacts.contacts == sb.contacts.contacts);
 }
+
+TEMPLATE_TEST_CASE_SIG("the dissipation tallies close the energy balance of a frictional cooling gas",
+                       "[soft][conservation]", ((int D), D), 2, 3) {
+  // Kinetic + stored elastic + dissipated (normal dashpot, tangential friction including the spring
+  // energy a released contact takes with it) stays the initial energy, up to the integrator's error.
+  Setup s;
+  s.e = 0.7;
+  s.mu = 0.5;
+  s.shear_rate = 0.0;
+  s.nu = 0.3;
+  s.temperature = 1.0;
+  double error[2];
+  const double fractions[2] = {0.02, 0.005};
+  for (int k = 0; k < 2; ++k) {
+    s.dt_fraction = fractions[k];
+    auto engine = make_engine<D>(s, initial_state<D>(s));
+    const double e0 = engine.kinetic_energy() + engine.elastic_energy();
+    engine.advance_to(1.0);
+    const auto& t = engine.tallies();
+    const double total = engine.kinetic_energy() + engine.elastic_energy() + t.normal_dissipation + t.tangential_dissipation;
+    error[k] = std::abs(total / e0 - 1.0);
+    INFO("dt = t_c * " << fractions[k] << ": balance error " << error[k] << ", dissipated "
+                       << (t.normal_dissipation + t.tangential_dissipation) / e0 << " of it, tangential "
+                       << t.tangential_dissipation / e0);
+    CHECK(t.tangential_dissipation > 0.01 * e0); // friction matters in this test
+    CHECK(error[k] < 1e-3);
+  }
+  // Measured 2.3e-4 / 3.2e-4 at t_c/50 and 4e-6 / 4e-7 at t_c/200 (2D / 3D): it converges.
+  CHECK(error[1] < 0.1 * error[0]);
+}

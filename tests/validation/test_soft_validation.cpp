@@ -5,6 +5,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "common/contact_laws.hpp"
 #include "common/io/case_file.hpp"
 #include "common/observables/temperature.hpp"
 #include "common/packing.hpp"
@@ -71,6 +72,30 @@ TEST_CASE("steady shear at nu = 0.3, e = 0.9, k* = 1e6 lies in the kinetic-theor
   const double relative_tau_error = s.at(0, "tau_bagnold_err").number() / s.at(0, "tau_bagnold").number();
   INFO("dissipation balance " << s.at(0, "dissipation_balance").number() << ", tau relative error " << relative_tau_error);
   CHECK(std::abs(s.at(0, "dissipation_balance").number() - 1.0) < 0.02 + 2.5 * relative_tau_error);
+  // Collisions: the Enskog rate at the measured temperature, omega_E = 4 sqrt(pi) n d^2 g0 sqrt(T)
+  // (VALIDATION 4), CS g0(0.3) = 2.4781. Dense-gas correlations and soft contacts (a pair may touch
+  // twice in one encounter) shift it by some %; 15 % is allowed.
+  const double T = s.at(0, "temperature").number();
+  const double n = 0.3 * 6.0 / pi;
+  const double omega_enskog = 4.0 * std::sqrt(pi) * n * 2.4781 * std::sqrt(T);
+  INFO("collision rate " << s.at(0, "collision_rate").number() << ", Enskog " << omega_enskog);
+  CHECK(s.at(0, "collision_rate").number() == Approx(omega_enskog).epsilon(0.15));
   // Binary, brief contacts: the hard-particle regime.
   CHECK(s.at(0, "tc_omega").number() < 0.05);
+  CHECK(s.at(0, "mean_contact_time_over_tc").number() == Approx(1.0).margin(0.05));
+}
+
+TEST_CASE("with friction the dissipated energy still balances the shear work", "[soft][validation]") {
+  // mu = 0.5: most contacts slide; the tangential dissipation (including the spring energy a contact
+  // takes with it when it ends) must close the balance tau gammadot = normal + tangential dissipation.
+  const Case c = parse_case("[state]\nN = 400\nnu = 0.35\nseed = 6\n[material]\ne = 0.7\nmu = 0.5\n[flow]\n"
+                            "kstar = 1e5\n[run]\nwarmup_strain = 5\nmeasure_strain = 15\n");
+  const auto s = soft::run_soft_case(c, {}).summary;
+  const double relative_tau_error = s.at(0, "tau_bagnold_err").number() / s.at(0, "tau_bagnold").number();
+  INFO("balance " << s.at(0, "dissipation_balance").number() << ", tangential share "
+                  << s.at(0, "tangential_dissipation_bagnold").number() /
+                         (s.at(0, "tangential_dissipation_bagnold").number() + s.at(0, "normal_dissipation_bagnold").number())
+                  << ", tau relative error " << relative_tau_error);
+  CHECK(s.at(0, "tangential_dissipation_bagnold").number() > 0.1 * s.at(0, "normal_dissipation_bagnold").number());
+  CHECK(std::abs(s.at(0, "dissipation_balance").number() - 1.0) < 0.02 + 2.5 * relative_tau_error);
 }
