@@ -2,7 +2,8 @@
 // Case files: one simulation described as INI, read with Boost.program_options.
 //
 //   [state]     D, N, nu, seed, polydispersity, temperature
-//   [material]  d, rho_p, e, mu, ks_over_k, law, youngs_modulus, poisson_ratio, clamp_attraction
+//   [material]  d, rho_p, e, mu, ks_over_k, tangential_damping, law, youngs_modulus, poisson_ratio,
+//               clamp_attraction
 //   [flow]      shear_rate, kstar | K
 //   [engine]    type, dt_fraction, skin, tc_model, tc
 //   [run]       warmup_strain, measure_strain | warmup_time, measure_time,
@@ -48,6 +49,7 @@ struct MaterialSection {
   std::optional<double> youngs_modulus;  // hertz only, > 0
   std::optional<double> poisson_ratio;   // hertz only, in (-1, 0.5)
   bool clamp_attraction = false;         // drop the dashpot's pull at the end of a contact
+  double tangential_damping = 0.0;       // tangential dashpot / normal dashpot coefficient, >= 0
 
   bool operator==(const MaterialSection&) const = default;
 };

@@ -134,6 +134,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   settings.dt = dt;
   settings.skin = c.engine.skin * d;
   settings.enduring_contact_time = 2.0 * tc;
+  settings.tangential_damping = c.material.tangential_damping;
   const std::size_t n = init.particles.size();
   SoftEngine<D> engine(std::move(init.particles), init.box, material, settings);
 

@@ -15,6 +15,7 @@ using soft::SoftSettings;
 namespace {
 struct Setup {
   double nu = 0.5, e = 0.7, mu = 0.5, kstar = 1e4, shear_rate = 1.0, temperature = 0.1, dt_fraction = 0.02;
+  double tangential_damping = 0.0;
   std::size_t N = 300;
   std::uint64_t seed = 3;
 };
@@ -47,6 +48,7 @@ SoftEngine<D> make_engine(const Setup& s, InitialState<D> state) {
   settings.dt = s.dt_fraction * m.contact_time();
   settings.skin = 0.2;
   settings.enduring_contact_time = 2 * m.contact_time();
+  settings.tangential_damping = s.tangential_damping;
   return SoftEngine<D>(std::move(state.particles), state.box, m, settings);
 }
 
@@ -242,4 +244,26 @@ TEMPLATE_TEST_CASE_SIG("the dissipation tallies close the energy balance of a fr
   }
   // Measured 2.3e-4 / 3.2e-4 at t_c/50 and 4e-6 / 4e-7 at t_c/200 (2D / 3D): it converges.
   CHECK(error[1] < 0.1 * error[0]);
+}
+
+TEST_CASE("a tangential dashpot dissipates more and the balance still closes", "[soft][conservation]") {
+  Setup s;
+  s.e = 0.7;
+  s.mu = 0.5;
+  s.shear_rate = 0.0;
+  s.nu = 0.3;
+  s.temperature = 1.0;
+  s.dt_fraction = 0.005;
+  double tangential[2];
+  for (int k = 0; k < 2; ++k) {
+    s.tangential_damping = k == 0 ? 0.0 : 1.0;
+    auto engine = make_engine<3>(s, initial_state<3>(s));
+    const double e0 = engine.kinetic_energy() + engine.elastic_energy();
+    engine.advance_to(0.5);
+    const auto& t = engine.tallies();
+    CHECK(std::abs((engine.kinetic_energy() + engine.elastic_energy() + t.normal_dissipation + t.tangential_dissipation) /
+                       e0 - 1.0) < 1e-4);
+    tangential[k] = t.tangential_dissipation;
+  }
+  CHECK(tangential[1] > 1.05 * tangential[0]);
 }
