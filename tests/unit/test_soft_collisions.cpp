@@ -226,3 +226,21 @@ TEST_CASE("soft engine: collision set-up errors name the option", "[soft][collid
   rigid.stiffness_required = false;
   REQUIRE_THROWS_WITH(simulate_pair_collision(Material(rigid), PairCollisionSetup{}), Catch::Contains("no stiffness"));
 }
+
+TEST_CASE("soft engine: disks slide with Walton's Coulomb branch for q = 1/2", "[soft][collide]") {
+  const double e = 0.9, mu = 0.3;
+  const Material m = linear(e, 2, mu, 0.2);
+  const CollisionLaw walton = CollisionLaw::rough(e, mu, m.sticking_tangential_restitution());
+  for (double degrees : {70.0, 80.0}) {
+    PairCollisionSetup s;
+    s.dimension = 2;
+    s.dt_fraction = 1e-3;
+    s.angle = degrees * pi / 180.0;
+    const auto r = simulate_pair_collision(m, s);
+    // A disk's q = 1/2 gives the factor 1 + 1/q = 3 in the sliding branch.
+    const double predicted = walton.tangential_restitution(std::cos(s.angle), std::sin(s.angle), 0.5);
+    INFO(degrees << " degrees");
+    CHECK(r.tangential_restitution == Approx(predicted).margin(0.01 * (1 + std::abs(predicted))));
+    CHECK(r.angular_momentum_error < 1e-12);
+  }
+}

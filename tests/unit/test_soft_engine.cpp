@@ -267,3 +267,38 @@ TEST_CASE("a tangential dashpot dissipates more and the balance still closes", "
   }
   CHECK(tangential[1] > 1.05 * tangential[0]);
 }
+
+TEST_CASE("Hertz contacts in a many-particle run: energy conserved when undamped, restart bit for bit", "[soft][hertz]") {
+  MaterialInput in;
+  in.restitution = 1.0;
+  in.law = ContactLawKind::hertz;
+  in.youngs_modulus = 1e6;
+  in.poisson_ratio = 0.3;
+  in.shear_rate = 0.0;
+  const Material m(in);
+  Random rng(4);
+  auto state = make_packing<3>({300, 0.4}, rng, 0.0);
+  Random velocities(4, 1);
+  set_maxwellian_velocities(state.particles, velocities, 1.0);
+  SoftSettings settings;
+  // Hertz contacts are shorter at higher speed: take t_c at a fast impact (4 sqrt(T)).
+  settings.dt = 0.02 * m.hertz_law()->elastic_contact_time(m.reference_pair(), 0.25, 4.0);
+  SoftEngine<3> a(state.particles, state.box, m, settings);
+  SoftEngine<3> b(state.particles, state.box, m, settings);
+  const double e0 = a.kinetic_energy() + a.elastic_energy();
+  for (int k = 0; k < 2000; ++k) {
+    a.step();
+    b.step();
+  }
+  CHECK(std::abs(a.kinetic_energy() + a.elastic_energy() - e0) < 1e-3 * e0);
+  CHECK(a.tallies().new_contacts > 100);
+  CheckpointWriter out;
+  b.save(out);
+  SoftEngine<3> c(state.particles, state.box, m, settings);
+  c.restore(CheckpointReader::from_bytes(out.bytes(), "hertz"));
+  for (int k = 0; k < 2000; ++k) {
+    a.step();
+    c.step();
+  }
+  CHECK(identical(a.particles(), c.particles()));
+}
