@@ -1,6 +1,14 @@
 # The event-driven hard-particle engine (library bagnold_hard).
 add_library(bagnold_hard
   collision_operators.cpp
+  cell_lattice.cpp
+  engine_config.cpp
+  engine.cpp
+  bench.cpp
 )
 add_library(bagnold::hard ALIAS bagnold_hard)
 target_link_libraries(bagnold_hard PUBLIC bagnold::common PRIVATE bagnold_warnings)
+
+# Stand-alone throughput driver (bench.hpp): bagnold_hard_bench [N] [nu] [e] [shear] [coll/particle] [D].
+add_executable(bagnold_hard_bench bench_main.cpp)
+target_link_libraries(bagnold_hard_bench PRIVATE bagnold::hard bagnold_warnings)

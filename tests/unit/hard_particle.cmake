@@ -1,1 +1,6 @@
 # Tests of the hard-particle engine: bagnold_unit_test(<name> LIBRARIES bagnold::hard)
+bagnold_unit_test(hard_collision_operators LIBRARIES bagnold::hard)
+bagnold_unit_test(hard_calendar LIBRARIES bagnold::hard)
+bagnold_unit_test(hard_prediction LIBRARIES bagnold::hard)
+bagnold_unit_test(hard_cell_lattice LIBRARIES bagnold::hard)
+bagnold_unit_test(hard_engine LIBRARIES bagnold::hard)

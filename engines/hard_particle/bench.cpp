@@ -1,0 +1,47 @@
+#include "engines/hard_particle/bench.hpp"
+
+#include <chrono>
+
+#include "common/packing.hpp"
+#include "engines/hard_particle/engine.hpp"
+
+namespace bagnold::hard {
+
+namespace {
+template <int D>
+HardBenchResult run_bench(const HardBenchSpec& spec) {
+  Random rng(spec.seed);
+  InitialState<D> s = make_packing<D>({spec.N, spec.nu}, rng, spec.shear_rate);
+  set_maxwellian_velocities<D>(s.particles, rng, 1.0);
+  add_shear_profile<D>(s.particles, s.box);
+  HardEngineConfig config;
+  config.law = CollisionLaw::smooth(spec.e);
+  config.tc_duration = spec.tc_duration;
+  config.shell = spec.shell;
+  config.sample_interval = 1e3; // sampling is O(N): keep it out of the measurement
+  HardEngine<D> engine(s.particles, s.box, config);
+  const auto N = static_cast<double>(spec.N);
+  engine.advance_collisions(static_cast<std::uint64_t>(10 * N));
+
+  const EventCounts before = engine.counts();
+  const auto start = std::chrono::steady_clock::now();
+  const RunState state = engine.advance_collisions(static_cast<std::uint64_t>(spec.collisions_per_particle * N));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  HardBenchResult r;
+  r.collisions = engine.counts().collisions - before.collisions;
+  r.events = engine.counts().events() - before.events();
+  r.seconds = seconds;
+  r.collisions_per_second = static_cast<double>(r.collisions) / seconds;
+  r.events_per_second = static_cast<double>(r.events) / seconds;
+  r.bytes_per_particle = engine.memory_bytes() / N;
+  r.collapsed = state == RunState::collapsed;
+  return r;
+}
+} // namespace
+
+HardBenchResult bench_hard(const HardBenchSpec& spec) {
+  return spec.dimension == 2 ? run_bench<2>(spec) : run_bench<3>(spec);
+}
+
+} // namespace bagnold::hard

@@ -1,0 +1,36 @@
+#pragma once
+// Throughput of the hard-particle engine on a standard case (for `bagnold bench hard`): a random
+// packing at solid fraction nu, Maxwellian velocities at T = 1 (plus the shear profile), 10 collisions
+// per particle of warm-up, then `collisions_per_particle` timed collisions per particle.
+#include <cstddef>
+#include <cstdint>
+
+#include "engines/hard_particle/engine_config.hpp"
+
+namespace bagnold::hard {
+
+struct HardBenchSpec {
+  int dimension = 3;
+  std::size_t N = 4000;
+  double nu = 0.45;
+  double e = 1.0;
+  double shear_rate = 0.0;          // > 0: Lees-Edwards shear (then e < 1 uses the TC model)
+  double tc_duration = 1e-6;        // the TC model's t_c when e < 1 (far below the mean free time)
+  double collisions_per_particle = 250.0;
+  double shell = HardEngineConfig{}.shell; // neighbour-list shell (no shear)
+  std::uint64_t seed = 1;
+};
+
+struct HardBenchResult {
+  std::uint64_t collisions = 0;
+  std::uint64_t events = 0; // collisions, cell crossings, stale predictions, stencil shifts, samples
+  double seconds = 0.0;
+  double collisions_per_second = 0.0;
+  double events_per_second = 0.0;
+  double bytes_per_particle = 0.0; // engine state (not counting the caller's particle set)
+  bool collapsed = false;
+};
+
+HardBenchResult bench_hard(const HardBenchSpec& spec);
+
+} // namespace bagnold::hard

@@ -1,0 +1,24 @@
+// bagnold_hard_bench [N] [nu] [e] [shear] [collisions per particle] [D] [shell]: prints collisions/s.
+// A stand-alone driver of bench_hard until `bagnold bench hard` calls it.
+#include <cstdio>
+#include <cstdlib>
+
+#include "engines/hard_particle/bench.hpp"
+
+int main(int argc, char** argv) {
+  bagnold::hard::HardBenchSpec spec;
+  if (argc > 1) spec.N = static_cast<std::size_t>(std::atol(argv[1]));
+  if (argc > 2) spec.nu = std::atof(argv[2]);
+  if (argc > 3) spec.e = std::atof(argv[3]);
+  if (argc > 4) spec.shear_rate = std::atof(argv[4]);
+  if (argc > 5) spec.collisions_per_particle = std::atof(argv[5]);
+  if (argc > 6) spec.dimension = std::atoi(argv[6]);
+  if (argc > 7) spec.shell = std::atof(argv[7]);
+  const auto r = bagnold::hard::bench_hard(spec);
+  std::printf("D=%d N=%zu nu=%g e=%g shear=%g: %llu collisions in %.3f s: %.4g collisions/s, %.4g events/s, "
+              "%.0f bytes/particle%s\n",
+              spec.dimension, spec.N, spec.nu, spec.e, spec.shear_rate, static_cast<unsigned long long>(r.collisions),
+              r.seconds, r.collisions_per_second, r.events_per_second, r.bytes_per_particle,
+              r.collapsed ? " (collapsed)" : "");
+  return r.collapsed ? 1 : 0;
+}

@@ -1,0 +1,131 @@
+#include "engines/hard_particle/cell_lattice.hpp"
+
+#include <algorithm>
+#include <cassert>
+
+#include "common/errors.hpp"
+
+namespace bagnold::hard {
+
+namespace {
+int mod(int a, int n) { return ((a % n) + n) % n; }
+} // namespace
+
+template <int D>
+CellLattice<D>::CellLattice(const Box<D>& box, double min_cell_size, std::size_t particle_count)
+    : grid_(box, min_cell_size), sheared_(box.shear_rate() != 0.0 || box.offset() != 0.0) {
+  for (int k = 0; k < D; ++k) {
+    const int needed = (k == 0 && sheared_) ? 5 : 4;
+    if (grid_.cells_per_side()[k] < needed)
+      throw InputError(fmt::format("the hard-particle engine needs at least {} cells of width >= {} along {} "
+                                   "(the box is {} long): use more particles or a larger box",
+                                   needed, min_cell_size, "xyz"[k], box.length(k)));
+  }
+  (void)particle_count;
+  count_.assign(grid_.cell_count(), 0);
+  slots_.assign(grid_.cell_count() * capacity_, none);
+  stencil_.resize(grid_.cell_count());
+  for (std::uint32_t c = 0; c < cell_count(); ++c) {
+    build_stencil(c);
+    const int row = coordinates(c)[1];
+    if (row == 0 || row == cells(1) - 1) boundary_cells_.push_back(c);
+  }
+}
+
+template <int D>
+std::array<int, D> CellLattice<D>::coordinates(std::uint32_t cell) const {
+  std::array<int, D> c{};
+  std::size_t rest = cell;
+  for (int k = D - 1; k >= 0; --k) {
+    c[k] = static_cast<int>(rest % static_cast<std::size_t>(cells(k)));
+    rest /= static_cast<std::size_t>(cells(k));
+  }
+  return c;
+}
+
+template <int D>
+Vec<D> CellLattice<D>::lower_corner(const std::array<int, D>& c) const {
+  Vec<D> lo;
+  for (int k = 0; k < D; ++k) lo[k] = -0.5 * cells(k) * width(k) + c[k] * width(k);
+  return lo;
+}
+
+template <int D>
+void CellLattice<D>::grow() {
+  const std::uint32_t bigger = 2 * capacity_;
+  std::vector<std::uint32_t> slots(count_.size() * bigger, none);
+  for (std::size_t c = 0; c < count_.size(); ++c)
+    for (std::uint32_t k = 0; k < count_[c]; ++k) slots[c * bigger + k] = slots_[c * capacity_ + k];
+  slots_.swap(slots);
+  capacity_ = bigger;
+}
+
+template <int D>
+void CellLattice<D>::insert(std::uint32_t particle, std::uint32_t cell) {
+  if (count_[cell] == capacity_) grow();
+  slots_[static_cast<std::size_t>(cell) * capacity_ + count_[cell]++] = particle;
+}
+
+template <int D>
+void CellLattice<D>::remove(std::uint32_t particle, std::uint32_t cell) {
+  std::uint32_t* slots = &slots_[static_cast<std::size_t>(cell) * capacity_];
+  const std::uint32_t last = --count_[cell];
+  for (std::uint32_t k = 0; k <= last; ++k)
+    if (slots[k] == particle) {
+      slots[k] = slots[last];
+      slots[last] = none;
+      return;
+    }
+  assert(false && "particle not in its cell");
+}
+
+template <int D>
+void CellLattice<D>::build_stencil(std::uint32_t cell) {
+  const std::array<int, D> c = coordinates(cell);
+  const int nx = cells(0), ny = cells(1);
+  std::vector<std::uint32_t>& out = stencil_[cell];
+  out.clear();
+  auto emit = [&](int cx, int row) {
+    std::array<int, D> n{};
+    n[0] = mod(cx, nx);
+    n[1] = row;
+    if constexpr (D == 3) {
+      for (int dz = -1; dz <= 1; ++dz) {
+        n[2] = mod(c[2] + dz, cells(2));
+        out.push_back(index(n));
+      }
+    } else {
+      out.push_back(index(n));
+    }
+  };
+  for (int dy = -1; dy <= 1; ++dy) {
+    const int raw = c[1] + dy;
+    if (sheared_ && raw >= ny) { // row 0 seen as the image above, displaced by +offset
+      for (int cx = c[0] - 2 - shift_; cx <= c[0] + 1 - shift_; ++cx) emit(cx, 0);
+    } else if (sheared_ && raw < 0) { // top row seen as the image below, displaced by -offset
+      for (int cx = c[0] - 1 + shift_; cx <= c[0] + 2 + shift_; ++cx) emit(cx, ny - 1);
+    } else {
+      for (int cx = c[0] - 1; cx <= c[0] + 1; ++cx) emit(cx, mod(raw, ny));
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
+template <int D>
+void CellLattice<D>::set_shift(int k) {
+  shift_ = mod(k, cells(0));
+  if (!sheared_) return;
+  for (std::uint32_t c : boundary_cells_) build_stencil(c);
+}
+
+void cells_new_in(const std::vector<std::uint32_t>& before, const std::vector<std::uint32_t>& now,
+                  std::vector<std::uint32_t>& out) {
+  out.clear();
+  std::set_difference(now.begin(), now.end(), before.begin(), before.end(), std::back_inserter(out));
+}
+
+template class CellLattice<2>;
+template class CellLattice<3>;
+
+} // namespace bagnold::hard

@@ -1,0 +1,554 @@
+#include "engines/hard_particle/engine.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include "common/errors.hpp"
+#include "common/observables/temperature.hpp"
+#include "engines/hard_particle/collision_operators.hpp"
+#include "engines/hard_particle/prediction.hpp"
+
+namespace bagnold::hard {
+
+template <int D>
+double contact_radial_distribution(double nu) {
+  if constexpr (D == 3) return (1.0 - 0.5 * nu) / std::pow(1.0 - nu, 3);
+  else return (1.0 - 7.0 * nu / 16.0) / ((1.0 - nu) * (1.0 - nu));
+}
+
+template <int D>
+double enskog_collision_rate(double n, double d, double nu, double T) {
+  const double g0 = contact_radial_distribution<D>(nu);
+  if constexpr (D == 3) return 4.0 * std::sqrt(pi) * n * d * d * g0 * std::sqrt(T);
+  else return 2.0 * std::sqrt(pi) * n * d * g0 * std::sqrt(T);
+}
+
+namespace {
+template <int D>
+double largest_radius(const ParticleSet<D>& p) {
+  double a = 0.0;
+  for (double r : p.radius) a = std::max(a, r);
+  return a;
+}
+
+template <int D>
+bool use_lists(const Box<D>& box, const HardEngineConfig& c) {
+  return c.neighbour_lists && box.shear_rate() == 0.0 && box.offset() == 0.0;
+}
+
+// Cells must reach every partner: contact distance, plus both shells in list mode.
+template <int D>
+double cell_reach(const ParticleSet<D>& p, const Box<D>& box, const HardEngineConfig& c) {
+  const double d = 2.0 * largest_radius(p);
+  return use_lists(box, c) ? d * (1.0 + 2.0 * c.shell) : d;
+}
+} // namespace
+
+template <int D>
+HardEngine<D>::HardEngine(const ParticleSet<D>& particles, const Box<D>& box, const HardEngineConfig& config)
+    : box_(box), image_(box), config_(config), smooth_(config.law.mu == 0.0 || config.law.beta0 == -1.0),
+      lists_(use_lists(box, config)), lattice_(box, cell_reach(particles, box, config), particles.size()),
+      particles_(particles) {
+  const std::size_t n = particles.size();
+  if (n < 2) throw InputError("the hard-particle engine needs at least two particles");
+  if (config_.uses_tc_model()) tc_ = *config_.tc_duration;
+  require_in_range("engine.sample_interval", config_.sample_interval, Range::positive());
+  require_in_range("engine.watchdog_factor", config_.watchdog_factor, Range::positive());
+
+  // Internal order: by cell, so that neighbours sit close in memory (a prediction reads ~10-30 partners;
+  // in drawing order each is a cache miss once N outgrows the caches). order_[k] is the caller's index.
+  order_.resize(n);
+  std::vector<std::uint32_t> input_cell(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    Vec<D> x = particles.position[i];
+    box_.wrap_position(x);
+    input_cell[i] = cell_of(x);
+    order_[i] = i;
+  }
+  std::stable_sort(order_.begin(), order_.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return input_cell[a] < input_cell[b]; });
+  body_.resize(n);
+  mass_.resize(n);
+  inertia_.resize(n);
+  spin_.resize(n);
+  last_collision_.assign(n, -never);
+  count_.assign(n, 0);
+  cell_.resize(n);
+  collision_.resize(n);
+  crossing_.resize(n);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const std::uint32_t i = order_[k];
+    Vec<D> x = particles.position[i], v = particles.velocity[i];
+    box_.wrap(x, v);
+    body_[k] = {x, 0.0, v, particles.radius[i]};
+    mass_[k] = particles.mass[i];
+    inertia_[k] = particles.inertia[i];
+    spin_[k] = particles.spin[i];
+    cell_[k] = cell_of(x);
+    lattice_.insert(k, cell_[k]);
+  }
+  offset_ref_ = box_.offset();
+  if (lattice_.sheared()) {
+    shift_count_ = static_cast<long>(std::floor(offset_ref_ / lattice_.width(0)));
+    lattice_.set_shift(static_cast<int>(shift_count_ % lattice_.cells(0)));
+    if (box_.shear_rate() != 0.0) next_shift_ = next_shift_time();
+  }
+  if (lists_) {
+    require_in_range("engine.shell", config_.shell, Range::open_closed(0.0, 1.0));
+    shell_ = config_.shell * 2.0 * largest_radius(particles);
+    build_lists();
+  }
+  if (min_gap() < -1e-10) throw InputError("the initial state has overlapping particles");
+
+  calendar_.reset(n);
+  for (std::uint32_t i = 0; i < n; ++i) predict(i);
+  next_sample_ = config_.sample_interval;
+
+  // Watchdog: Enskog rates need the number density, mean diameter and solid fraction.
+  watchdog_events_ = config_.watchdog_events ? config_.watchdog_events : std::max<std::uint64_t>(20 * n, 10000);
+  for (double a : particles.radius) mean_diameter_ += 2.0 * a / static_cast<double>(n);
+  solid_fraction_ = particles.solid_volume() / box_.volume();
+}
+
+template <int D>
+std::uint32_t HardEngine<D>::cell_of(const Vec<D>& x) const {
+  return lattice_.index(lattice_.grid().cell_coordinates(x));
+}
+
+template <int D>
+double HardEngine<D>::next_shift_time() const {
+  // The unwrapped offset crosses (shift_count_ + 1) w going up, shift_count_ w going down.
+  const double u = box_.image_velocity();
+  const double w = lattice_.width(0);
+  const double target = u > 0.0 ? (static_cast<double>(shift_count_) + 1.0) * w : static_cast<double>(shift_count_) * w;
+  return std::max(now_, t_ref_ + (target - offset_ref_) / u);
+}
+
+template <int D>
+void HardEngine<D>::set_clock(double t) {
+  now_ = t;
+  if (box_.shear_rate() != 0.0) {
+    box_.set_offset(offset_ref_ + box_.image_velocity() * (t - t_ref_));
+    image_.set(box_);
+  }
+}
+
+template <int D>
+void HardEngine<D>::advance(std::uint32_t i) {
+  Body& b = body_[i];
+  const double dt = now_ - b.t;
+  if (dt == 0.0) return;
+  // Exact time integral of m C (x) C over the flight (C_x drifts under shear as y changes).
+  stress_.add_kinetic_integral(
+      free_flight_kinetic_integral<D>(mass_[i], box_.peculiar_velocity(b.x, b.v), b.v.y(), box_.shear_rate(), dt));
+  b.x += b.v * dt;
+  b.t = now_;
+}
+
+template <int D>
+void HardEngine<D>::search_cells(std::uint32_t i, const std::vector<std::uint32_t>& cells) {
+  const std::size_t room = cells.size() * lattice_.capacity();
+  if (candidates_.size() < room) candidates_.resize(room);
+  search_candidates(i, candidates_.data(), lattice_.gather(cells, candidates_.data()));
+}
+
+template <int D>
+void HardEngine<D>::search_candidates(std::uint32_t i, const std::uint32_t* candidates, std::size_t m) {
+  const Vec<D> xi = position_now(i);
+  const Vec<D> vi = body_[i].v;
+  const double ai = body_[i].radius;
+  double best_time = collision_[i].time;
+  std::uint32_t best_partner = none_;
+  Vec<D> r, g;
+  // i itself may be among the candidates and drops out (r = g = 0: never approaching).
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::uint32_t j = candidates[k];
+    const Body& bj = body_[j];
+    const int image_y = image_.separation(xi, bj.x + bj.v * (now_ - bj.t), r);
+    image_.relative_velocity(vi, bj.v, image_y, g);
+    // Most candidates recede or pass by: the division-free test of pair_collision_time decides that
+    // (b < 0 and b^2 > a c; for neighbours b^2 and a c are of order one, so no digits are lost), and
+    // only the rest pay for the root.
+    const double sigma = ai + bj.radius;
+    const double b = r.dot(g);
+    if (!(b < 0.0 && b * b > g.squaredNorm() * (r.squaredNorm() - sigma * sigma))) continue;
+    const double t = now_ + pair_collision_time(r, g, sigma);
+    if (t < best_time) {
+      best_time = t;
+      best_partner = j;
+    }
+  }
+  if (best_partner != none_) collision_[i] = {best_time, best_partner, count_[best_partner]};
+}
+
+template <int D>
+void HardEngine<D>::build_lists() {
+  const std::size_t n = body_.size();
+  centre_.resize(n);
+  neighbours_.assign(n, {});
+  mark_.assign(n, 0);
+  for (std::uint32_t i = 0; i < n; ++i) centre_[i] = body_[i].x;
+  Vec<D> r;
+  for (std::uint32_t i = 0; i < n; ++i)
+    for (std::uint32_t c : lattice_.stencil(cell_[i]))
+      lattice_.for_each_in_cell(c, [&](std::uint32_t j) {
+        if (j <= i) return;
+        const double reach = body_[i].radius + body_[j].radius + 2.0 * shell_;
+        image_.separation(centre_[i], centre_[j], r);
+        if (r.squaredNorm() < reach * reach) {
+          neighbours_[i].push_back(j);
+          neighbours_[j].push_back(i);
+        }
+      });
+}
+
+template <int D>
+void HardEngine<D>::predict_shell_exit(std::uint32_t i) {
+  const double tau = sphere_exit_time(Vec<D>(position_now(i) - centre_[i]), body_[i].v, shell_);
+  crossing_[i] = {tau == never ? never : now_ + tau, 0, 0};
+}
+
+template <int D>
+void HardEngine<D>::exit_shell(std::uint32_t i) {
+  // i leaves its shell: new centre at its position (wrapped into the box), new list. Velocities do not
+  // change, so i's collision prediction stays valid; only the new list members are searched.
+  advance(i);
+  Body& b = body_[i];
+  box_.wrap(b.x, b.v); // no shear in list mode: a periodic shift only
+  centre_[i] = b.x;
+  ++epoch_;
+  for (std::uint32_t j : neighbours_[i]) {
+    mark_[j] = epoch_; // listed before: its pair prediction with i is already known
+    auto& list = neighbours_[j];
+    const auto it = std::find(list.begin(), list.end(), i);
+    assert(it != list.end() && "neighbour lists are symmetric");
+    *it = list.back();
+    list.pop_back();
+  }
+  std::vector<std::uint32_t>& mine = neighbours_[i];
+  mine.clear();
+  const std::uint32_t cell = cell_of(b.x);
+  if (cell != cell_[i]) {
+    lattice_.remove(i, cell_[i]);
+    lattice_.insert(i, cell);
+    cell_[i] = cell;
+  }
+  // The centres of the stencil's particles, gathered and filtered in a straight loop (every candidate
+  // is written, the write position advances only for the ones within reach).
+  const auto& cells = lattice_.stencil(cell);
+  const std::size_t room = cells.size() * lattice_.capacity();
+  if (candidates_.size() < room) candidates_.resize(room);
+  const std::size_t m = lattice_.gather(cells, candidates_.data());
+  mine.resize(m);
+  std::size_t kept = 0;
+  Vec<D> r;
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::uint32_t j = candidates_[k];
+    const double reach = b.radius + body_[j].radius + 2.0 * shell_;
+    image_.separation(centre_[i], centre_[j], r);
+    mine[kept] = j;
+    kept += (r.squaredNorm() < reach * reach && j != i) ? 1 : 0;
+  }
+  mine.resize(kept);
+  fresh_.clear();
+  for (std::uint32_t j : mine) {
+    neighbours_[j].push_back(i);
+    if (mark_[j] != epoch_) fresh_.push_back(j);
+  }
+  ++counts_.list_rebuilds;
+  // i's velocity is unchanged: pairs with old neighbours were predicted when i or they last changed.
+  // Only new neighbours need a prediction, unless i's own prediction has gone stale.
+  if (stale(i)) {
+    collision_[i] = {};
+    search_candidates(i, mine.data(), mine.size());
+  } else {
+    search_candidates(i, fresh_.data(), fresh_.size());
+  }
+  predict_shell_exit(i);
+  schedule(i);
+}
+
+template <int D>
+void HardEngine<D>::predict_crossing(std::uint32_t i) {
+  const CellExit e = cell_exit<D>(position_now(i), body_[i].v, lattice_.lower_corner(lattice_.coordinates(cell_[i])),
+                                  lattice_.grid().cell_size());
+  crossing_[i] = {e.time == never ? never : now_ + e.time, e.axis, e.direction};
+}
+
+template <int D>
+void HardEngine<D>::predict(std::uint32_t i) {
+  collision_[i] = {};
+  if (lists_) {
+    search_candidates(i, neighbours_[i].data(), neighbours_[i].size());
+    predict_shell_exit(i);
+  } else {
+    search_cells(i, lattice_.stencil(cell_[i]));
+    predict_crossing(i);
+  }
+  schedule(i);
+}
+
+template <int D>
+void HardEngine<D>::handle(std::uint32_t i) {
+  if (collision_[i].time <= crossing_[i].time) {
+    const std::uint32_t j = collision_[i].partner;
+    if (count_[j] != collision_[i].partner_count) {
+      ++counts_.stale;
+      predict(i);
+      return;
+    }
+    collide(i, j);
+    predict(i);
+    predict(j);
+  } else if (lists_) {
+    exit_shell(i);
+  } else {
+    cross(i);
+  }
+}
+
+template <int D>
+void HardEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
+  advance(i);
+  advance(j);
+  Body& bi = body_[i];
+  Body& bj = body_[j];
+  const PairSeparation<D> s = box_.separation(bi.x, bj.x);
+  const Vec<D> g = box_.relative_velocity(bi.v, bj.v, s.image_y);
+  const double distance = s.r.norm();
+  assert(distance > (bi.radius + bj.radius) * (1.0 - 1e-9) && "hard particles overlap");
+  const Vec<D> n = s.r / distance;
+  const bool elastic = tc_ > 0.0 && (now_ - last_collision_[i] < tc_ || now_ - last_collision_[j] < tc_);
+  Vec<D> J;
+  if (smooth_) {
+    J = smooth_impulse<D>(n, g, mass_[i] * mass_[j] / (mass_[i] + mass_[j]), elastic ? 1.0 : config_.law.e);
+    bi.v += J / mass_[i];
+    bj.v -= J / mass_[j];
+  } else {
+    // j as seen through its image: velocity v_i - g, so the operator sees the true relative velocity.
+    const CollisionBody<D> ci{bi.v, spin_[i], mass_[i], inertia_[i], bi.radius};
+    const CollisionBody<D> cj{bi.v - g, spin_[j], mass_[j], inertia_[j], bj.radius};
+    const CollisionOutcome<D> out = rough_collision<D>(n, ci, cj, elastic ? tc_elastic_law() : config_.law);
+    J = out.impulse;
+    bi.v += out.dv_i;
+    bj.v += out.dv_j;
+    spin_[i] += out.dw_i;
+    spin_[j] += out.dw_j;
+  }
+  stress_.add_collision_impulse(s.r, J);
+  ++count_[i];
+  ++count_[j];
+  last_collision_[i] = last_collision_[j] = now_;
+  ++counts_.collisions;
+  counts_.tc_elastic += elastic ? 1 : 0;
+  ++window_collisions_;
+}
+
+template <int D>
+void HardEngine<D>::cross(std::uint32_t i) {
+  advance(i);
+  Body& b = body_[i];
+  const int axis = crossing_[i].axis, dir = crossing_[i].direction;
+  const std::uint32_t old_cell = cell_[i];
+  std::array<int, D> c = lattice_.coordinates(old_cell);
+  c[axis] += dir;
+  const int n = lattice_.cells(axis);
+  if (c[axis] == n || c[axis] == -1) {
+    c[axis] = dir > 0 ? 0 : n - 1;
+    b.x[axis] -= dir * box_.length(axis);
+    if (axis == 1 && box_.shear_rate() != 0.0) {
+      // Lees-Edwards: re-enter as the image one box below (above), which lags (leads) by the offset
+      // and moves slower (faster) by gammadot L_y; the peculiar velocity is unchanged. The crossing is
+      // decided by the event, not by the rounded position (Box::wrap would round).
+      const double Lx = box_.length(0);
+      b.x.x() -= dir * box_.offset();
+      b.x.x() -= Lx * std::floor(b.x.x() / Lx + 0.5);
+      b.v.x() -= dir * box_.image_velocity();
+      c[0] = lattice_.grid().cell_coordinates(b.x)[0];
+      ++counts_.lees_edwards_crossings;
+    }
+  }
+  const std::uint32_t new_cell = lattice_.index(c);
+  lattice_.remove(i, old_cell);
+  lattice_.insert(i, new_cell);
+  cell_[i] = new_cell;
+  ++counts_.cell_crossings;
+  if (stale(i)) {
+    predict(i);
+    return;
+  }
+  cells_new_in(lattice_.stencil(old_cell), lattice_.stencil(new_cell), scratch_cells_);
+  search_cells(i, scratch_cells_);
+  predict_crossing(i);
+  schedule(i);
+}
+
+template <int D>
+void HardEngine<D>::shift_stencil() {
+  const auto& boundary = lattice_.boundary_cells();
+  std::vector<std::vector<std::uint32_t>> before;
+  before.reserve(boundary.size());
+  for (std::uint32_t c : boundary) before.push_back(lattice_.stencil(c));
+  shift_count_ += box_.image_velocity() > 0.0 ? 1 : -1;
+  const long nx = lattice_.cells(0);
+  lattice_.set_shift(static_cast<int>(((shift_count_ % nx) + nx) % nx));
+  for (std::size_t k = 0; k < boundary.size(); ++k) {
+    cells_new_in(before[k], lattice_.stencil(boundary[k]), scratch_cells_);
+    if (scratch_cells_.empty()) continue;
+    std::vector<std::uint32_t> members;
+    lattice_.for_each_in_cell(boundary[k], [&](std::uint32_t i) { members.push_back(i); });
+    for (std::uint32_t i : members) {
+      if (stale(i)) {
+        predict(i);
+      } else {
+        search_cells(i, scratch_cells_);
+        schedule(i);
+      }
+    }
+  }
+  ++counts_.stencil_shifts;
+  next_shift_ = next_shift_time();
+}
+
+template <int D>
+void HardEngine<D>::sample() {
+  const ParticleSet<D>& p = particles();
+  HardSample<D> s;
+  s.time = now_;
+  s.duration = now_ - window_start_;
+  s.stress = stress_.finish(box_.volume(), s.duration);
+  s.temperature = translational_temperature(p, box_);
+  s.rotational_temperature = rotational_temperature(p);
+  s.collision_rate = 2.0 * static_cast<double>(window_collisions_) / (static_cast<double>(p.size()) * s.duration);
+  samples_.push_back(s);
+  window_start_ = now_;
+  window_collisions_ = 0;
+  ++counts_.samples;
+  next_sample_ += config_.sample_interval;
+}
+
+template <int D>
+void HardEngine<D>::watchdog() {
+  // Collision rate per particle over the span since the last check against watchdog_factor times the
+  // Enskog rate at the present temperature: a cooling gas slows down with its temperature, a collapsing
+  // cluster (McNamara & Young) runs away from it, and a run whose time stands still is collapsed.
+  events_since_check_ = 0;
+  const double n = static_cast<double>(body_.size());
+  const double dt = now_ - time_at_check_;
+  const double rate = 2.0 * static_cast<double>(counts_.collisions - collisions_at_check_) / (n * dt);
+  double sum_mc2 = 0.0, sum_m = 0.0;
+  for (std::uint32_t i = 0; i < body_.size(); ++i) {
+    sum_mc2 += mass_[i] * box_.peculiar_velocity(position_now(i), body_[i].v).squaredNorm();
+    sum_m += mass_[i];
+  }
+  const double T = sum_mc2 / (D * sum_m);
+  const double bound = config_.watchdog_factor *
+                       enskog_collision_rate<D>(n / box_.volume(), mean_diameter_, solid_fraction_, T);
+  if (!(dt > 0.0) || (bound > 0.0 && rate > bound)) state_ = RunState::collapsed;
+  time_at_check_ = now_;
+  collisions_at_check_ = counts_.collisions;
+}
+
+template <int D>
+RunState HardEngine<D>::run(double t_end, std::uint64_t collision_target) {
+  while (state_ == RunState::running && counts_.collisions < collision_target) {
+    const CalendarEntry top = calendar_.top();
+    const double t_global = std::min({next_shift_, next_sample_, t_end});
+    if (top.time > t_global) {
+      set_clock(t_global);
+      if (t_global == next_shift_) shift_stencil();
+      else if (t_global == next_sample_) sample();
+      else break; // reached t_end
+      continue;
+    }
+    set_clock(top.time);
+    handle(top.particle);
+    if (++events_since_check_ >= watchdog_events_) watchdog();
+  }
+  return state_;
+}
+
+template <int D>
+RunState HardEngine<D>::advance_to(double t) {
+  require_in_range("advance_to.t", t, Range{now_, INFINITY, false, true});
+  return run(t, ~std::uint64_t{0});
+}
+
+template <int D>
+RunState HardEngine<D>::advance_collisions(std::uint64_t n) {
+  return run(never, counts_.collisions + n);
+}
+
+template <int D>
+const ParticleSet<D>& HardEngine<D>::particles() {
+  for (std::uint32_t k = 0; k < body_.size(); ++k) {
+    advance(k);
+    // Positions in list mode may lie up to a shell outside the box until the next rebuild; the copy
+    // handed out is wrapped (the same physical image).
+    Vec<D> x = body_[k].x, v = body_[k].v;
+    box_.wrap(x, v);
+    const std::uint32_t i = order_[k];
+    particles_.position[i] = x;
+    particles_.velocity[i] = v;
+    particles_.spin[i] = spin_[k];
+  }
+  return particles_;
+}
+
+template <int D>
+double HardEngine<D>::min_gap() {
+  double gap = never;
+  for (std::uint32_t i = 0; i < body_.size(); ++i) {
+    const Vec<D> xi = position_now(i);
+    for (std::uint32_t c : lattice_.stencil(cell_[i]))
+      lattice_.for_each_in_cell(c, [&](std::uint32_t j) {
+        if (j <= i) return;
+        const double sigma = body_[i].radius + body_[j].radius;
+        gap = std::min(gap, box_.separation(xi, position_now(j)).r.norm() / sigma - 1.0);
+      });
+  }
+  return gap;
+}
+
+template <int D>
+double HardEngine<D>::memory_bytes() const {
+  const double n = static_cast<double>(body_.size());
+  // Per particle: body, mass/inertia/last collision, spin, count and cell, two predictions, the
+  // calendar's heap node and handle (estimated: entry + index + handle pointer), and the output copy.
+  const double per_particle = sizeof(Body) + 3 * sizeof(double) + sizeof(Angular<D>) + 2 * sizeof(std::uint32_t) +
+                              sizeof(CollisionPrediction) + sizeof(CrossingPrediction) +
+                              (sizeof(CalendarEntry) + 2 * sizeof(void*)) +
+                              (2 * sizeof(Vec<D>) + sizeof(Angular<D>) + 3 * sizeof(double));
+  const double cells = static_cast<double>(lattice_.cell_count()) *
+                       (sizeof(std::uint32_t) * (1.0 + lattice_.capacity()) + 30 * sizeof(std::uint32_t) + 24);
+  return n * per_particle + cells;
+}
+
+template <int D>
+HardSummary HardEngine<D>::summary(std::size_t skip) const {
+  std::vector<double> p, pk, pc, tau, n1, n2, T, Tr, w;
+  for (std::size_t k = skip; k < samples_.size(); ++k) {
+    const HardSample<D>& s = samples_[k];
+    p.push_back(s.stress.pressure());
+    pk.push_back(s.stress.kinetic_pressure());
+    pc.push_back(s.stress.contact_pressure());
+    tau.push_back(s.stress.shear_stress());
+    n1.push_back(s.stress.first_normal_difference());
+    n2.push_back(s.stress.second_normal_difference());
+    T.push_back(s.temperature);
+    Tr.push_back(s.rotational_temperature);
+    w.push_back(s.collision_rate);
+  }
+  return {block_average(p), block_average(pk), block_average(pc), block_average(tau), block_average(n1),
+          block_average(n2), block_average(T), block_average(Tr), block_average(w)};
+}
+
+template class HardEngine<2>;
+template class HardEngine<3>;
+template double enskog_collision_rate<2>(double, double, double, double);
+template double enskog_collision_rate<3>(double, double, double, double);
+template double contact_radial_distribution<2>(double);
+template double contact_radial_distribution<3>(double);
+
+} // namespace bagnold::hard

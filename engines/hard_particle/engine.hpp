@@ -1,0 +1,190 @@
+#pragma once
+// HardEngine<D>: event-driven dynamics of hard disks (D = 2) and spheres (D = 3) in a periodic box with
+// Lees-Edwards shear (DESIGN 4).
+//
+// Delayed states: each particle keeps its position at its own time and is moved only when an event
+// touches it (x(t) = x + v (t - t_i) is exact in free flight). Each particle owns one calendar entry,
+// the earlier of two predictions kept apart:
+//   - its next collision {time, partner, partner's collision count at prediction}: an event whose
+//     partner has collided since is stale and only triggers a new prediction (lazy invalidation);
+//   - its next cell-wall crossing. A crossing changes no velocity, so the collision prediction is kept
+//     and only the cells that came into view are searched; crossing y under shear is the Lees-Edwards
+//     wrap (x shifted by the offset, v_x by gammadot L_y: same physical trajectory, nothing invalidated).
+// Without shear, neighbour lists replace the cell search (HardEngineConfig::neighbour_lists): the cells
+// then bin shell centres, and the shell exit takes the place of the cell crossing.
+// Global events, outside the calendar: samples (every sample_interval) and the Lees-Edwards stencil
+// shift (each time the offset crosses a multiple of the column width, boundary particles search the
+// columns that came into view; see CellLattice).
+// Observables: kinetic stress integrated exactly over each free flight from the peculiar velocity
+// (free_flight_kinetic_integral), collisional stress sum r_ij (x) dp_i, both in a StressAccumulator
+// window closed at each sample; temperatures; collision rate per particle.
+#include <cstdint>
+#include <vector>
+
+#include "common/box.hpp"
+#include "common/observables/block_average.hpp"
+#include "common/observables/stress.hpp"
+#include "common/particles.hpp"
+#include "engines/hard_particle/calendar.hpp"
+#include "engines/hard_particle/cell_lattice.hpp"
+#include "engines/hard_particle/engine_config.hpp"
+#include "engines/hard_particle/minimum_image.hpp"
+
+namespace bagnold::hard {
+
+// One measurement window, ending at `time`.
+template <int D>
+struct HardSample {
+  double time = 0.0;
+  double duration = 0.0;
+  StressSample<D> stress;            // pressure tensor P over the window
+  double temperature = 0.0;          // translational, per unit mass, at `time`
+  double rotational_temperature = 0.0;
+  double collision_rate = 0.0;       // collisions per particle per unit time (2 N_coll / (N duration))
+};
+
+struct EventCounts {
+  std::uint64_t collisions = 0;
+  std::uint64_t tc_elastic = 0; // collisions the TC model made elastic
+  std::uint64_t cell_crossings = 0;
+  std::uint64_t lees_edwards_crossings = 0;
+  std::uint64_t stencil_shifts = 0;
+  std::uint64_t list_rebuilds = 0; // neighbour-list shell exits
+  std::uint64_t stale = 0; // popped predictions whose partner had changed
+  std::uint64_t samples = 0;
+  [[nodiscard]] std::uint64_t events() const {
+    return collisions + cell_crossings + stale + stencil_shifts + samples + list_rebuilds;
+  }
+};
+
+// Block averages over the samples (after `skip` of them) of the quantities both engines report.
+struct HardSummary {
+  MeanAndError pressure, kinetic_pressure, collisional_pressure, shear_stress, first_normal_difference,
+      second_normal_difference, temperature, rotational_temperature, collision_rate;
+};
+
+template <int D>
+class HardEngine {
+public:
+  // Particles must lie in the box without overlap (InputError otherwise); velocities are lab-frame.
+  HardEngine(const ParticleSet<D>& particles, const Box<D>& box, const HardEngineConfig& config);
+
+  // Runs until time t (or until the watchdog finds the run collapsed) and returns the state.
+  RunState advance_to(double t);
+  // Runs until `n` more collisions have happened (benchmarks), or collapse.
+  RunState advance_collisions(std::uint64_t n);
+
+  [[nodiscard]] double time() const { return now_; }
+  [[nodiscard]] RunState state() const { return state_; }
+  [[nodiscard]] const Box<D>& box() const { return box_; }
+  // All particles moved to time() (positions wrapped into the box), lab velocities, spins; in the
+  // order they were given.
+  const ParticleSet<D>& particles();
+  [[nodiscard]] const std::vector<HardSample<D>>& samples() const { return samples_; }
+  [[nodiscard]] const EventCounts& counts() const { return counts_; }
+  [[nodiscard]] HardSummary summary(std::size_t skip = 0) const;
+  [[nodiscard]] bool tc_model() const { return tc_ > 0.0; }
+  // Bytes of engine state (particles, predictions, calendar, cells), for memory per particle.
+  [[nodiscard]] double memory_bytes() const;
+  // Smallest |r_ij| / (a_i + a_j) - 1 over all neighbour pairs at time() (negative = overlap).
+  [[nodiscard]] double min_gap();
+
+private:
+  // What a prediction reads of a partner, on one cache line.
+  struct alignas(64) Body {
+    Vec<D> x;
+    double t;
+    Vec<D> v;
+    double radius;
+  };
+  struct CollisionPrediction {
+    double time = never;
+    std::uint32_t partner = 0;
+    std::uint32_t partner_count = 0;
+  };
+  struct CrossingPrediction {
+    double time = never;
+    int axis = 0;
+    int direction = 0;
+  };
+
+  RunState run(double t_end, std::uint64_t collision_target);
+  void set_clock(double t);
+  void advance(std::uint32_t i);
+  [[nodiscard]] Vec<D> position_now(std::uint32_t j) const { return body_[j].x + body_[j].v * (now_ - body_[j].t); }
+  void predict(std::uint32_t i);
+  void predict_crossing(std::uint32_t i);
+  void search_cells(std::uint32_t i, const std::vector<std::uint32_t>& cells);
+  void search_candidates(std::uint32_t i, const std::uint32_t* candidates, std::size_t m);
+  void build_lists();
+  void exit_shell(std::uint32_t i);
+  void predict_shell_exit(std::uint32_t i);
+  void schedule(std::uint32_t i) { calendar_.update(i, std::min(collision_[i].time, crossing_[i].time)); }
+  [[nodiscard]] bool stale(std::uint32_t i) const {
+    return collision_[i].time != never && count_[collision_[i].partner] != collision_[i].partner_count;
+  }
+  void handle(std::uint32_t i);
+  void collide(std::uint32_t i, std::uint32_t j);
+  void cross(std::uint32_t i);
+  void shift_stencil();
+  void sample();
+  void watchdog();
+  [[nodiscard]] double next_shift_time() const;
+  [[nodiscard]] std::uint32_t cell_of(const Vec<D>& x) const;
+
+  Box<D> box_;
+  MinimumImage<D> image_;
+  HardEngineConfig config_;
+  bool smooth_;
+  bool lists_;         // neighbour-list mode
+  double shell_ = 0.0; // shell radius s
+  double tc_ = 0.0;
+  std::vector<Body> body_;
+  std::vector<std::uint32_t> order_; // internal index -> the caller's index
+  std::vector<double> mass_, inertia_, last_collision_;
+  std::vector<Angular<D>> spin_;
+  std::vector<std::uint32_t> count_, cell_;
+  std::vector<CollisionPrediction> collision_;
+  std::vector<CrossingPrediction> crossing_;
+  CellLattice<D> lattice_;
+  HeapCalendar calendar_;
+  std::vector<std::uint32_t> scratch_cells_;
+  std::vector<std::uint32_t> candidates_;
+  std::vector<Vec<D>> centre_;                       // shell centres (list mode)
+  std::vector<std::vector<std::uint32_t>> neighbours_; // symmetric lists (list mode)
+  std::vector<std::uint32_t> mark_, fresh_;          // old-neighbour stamps, new neighbours of a rebuild
+  std::uint32_t epoch_ = 0;
+  static constexpr std::uint32_t none_ = CellLattice<D>::none;
+
+  double now_ = 0.0;
+  // Lees-Edwards: offset(t) = offset_ref_ + gammadot L_y (t - t_ref_) unwrapped, whole shifts counted.
+  double offset_ref_ = 0.0, t_ref_ = 0.0;
+  long shift_count_ = 0;
+  double next_shift_ = never;
+
+  double next_sample_ = never;
+  double window_start_ = 0.0;
+  std::uint64_t window_collisions_ = 0;
+  StressAccumulator<D> stress_;
+  std::vector<HardSample<D>> samples_;
+
+  RunState state_ = RunState::running;
+  std::uint64_t watchdog_events_ = 0, events_since_check_ = 0, collisions_at_check_ = 0;
+  double time_at_check_ = 0.0, mean_diameter_ = 0.0, solid_fraction_ = 0.0;
+
+  EventCounts counts_;
+  ParticleSet<D> particles_;
+};
+
+// Enskog collision rate per particle (VALIDATION 4): 3D 4 sqrt(pi) n d^2 g0 sqrt(T), 2D 2 sqrt(pi) n d g0
+// sqrt(T), T per unit mass, g0 Carnahan-Starling (3D) or Henderson (2D) at solid fraction nu.
+template <int D>
+double enskog_collision_rate(double number_density, double diameter, double nu, double temperature);
+// Contact value of the radial distribution: 3D (1 - nu/2)/(1 - nu)^3, 2D (1 - 7 nu/16)/(1 - nu)^2.
+template <int D>
+double contact_radial_distribution(double nu);
+
+extern template class HardEngine<2>;
+extern template class HardEngine<3>;
+
+} // namespace bagnold::hard

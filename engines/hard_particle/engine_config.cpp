@@ -1,0 +1,32 @@
+#include "engines/hard_particle/engine_config.hpp"
+
+#include "common/errors.hpp"
+
+namespace bagnold::hard {
+
+HardEngineConfig HardEngineConfig::from_material(const Material& material) {
+  HardEngineConfig c;
+  c.law = material.hard_law();
+  if (material.has_stiffness()) c.tc_duration = material.contact_time();
+  return c;
+}
+
+bool HardEngineConfig::dissipative() const {
+  // With mu > 0 and beta0 > -1 sticking (|beta| < 1) or sliding (beta < beta0) loses energy; beta0 = -1
+  // gives no tangential impulse at all.
+  return law.e < 1.0 || (law.mu > 0.0 && law.beta0 > -1.0);
+}
+
+bool HardEngineConfig::uses_tc_model() const {
+  if (!tc_model || !dissipative()) return false;
+  if (!tc_duration)
+    throw InputError("engine.tc_duration is missing: the TC model (on by default for e < 1) needs the contact "
+                     "duration t_c; give the material a stiffness (k* or K), set engine.tc_duration, or turn "
+                     "the model off with engine.tc_model = false");
+  require_in_range("engine.tc_duration", *tc_duration, Range::non_negative());
+  return *tc_duration > 0.0;
+}
+
+std::string_view to_string(RunState s) { return s == RunState::collapsed ? "collapsed" : "running"; }
+
+} // namespace bagnold::hard

@@ -1,0 +1,280 @@
+// The event-driven engine against independent physics (VALIDATION 4, 6, 8.3): the hard-sphere and
+// hard-disk equations of state, the collision rate, exact conservation in elastic runs, collapse
+// detection and the TC model. Tolerances follow from the runs' block standard errors.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "common/errors.hpp"
+#include "common/packing.hpp"
+#include "engines/hard_particle/bench.hpp"
+#include "engines/hard_particle/engine.hpp"
+
+using namespace bagnold;
+using namespace bagnold::hard;
+
+namespace {
+
+template <int D>
+InitialState<D> fluid(std::size_t N, double nu, std::uint64_t seed, double shear = 0.0) {
+  Random rng(seed);
+  InitialState<D> s = make_packing<D>({N, nu}, rng, shear);
+  set_maxwellian_velocities<D>(s.particles, rng, 1.0);
+  add_shear_profile<D>(s.particles, s.box);
+  return s;
+}
+
+double kinetic_energy_sum(const ParticleSet<3>& p) {
+  double E = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) E += 0.5 * p.mass[i] * p.velocity[i].squaredNorm();
+  return E;
+}
+
+// Z = p V / (N m T) with T per unit mass (VALIDATION 0), and its block error.
+template <int D>
+MeanAndError compressibility(const HardSummary& s, const Box<D>& box, std::size_t N, double m) {
+  const double nkT = static_cast<double>(N) / box.volume() * m * s.temperature.mean;
+  return {s.pressure.mean / nkT, s.pressure.error / nkT, s.pressure.blocks, s.pressure.samples};
+}
+
+// Distance from x to the interval [lo, hi].
+double outside(double x, double lo, double hi) { return x < lo ? lo - x : (x > hi ? x - hi : 0.0); }
+
+} // namespace
+
+TEST_CASE("elastic hard spheres: Carnahan-Starling pressure, Enskog rate, exact energy", "[hard][engine][validation]") {
+  // eta = 0.3, N = 500 (L = 9.6 d, 9 cells per side), 3.8e5 collisions after 20 per particle of
+  // equilibration: the block error of Z is ~0.1 %, so 3 errors are within the 0.5 % of the issue.
+  const std::size_t N = 500;
+  const double eta = 0.3;
+  auto s = fluid<3>(N, eta, 41);
+  HardEngineConfig config; // e = 1, smooth: the TC model does not apply
+  config.sample_interval = 0.5;
+  config.neighbour_lists = GENERATE(true, false); // the two searches must give the same physics
+  HardEngine<3> engine(s.particles, s.box, config);
+  REQUIRE_FALSE(engine.tc_model());
+  const double E0 = kinetic_energy_sum(s.particles);
+  REQUIRE(engine.advance_to(150.0) == RunState::running);
+  const double m = s.particles.mass[0];
+  const HardSummary sum = engine.summary(4); // drop the first 2 time units
+  const MeanAndError Z = compressibility<3>(sum, s.box, N, m);
+  INFO("Z = " << Z.mean << " +- " << Z.error << ", collisions " << engine.counts().collisions << ", lists "
+              << config.neighbour_lists << " (rebuilds " << engine.counts().list_rebuilds << ")");
+  REQUIRE((engine.counts().list_rebuilds > 0) == config.neighbour_lists);
+  REQUIRE(Z.error < 0.0017 * Z.mean);
+  // Accurate MD lies between Carnahan-Starling and Kolafa-Labik-Malijevsky (VALIDATION 4).
+  const double Z_CS = (1 + eta + eta * eta - eta * eta * eta) / std::pow(1 - eta, 3);
+  const double Z_KLM = (1 + eta + eta * eta - 2.0 / 3.0 * (std::pow(eta, 3) + std::pow(eta, 4))) / std::pow(1 - eta, 3);
+  REQUIRE(Z_CS == Approx(3.9738).epsilon(1e-4));
+  // Allowance 0.25 % for the finite size: at N = 500 our runs sit 0.2 % above N = 4000 (which lies between
+  // CS and KLM), as expected from the O(1/N) corrections of a closed system.
+  REQUIRE(outside(Z.mean, Z_CS, Z_KLM) < 3.0 * Z.error + 0.0025 * Z_CS);
+
+  // The virial route Z = 1 + 4 eta g(d+) with g(d+) from the measured collision rate
+  // omega = 4 sqrt(pi) n d^2 g(d+) sqrt(T): an identity for elastic spheres in equilibrium.
+  const double n = static_cast<double>(N) / s.box.volume();
+  const double g_contact = sum.collision_rate.mean / (4 * std::sqrt(pi) * n * std::sqrt(sum.temperature.mean));
+  INFO("omega = " << sum.collision_rate.mean << " +- " << sum.collision_rate.error << ", g(d+) = " << g_contact);
+  REQUIRE(1 + 4 * eta * g_contact == Approx(Z.mean).epsilon(3 * Z.error / Z.mean + 3 * sum.collision_rate.error /
+                                                                                        sum.collision_rate.mean));
+  // Enskog with the Carnahan-Starling g0 (0.3 % below accurate MD at this density).
+  REQUIRE(sum.collision_rate.mean ==
+          Approx(enskog_collision_rate<3>(n, 1.0, eta, sum.temperature.mean))
+              .epsilon(0.005 + 3 * sum.collision_rate.error / sum.collision_rate.mean));
+
+  // Elastic: energy and momentum exact to round-off; no overlap.
+  const ParticleSet<3>& p = engine.particles();
+  REQUIRE(kinetic_energy_sum(p) == Approx(E0).epsilon(1e-10));
+  REQUIRE((p.mean_velocity()).norm() < 1e-10);
+  REQUIRE(engine.min_gap() > -1e-10);
+  REQUIRE(sum.temperature.mean == Approx(1.0).epsilon(1e-10));
+}
+
+TEST_CASE("elastic hard disks: Henderson equation of state", "[hard][engine][validation]") {
+  // Henderson (1975) [M]: Z = (1 + eta^2 / 8) / (1 - eta)^2, within ~0.1-0.3 % of MD for eta <= 0.5.
+  const std::size_t N = 500;
+  const double eta = 0.3;
+  auto s = fluid<2>(N, eta, 42);
+  HardEngineConfig config;
+  config.sample_interval = 2.0;
+  HardEngine<2> engine(s.particles, s.box, config);
+  REQUIRE(engine.advance_to(200.0) == RunState::running);
+  const HardSummary sum = engine.summary(2);
+  const MeanAndError Z = compressibility<2>(sum, s.box, N, s.particles.mass[0]);
+  const double Z_H = (1 + eta * eta / 8) / ((1 - eta) * (1 - eta));
+  INFO("Z = " << Z.mean << " +- " << Z.error << " (Henderson " << Z_H << "), collisions " << engine.counts().collisions);
+  REQUIRE(Z.error < 0.005 * Z.mean);
+  REQUIRE(std::abs(Z.mean - Z_H) < 3.0 * Z.error + 0.003 * Z_H);
+  // 2D virial route Z = 1 + 2 eta g(d+), omega = 2 sqrt(pi) n d g(d+) sqrt(T).
+  const double n = static_cast<double>(N) / s.box.volume();
+  const double g_contact = sum.collision_rate.mean / (2 * std::sqrt(pi) * n * std::sqrt(sum.temperature.mean));
+  REQUIRE(1 + 2 * eta * g_contact == Approx(Z.mean).epsilon(3 * Z.error / Z.mean + 3 * sum.collision_rate.error /
+                                                                                        sum.collision_rate.mean));
+  REQUIRE(engine.min_gap() > -1e-10);
+}
+
+TEMPLATE_TEST_CASE_SIG("without the TC model a dense, strongly inelastic gas collapses and is labelled, and with it runs",
+                       "[hard][engine][collapse]", ((int D), D), 2, 3) {
+  // e = 0.1 in a dense packing (nu = 0.5 spheres, 0.7 disks): clusters collapse at once.
+  auto s = fluid<D>(1000, D == 2 ? 0.7 : 0.5, 43);
+  HardEngineConfig config;
+  config.law = CollisionLaw::smooth(0.1);
+  config.sample_interval = 0.5;
+  config.tc_model = false;
+  {
+    HardEngine<D> engine(s.particles, s.box, config);
+    REQUIRE_FALSE(engine.tc_model());
+    REQUIRE(engine.advance_to(50.0) == RunState::collapsed);
+    REQUIRE(engine.time() < 50.0);
+    REQUIRE(to_string(engine.state()) == "collapsed");
+    // Once collapsed it stays so and returns at once.
+    REQUIRE(engine.advance_to(60.0) == RunState::collapsed);
+  }
+  config.tc_model = true;
+  config.tc_duration = 1e-3;
+  HardEngine<D> engine(s.particles, s.box, config);
+  REQUIRE(engine.tc_model());
+  REQUIRE(engine.advance_to(50.0) == RunState::running);
+  REQUIRE(engine.counts().tc_elastic > 0);
+  REQUIRE(engine.min_gap() > -1e-9);
+}
+
+TEST_CASE("the TC model is on by default for a dissipative law and needs t_c", "[hard][engine]") {
+  auto s = fluid<2>(200, 0.3, 44);
+  HardEngineConfig config;
+  config.law = CollisionLaw::smooth(0.9);
+  REQUIRE_THROWS_WITH(HardEngine<2>(s.particles, s.box, config), Catch::Contains("engine.tc_duration"));
+  config.tc_duration = 1e-4;
+  REQUIRE(HardEngine<2>(s.particles, s.box, config).tc_model());
+  config.law = CollisionLaw::rough(1.0, 0.5, 0.4); // tangential dissipation only
+  REQUIRE(config.dissipative());
+  config.law = CollisionLaw::rough(1.0, 0.5, -1.0);
+  REQUIRE_FALSE(config.dissipative());
+  REQUIRE_FALSE(HardEngine<2>(s.particles, s.box, config).tc_model());
+}
+
+TEST_CASE("Lees-Edwards steady shear at nu = 0.3, e = 0.9 lies in the kinetic-theory band", "[hard][engine][shear]") {
+  // VALIDATION 3.2 (Lun et al. 1984 / Garzo-Dufty): T/(gd d)^2 = 1.210-1.233, p* = 1.389-1.415,
+  // tau* = 0.382-0.393; event-driven runs sit a few % (T 5-10 %) below. Tolerances stated there:
+  // 10 % for T and 5 % for p*, tau*, plus three block errors.
+  const std::size_t N = 1000;
+  auto s = fluid<3>(N, 0.3, 45, 1.0);
+  HardEngineConfig config;
+  config.law = CollisionLaw::smooth(0.9);
+  config.tc_duration = 1e-5; // TC on (the default) with a contact time far below the mean free time
+  config.sample_interval = 1.0;
+  HardEngine<3> engine(s.particles, s.box, config);
+  REQUIRE(engine.advance_to(100.0) == RunState::running);
+  REQUIRE(engine.counts().lees_edwards_crossings > 1000);
+  REQUIRE(engine.counts().stencil_shifts > 100);
+  const HardSummary sum = engine.summary(20);
+  INFO("T = " << sum.temperature.mean << " +- " << sum.temperature.error << ", p* = " << sum.pressure.mean << " +- "
+              << sum.pressure.error << ", tau* = " << sum.shear_stress.mean << " +- " << sum.shear_stress.error
+              << ", N1 = " << sum.first_normal_difference.mean << ", collisions " << engine.counts().collisions);
+  auto in_band = [](const MeanAndError& x, double lo, double hi, double tolerance) {
+    return x.mean > lo * (1 - tolerance) - 3 * x.error && x.mean < hi * (1 + tolerance) + 3 * x.error;
+  };
+  REQUIRE(in_band(sum.temperature, 1.210, 1.233, 0.10));
+  REQUIRE(in_band(sum.pressure, 1.389, 1.415, 0.05));
+  REQUIRE(in_band(sum.shear_stress, 0.382, 0.393, 0.05));
+
+  // The kinetic stress uses peculiar velocities: its pressure is n m T (T from C = v - gd y e_x), and
+  // P_xx^kin stays comparable to P_yy^kin. With lab velocities P_xx^kin would gain n m gd^2 L^2 / 12,
+  // here ~ 10 times p_kin.
+  const double nm = static_cast<double>(N) / s.box.volume() * s.particles.mass[0];
+  REQUIRE(sum.kinetic_pressure.mean == Approx(nm * sum.temperature.mean).epsilon(0.01));
+  double kxx = 0.0, kyy = 0.0;
+  for (std::size_t k = 20; k < engine.samples().size(); ++k) {
+    kxx += engine.samples()[k].stress.kinetic(0, 0);
+    kyy += engine.samples()[k].stress.kinetic(1, 1);
+  }
+  REQUIRE(kxx < 2.0 * kyy);
+  REQUIRE(kxx > kyy); // shear heats the flow direction most (Campbell 1989)
+  // Peculiar momentum is conserved by collisions and by the Lees-Edwards wrap.
+  const ParticleSet<3>& p = engine.particles();
+  // (make_packing + set_maxwellian_velocities start it at zero to round-off.)
+  Vec<3> momentum = Vec<3>::Zero();
+  double scale = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec<3> C = engine.box().peculiar_velocity(p.position[i], p.velocity[i]);
+    momentum += p.mass[i] * C;
+    scale += p.mass[i] * C.norm();
+  }
+  INFO("peculiar momentum " << momentum.transpose() << " against sum m|C| = " << scale);
+  REQUIRE(momentum.norm() < 1e-9 * scale);
+  REQUIRE(engine.min_gap() > -1e-9);
+}
+
+TEST_CASE("homogeneous cooling follows Haff's law in a box below the clustering size", "[hard][engine][cooling]") {
+  // VALIDATION 5: nu = 0.1, e = 0.9: t0 sqrt(T0)/d = 17.90 and L_c = 28.5 d; N = 500 gives L = 13.8 d
+  // < L_c / 2. T(t) = T0 / (1 + t/t0)^2, and in collision units T = T0 exp(-(1 - e^2) tau_c / 3).
+  const double e = 0.9, t0 = 17.90;
+  double sum_ratio = 0.0, sum_collision_units = 0.0;
+  const int runs = 4; // independent runs shrink the thermal noise of N = 500 (~4 % per sample)
+  for (int run = 0; run < runs; ++run) {
+    auto s = fluid<3>(500, 0.1, 50 + run);
+    REQUIRE(s.box.length(0) < 0.5 * 28.5);
+    HardEngineConfig config;
+    config.law = CollisionLaw::smooth(e);
+    config.tc_duration = 1e-6;
+    config.sample_interval = 2.0 * t0;
+    HardEngine<3> engine(s.particles, s.box, config);
+    REQUIRE(engine.advance_to(2.0 * t0) == RunState::running);
+    const double T = engine.samples().back().temperature;
+    sum_ratio += std::sqrt(1.0 / T) / 3.0; // Haff: sqrt(T0 / T) = 1 + t/t0 = 3
+    const double tau_c = 2.0 * static_cast<double>(engine.counts().collisions) / 500.0;
+    sum_collision_units += std::log(T) / (-(1 - e * e) * tau_c / 3.0);
+  }
+  INFO("sqrt(T0/T) / (1 + t/t0) = " << sum_ratio / runs << ", ln T over Haff's collision-unit rate = "
+                                    << sum_collision_units / runs);
+  REQUIRE(sum_ratio / runs == Approx(1.0).epsilon(0.03));
+  REQUIRE(sum_collision_units / runs == Approx(1.0).epsilon(0.03));
+}
+
+TEST_CASE("rough spheres cool to the asymptotic T_rot / T_tr of Huthmann & Zippelius", "[hard][engine][rough]") {
+  // VALIDATION 7.4 with constant beta = beta0 (mu large: always sticking), e = 0.99, beta0 = 0.9:
+  // eta_t = q (1 + beta) / (2 (1 + q)), A = (1 - e^2)/4 + eta_t (1 - eta_t), B = eta_t^2 / q,
+  // C = (eta_t / q)(1 - eta_t / q), and R = T_rot / T_tr solves B R^2 + (C - A) R - B = 0.
+  // The theory assumes Maxwellian, uncorrelated velocities and spins; it holds for weak dissipation.
+  // (At e = 0.9, beta0 = 0 our runs give R = 0.52 against 0.574: translation-rotation correlations,
+  // Brilliantov, Poeschel, Kranz & Zippelius, PRL 98, 128001 (2007) [M].)
+  const double e = 0.99, beta0 = 0.9, q = 0.4;
+  const double eta_t = q * (1 + beta0) / (2 * (1 + q));
+  const double A = (1 - e * e) / 4 + eta_t * (1 - eta_t), B = eta_t * eta_t / q, C = (eta_t / q) * (1 - eta_t / q);
+  const double R = (-(C - A) + std::sqrt((C - A) * (C - A) + 4 * B * B)) / (2 * B);
+  REQUIRE(R == Approx(0.9591).epsilon(1e-3));
+
+  auto s = fluid<3>(2000, 0.1, 60); // no spin at the start: R rises to its plateau by t ~ 10
+  HardEngineConfig config;
+  config.law = CollisionLaw::rough(e, 1e9, beta0);
+  config.tc_duration = 1e-6;
+  config.sample_interval = 1.0;
+  HardEngine<3> engine(s.particles, s.box, config);
+  REQUIRE(engine.advance_to(60.0) == RunState::running);
+  double ratio = 0.0;
+  int n = 0;
+  for (const auto& sample : engine.samples())
+    if (sample.time > 20.0) {
+      ratio += sample.rotational_temperature / sample.temperature;
+      ++n;
+    }
+  INFO("T_rot / T_tr = " << ratio / n << " (theory " << R << "), collisions " << engine.counts().collisions);
+  REQUIRE(ratio / n == Approx(R).epsilon(0.03));
+}
+
+TEST_CASE("the benchmark driver runs a short elastic and a sheared case", "[hard][engine][bench]") {
+  HardBenchSpec spec;
+  spec.N = 500;
+  spec.nu = 0.3;
+  spec.collisions_per_particle = 5;
+  const HardBenchResult elastic = bench_hard(spec);
+  REQUIRE_FALSE(elastic.collapsed);
+  REQUIRE(elastic.collisions >= 2500);
+  REQUIRE(elastic.collisions_per_second > 0.0);
+  REQUIRE(elastic.events >= elastic.collisions);
+  REQUIRE(elastic.bytes_per_particle > 100.0);
+  spec.e = 0.9;
+  spec.shear_rate = 1.0;
+  spec.dimension = 2;
+  REQUIRE_FALSE(bench_hard(spec).collapsed);
+}
