@@ -5,6 +5,7 @@ add_library(bagnold_hard
   engine_config.cpp
   engine.cpp
   bench.cpp
+  hard_run.cpp
 )
 add_library(bagnold::hard ALIAS bagnold_hard)
 target_link_libraries(bagnold_hard PUBLIC bagnold::common PRIVATE bagnold_warnings)
