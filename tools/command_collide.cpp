@@ -11,6 +11,7 @@
 #include "common/geometry.hpp"
 #include "common/io/csv.hpp"
 #include "common/material.hpp"
+#include "engines/hard_particle/collision_operators.hpp"
 #include "engines/soft_particle/pair_collision.hpp"
 #include "tools/commands.hpp"
 #include "tools/options.hpp"
@@ -30,6 +31,60 @@ std::vector<std::string> header() {
           "spin_after",  "energy_loss"};
 }
 
+template <int D>
+int collide_hard_in(const po::variables_map& vm) {
+  const double mass = require_in_range("--mass", vm["mass"].as<double>(), Range::positive());
+  const double radius = require_in_range("--radius", vm["radius"].as<double>(), Range::positive());
+  const double speed = require_in_range("--vn", vm["vn"].as<double>(), Range::positive());
+  const double degrees = require_in_range("--angle", vm["angle"].as<double>(), Range{0.0, 90.0, false, true});
+  const double mu = require_in_range("--mu", vm["mu"].as<double>(), Range::non_negative());
+  const double ks = require_in_range("--ks-over-k", vm["ks-over-k"].as<double>(), Range::non_negative());
+  const std::vector<double> restitutions =
+      vm.count("e") ? std::vector<double>{require_in_range("--e", vm["e"].as<double>(), Range::open_closed(0.0, 1.0))}
+                    : default_restitutions;
+  const double q = inertia_factor<D>;
+  CsvTable table({"engine", "dimension", "e", "mu", "beta0", "vn", "angle", "gn_before", "gt_before", "gn_after",
+                  "gt_after", "e_measured", "beta_measured", "beta_walton", "sliding", "spin_after", "energy_loss",
+                  "energy_loss_formula"});
+  for (double e : restitutions) {
+    MaterialInput in;
+    in.dimension = D;
+    in.restitution = e;
+    in.friction = mu;
+    in.ks_over_k = ks;
+    in.stiffness_required = false;
+    const Material material(in);
+    const double beta0 = vm.count("beta0") ? vm["beta0"].as<double>() : material.sticking_tangential_restitution();
+    const CollisionLaw law = mu > 0.0 ? CollisionLaw::rough(e, mu, beta0) : CollisionLaw::smooth(e);
+    // n points from j to i; i approaches j along -n with the tangential part along +y.
+    Vec<D> n = Vec<D>::Zero();
+    n.x() = 1.0;
+    Vec<D> g = Vec<D>::Zero();
+    const double angle = degrees * pi / 180.0;
+    g.x() = -speed * std::cos(angle);
+    g.y() = speed * std::sin(angle);
+    const double inertia = inertia_factor<D> * mass * radius * radius;
+    const hard::CollisionBody<D> i{0.5 * g, angular_zero<D>(), mass, inertia, radius};
+    const hard::CollisionBody<D> j{-0.5 * g, angular_zero<D>(), mass, inertia, radius};
+    const auto out = hard::rough_collision<D>(n, i, j, law);
+    const hard::CollisionBody<D> i2{i.velocity + out.dv_i, i.spin + out.dw_i, mass, inertia, radius};
+    const hard::CollisionBody<D> j2{j.velocity + out.dv_j, j.spin + out.dw_j, mass, inertia, radius};
+    const Vec<D> before = hard::contact_velocity<D>(n, i, j), after = hard::contact_velocity<D>(n, i2, j2);
+    const double gt_before = (before - before.dot(n) * n).y(), gt_after = (after - after.dot(n) * n).y();
+    const double loss = hard::kinetic_energy(i) + hard::kinetic_energy(j) - hard::kinetic_energy(i2) - hard::kinetic_energy(j2);
+    const double walton = gt_before != 0.0 ? law.tangential_restitution(before.dot(n), gt_before, q) : NAN;
+    const double spin = [&] {
+      if constexpr (D == 2) return std::abs(i2.spin);
+      else return i2.spin.norm();
+    }();
+    table.add_row({"hard", static_cast<long long>(D), e, mu, law.beta0, speed, degrees, before.dot(n), gt_before,
+                   after.dot(n), gt_after, -after.dot(n) / before.dot(n), gt_before != 0.0 ? -gt_after / gt_before : NAN,
+                   walton, out.sliding ? "yes" : "no", spin, loss, out.energy_loss});
+  }
+  std::fputs(table.str().c_str(), stdout);
+  return exit_ok;
+}
+
 po::options_description describe() {
   po::options_description options(
       "bagnold collide [options]\n\n"
@@ -40,7 +95,7 @@ po::options_description describe() {
       "restitution beta = -g_t'/g_t of the contact point against Walton's model, and the spin after.\n"
       "Without --e, one row for each e in 0.1 0.3 0.5 0.7 0.9 0.99. Columns: docs/collide.md.\n\noptions");
   options.add_options()("help,h", "show this help")(
-      "engine", po::value<std::string>()->default_value("soft"), "soft | hard (not built yet)")(
+      "engine", po::value<std::string>()->default_value("soft"), "soft (integrated) | hard (the collision operator)")(
       "K", po::value<double>(), "normal spring stiffness (default 1e5; or give --tc)")(
       "tc", po::value<double>(), "contact time (Npb2) instead of K")(
       "e", po::value<double>(), "normal restitution, (0, 1]")(
@@ -50,6 +105,7 @@ po::options_description describe() {
       "angle", po::value<double>()->default_value(0.0), "impact angle in degrees, [0, 90)")(
       "mu", po::value<double>()->default_value(0.0), "Coulomb friction")(
       "ks-over-k", po::value<double>()->default_value(2.0 / 7.0), "tangential / normal spring")(
+      "beta0", po::value<double>(), "hard: Walton's sticking restitution (default: from --ks-over-k)")(
       "dt-fraction", po::value<double>()->default_value(0.02), "time step as a fraction of t_c, (0, 0.5]")(
       "phase", po::value<double>()->default_value(0.0), "contact begins this fraction into a step, [0, 1)")(
       "clamp", po::bool_switch(), "clamp the normal force at zero (no attraction): realised e")(
@@ -57,6 +113,15 @@ po::options_description describe() {
   return options;
 }
 } // namespace
+
+// The hard engine's collision operator applied once: two spheres at contact, the relative velocity at
+// the impact angle, Walton's law from --e, --mu and beta0 (--beta0, or the tangential spring's).
+int collide_hard(const po::variables_map& vm) {
+  const int dimension = vm["dimension"].as<int>();
+  if (dimension != 2 && dimension != 3)
+    throw InputError(fmt::format("--dimension = {} is invalid: expected 2 or 3", dimension));
+  return dimension == 2 ? collide_hard_in<2>(vm) : collide_hard_in<3>(vm);
+}
 
 int collide(const Arguments& args) {
   const auto options = describe();
@@ -66,11 +131,7 @@ int collide(const Arguments& args) {
     return exit_ok;
   }
   const auto engine = vm["engine"].as<std::string>();
-  if (engine == "hard") {
-    fmt::print(stderr, "bagnold collide: the hard-particle engine is not built yet (its issue has not landed); "
-                       "use --engine soft\n");
-    return exit_not_built;
-  }
+  if (engine == "hard") return collide_hard(vm);
   if (engine != "soft") fail_input("--engine", engine, "soft or hard");
   if (vm.count("K") && vm.count("tc")) throw InputError("--K and --tc are both given: give one of them");
   const int dimension = vm["dimension"].as<int>();

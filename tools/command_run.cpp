@@ -1,7 +1,6 @@
 // bagnold run CASE.ini [--set section.key=value]... [--out DIR]
 // The case is read, resolved and checked (case file, material, packing) before anything runs; the
-// soft engine runs it and writes the results folder. The hard engine lands with its own issue: a
-// valid hard case ends with a clear "not built yet" and exit status 3, and nothing is written.
+// engine named by engine.type runs it and writes the results folder.
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -12,6 +11,7 @@
 #include "common/errors.hpp"
 #include "common/io/case_file.hpp"
 #include "common/material.hpp"
+#include "engines/hard_particle/hard_run.hpp"
 #include "engines/soft_particle/soft_run.hpp"
 #include "tools/commands.hpp"
 #include "tools/options.hpp"
@@ -45,11 +45,6 @@ int run(const Arguments& args) {
   const auto overrides = vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
   const Case c = read_case(vm["case"].as<std::string>(), overrides);
   check_case_can_run(c);
-  if (c.engine.type == EngineType::hard) {
-    fmt::print(stderr, "bagnold run: the case is valid, but the hard-particle engine is not built yet: it lands with "
-                       "its own issue. Nothing was written.\n");
-    return exit_not_built;
-  }
   const std::filesystem::path out =
       vm.count("out") ? std::filesystem::path(vm["out"].as<std::string>())
                       : std::filesystem::path(vm["case"].as<std::string>()).replace_extension("").concat("-results");
@@ -57,22 +52,26 @@ int run(const Arguments& args) {
   run_options.out = out;
   run_options.warn = [](const std::string& w) { fmt::print(stderr, "bagnold run: warning: {}\n", w); };
   run_options.progress = [&](const soft::RunProgress& p) {
-    fmt::print(stderr, "\r{} {:.4g} of {:.4g} ({:.0f} %), {:.3g} particle-steps/s, {:.0f} s left   ",
-               c.flow.shear_rate > 0 ? "strain" : "time", p.done, p.total, 100.0 * p.done / p.total,
-               p.particle_steps_per_second, p.seconds_left);
+    fmt::print(stderr, "\r{} {:.4g} of {:.4g} ({:.0f} %), {:.3g} {}/s, {:.0f} s left   ",
+               c.flow.shear_rate > 0 ? "strain" : "time", p.done, p.total, 100.0 * p.done / p.total, p.rate,
+               c.engine.type == EngineType::hard ? "collisions" : "particle-steps", p.seconds_left);
   };
   run_options.stop_requested = [] { return stop_signal != 0; };
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);
-  const auto result = soft::run_soft_case(c, run_options);
+  const bool hard = c.engine.type == EngineType::hard;
+  const auto result = hard ? hard::run_hard_case(c, run_options) : soft::run_soft_case(c, run_options);
   if (!result.finished) {
     fmt::print(stderr, "\rbagnold run: stopped by signal {} after {} steps; the checkpoint is in {}: run the same "
                        "command again to continue\n",
                static_cast<int>(stop_signal), result.steps, out.string());
     return exit_failure;
   }
-  fmt::print(stderr, "\rbagnold run: done, {} steps in {:.1f} s; results in {}\n", result.steps, result.wall_seconds,
-             out.string());
+  if (result.summary.find_column("state") && result.summary.at(0, "state").text() == "collapsed")
+    fmt::print(stderr, "\rbagnold run: warning: the run collapsed (inelastic collapse: collisions without end); its "
+                       "summary says state = collapsed. The TC model (engine.tc_model = on) prevents it.\n");
+  fmt::print(stderr, "\rbagnold run: done, {} {} in {:.1f} s; results in {}\n", result.steps,
+             hard ? "collisions" : "steps", result.wall_seconds, out.string());
   std::fputs(result.summary.str().c_str(), stdout);
   return exit_ok;
 }

@@ -1,5 +1,5 @@
 // bagnold study (the runner has not landed yet: a clear message and exit status 3) and bagnold bench
-// (soft: throughput of the soft engine; hard: not built yet).
+// (the throughput of either engine).
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -8,6 +8,7 @@
 
 #include "common/errors.hpp"
 #include "common/io/csv.hpp"
+#include "engines/hard_particle/bench.hpp"
 #include "engines/soft_particle/soft_bench.hpp"
 
 #include "tools/commands.hpp"
@@ -42,12 +43,39 @@ int study(const Arguments& args) {
   return not_built("study", "the study runner and regime map");
 }
 
+// bench hard: collisions (and all events) per second for elastic or inelastic spheres; defaults N = 4000,
+// nu = 0.45, e = 1, no shear (the issue's standard cases), 250 timed collisions per particle.
+int bench_hard(const po::variables_map& vm) {
+  hard::HardBenchSpec spec;
+  spec.dimension = vm["dimension"].as<int>();
+  if (spec.dimension != 2 && spec.dimension != 3)
+    throw InputError(fmt::format("--dimension = {} is invalid: expected 2 or 3", spec.dimension));
+  const long n = vm.count("N") && !vm["N"].defaulted() ? vm["N"].as<long>() : 4000;
+  if (n < 2) throw InputError(fmt::format("--N = {} is outside the allowed range [2, inf)", n));
+  spec.N = static_cast<std::size_t>(n);
+  spec.nu = vm["nu"].defaulted() ? 0.45 : vm["nu"].as<double>();
+  spec.e = vm["e"].defaulted() ? 1.0 : require_in_range("--e", vm["e"].as<double>(), Range::open_closed(0.0, 1.0));
+  spec.shear_rate = vm.count("shear") ? 1.0 : 0.0;
+  spec.collisions_per_particle = vm["collisions"].as<double>();
+  spec.seed = vm["seed"].as<std::uint64_t>();
+  const auto r = hard::bench_hard(spec);
+  CsvTable table({"engine", "dimension", "n", "nu", "e", "shear", "collisions", "seconds", "collisions_per_second",
+                  "events_per_second", "bytes_per_particle", "state"});
+  table.add_row({"hard", static_cast<long long>(spec.dimension), static_cast<unsigned long long>(spec.N), spec.nu,
+                 spec.e, spec.shear_rate, static_cast<unsigned long long>(r.collisions), r.seconds,
+                 r.collisions_per_second, r.events_per_second, r.bytes_per_particle,
+                 r.collapsed ? "collapsed" : "ok"});
+  std::fputs(table.str().c_str(), stdout);
+  return exit_ok;
+}
+
 int bench(const Arguments& args) {
   po::options_description options(
       "bagnold bench soft|hard [options]\n\n"
-      "Throughput of an engine on a standard sheared case. soft: particle-steps per second (N x steps /\n"
-      "wall time of the stepping loop, after an untimed warm-up) for a sheared packing at nu with\n"
-      "e = 0.7, mu = 0.5, Ks/K = 2/7, dt = t_c/50, skin 0.2 d unless set. hard: not built yet.\n\noptions");
+      "Throughput of an engine on a standard case. soft: particle-steps per second (N x steps / wall\n"
+      "time of the stepping loop, after an untimed warm-up) for a sheared packing at nu with e = 0.7,\n"
+      "mu = 0.5, Ks/K = 2/7, dt = t_c/50, skin 0.2 d unless set. hard: collisions and events per second\n"
+      "(defaults N = 4000, nu = 0.45, e = 1, no shear; 10 collisions per particle of warm-up).\n\noptions");
   options.add_options()("help,h", "show this help")("engine", po::value<std::string>(), "soft | hard")(
       "N", po::value<long>()->default_value(2000), "particles")(
       "nu", po::value<double>()->default_value(0.55), "solid fraction")(
@@ -58,7 +86,8 @@ int bench(const Arguments& args) {
       "mu", po::value<double>()->default_value(0.5), "friction")(
       "dimension", po::value<int>()->default_value(3), "2 or 3")(
       "seed", po::value<std::uint64_t>()->default_value(1), "seed of the packing")(
-      "shear", "impose Lees-Edwards shear (hard)");
+      "collisions", po::value<double>()->default_value(250.0), "hard: timed collisions per particle")(
+      "shear", "hard: impose Lees-Edwards shear (e < 1 then uses the TC model)");
   po::positional_options_description positional;
   positional.add("engine", 1);
   const auto vm = parse_options(args, options, positional);
@@ -67,7 +96,7 @@ int bench(const Arguments& args) {
     return exit_ok;
   }
   const std::string engine = vm.count("engine") ? vm["engine"].as<std::string>() : "";
-  if (engine == "hard") return not_built("bench hard", "the hard-particle engine issue");
+  if (engine == "hard") return bench_hard(vm);
   if (engine != "soft") fail_input("engine", engine, "soft or hard (bagnold bench soft|hard)");
   soft::BenchSpec spec;
   spec.dimension = vm["dimension"].as<int>();

@@ -1,0 +1,166 @@
+#include "engines/hard_particle/hard_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "common/errors.hpp"
+#include "common/io/results_folder.hpp"
+#include "common/io/snapshot.hpp"
+#include "common/packing.hpp"
+#include "common/random.hpp"
+#include "engines/hard_particle/engine.hpp"
+
+namespace bagnold::hard {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+template <int D>
+RunResult run(const Case& c, const RunOptions& opt) {
+  check_case_can_run(c);
+  const Material material(material_input(c));
+  const double shear_rate = c.flow.shear_rate;
+  const bool sheared = shear_rate > 0.0;
+  const double d = c.material.d;
+
+  Random packing_rng(c.state.seed, 0);
+  InitialState<D> init = make_packing<D>(packing_spec(c), packing_rng, shear_rate);
+  Random velocity_rng(c.state.seed, 1);
+  set_maxwellian_velocities(init.particles, velocity_rng,
+                            c.state.temperature.value_or(sheared ? 0.1 * shear_rate * shear_rate * d * d : 1.0));
+  add_shear_profile(init.particles, init.box);
+
+  const double time_per_unit = sheared ? 1.0 / shear_rate : 1.0;
+  const double warmup = sheared ? c.run.warmup_strain.value_or(0.0) : c.run.warmup_time.value_or(0.0);
+  const double measure = sheared ? *c.run.measure_strain : *c.run.measure_time;
+  const double interval = c.run.sample_interval.value_or(std::min(measure / 400.0, sheared ? 0.05 : INFINITY));
+
+  HardEngineConfig config = HardEngineConfig::from_material(material);
+  config.tc_model = c.engine.tc_model;
+  if (c.engine.tc) config.tc_duration = *c.engine.tc;
+  config.sample_interval = interval * time_per_unit;
+  const std::size_t n = init.particles.size();
+  HardEngine<D> engine(init.particles, init.box, config);
+
+  std::optional<ResultsFolder> folder;
+  if (!opt.out.empty()) folder.emplace(opt.out);
+  if (folder) folder->write_case(c);
+  const auto start = Clock::now();
+  const double total = warmup + measure;
+  // Advance in pieces so that progress is reported and a stop request is honoured between them.
+  auto advance = [&](double target_units) {
+    const int pieces = 100;
+    const double from = engine.time() / time_per_unit;
+    for (int k = 1; k <= pieces && engine.state() == RunState::running; ++k) {
+      engine.advance_to((from + (target_units - from) * k / pieces) * time_per_unit);
+      if (opt.progress) {
+        const double done = engine.time() / time_per_unit, elapsed = seconds_since(start);
+        opt.progress({done, total, static_cast<double>(engine.counts().collisions) / elapsed,
+                      elapsed * (total - done) / std::max(done, 1e-300)});
+      }
+    }
+  };
+  advance(warmup);
+  const std::size_t skip = engine.samples().size();
+  const std::uint64_t collisions_before = engine.counts().collisions;
+  if (engine.state() == RunState::running) advance(total);
+  const bool collapsed = engine.state() == RunState::collapsed;
+  const double wall = seconds_since(start);
+
+  const double bagnold = sheared ? material.bagnold_stress_scale() : NAN;
+  const double elastic = material.has_stiffness() ? material.elastic_stress_scale() : NAN;
+  const double temperature_scale = sheared ? shear_rate * shear_rate * d * d : NAN;
+  const double tc = config.uses_tc_model() && config.tc_duration ? *config.tc_duration
+                                                                  : (material.has_stiffness() ? material.contact_time() : NAN);
+  const HardSummary sum = collapsed ? HardSummary{} : engine.summary(skip);
+  if (!collapsed && engine.samples().size() - skip < 20 && opt.warn)
+    opt.warn(fmt::format("only {} samples in the measurement: block errors need at least 20",
+                         engine.samples().size() - skip));
+  const auto nan = MeanAndError{NAN, NAN, 0, 0};
+  auto value = [&](const MeanAndError& m) { return collapsed ? nan : m; };
+
+  SummaryBuilder b;
+  b.add("state", collapsed ? "collapsed" : "ok");
+  b.add("engine", "hard");
+  b.add("dimension", static_cast<long long>(D));
+  b.add("n", static_cast<unsigned long long>(n));
+  b.add("nu", *c.state.nu);
+  b.add("seed", static_cast<unsigned long long>(c.state.seed));
+  b.add("e", *c.material.e);
+  b.add("e_realised", config.law.e);
+  b.add("mu", c.material.mu);
+  b.add("beta0", config.law.beta0);
+  b.add("kstar", material.kstar().value_or(NAN));
+  b.add("tc", tc);
+  b.add("tc_model", config.uses_tc_model() ? "on" : "off");
+  b.add("collisions", static_cast<unsigned long long>(engine.counts().collisions - collisions_before));
+  b.add("tc_elastic_collisions", static_cast<unsigned long long>(engine.counts().tc_elastic));
+  b.add("tau_bagnold", value(sum.shear_stress), 1.0 / bagnold);
+  b.add("p_bagnold", value(sum.pressure), 1.0 / bagnold);
+  b.add("tau_elastic", value(sum.shear_stress), 1.0 / elastic);
+  b.add("p_elastic", value(sum.pressure), 1.0 / elastic);
+  const double mu_eff = sum.shear_stress.mean / sum.pressure.mean;
+  b.add("mu_eff", collapsed ? NAN : mu_eff);
+  b.add("mu_eff_err", collapsed ? NAN
+                                : std::abs(mu_eff) * std::hypot(sum.shear_stress.error / sum.shear_stress.mean,
+                                                                sum.pressure.error / sum.pressure.mean));
+  b.add("t_bagnold", value(sum.temperature), 1.0 / temperature_scale);
+  b.add("t_rot_bagnold", value(sum.rotational_temperature), 1.0 / temperature_scale);
+  b.add("n1_bagnold", value(sum.first_normal_difference), 1.0 / bagnold);
+  b.add("n2_bagnold", value(sum.second_normal_difference), 1.0 / bagnold);
+  // Instantaneous collisions: no particle is ever in contact.
+  b.add("coordination", 0.0);
+  b.add("multi_contact_fraction", 0.0);
+  b.add("collision_rate", collapsed ? NAN : sum.collision_rate.mean);
+  b.add("collision_rate_err", collapsed ? NAN : sum.collision_rate.error);
+  b.add("tc_omega", collapsed ? NAN : tc * sum.collision_rate.mean);
+  b.add("kinetic_pressure_fraction", collapsed ? NAN : sum.kinetic_pressure.mean / sum.pressure.mean);
+  double total_mass = 0.0;
+  for (double m : init.particles.mass) total_mass += m;
+  const double volume = init.box.volume();
+  b.add("compressibility", sheared || collapsed ? NAN : sum.pressure.mean * volume / (total_mass * sum.temperature.mean));
+  b.add("compressibility_err",
+        sheared || collapsed ? NAN
+                             : std::abs(sum.pressure.mean * volume / (total_mass * sum.temperature.mean)) *
+                                   std::hypot(sum.pressure.error / sum.pressure.mean,
+                                              sum.temperature.error / sum.temperature.mean));
+  b.add("temperature", collapsed ? NAN : sum.temperature.mean);
+  b.add("wall_seconds", wall);
+  b.add("collisions_per_second", static_cast<double>(engine.counts().collisions) / wall);
+
+  RunResult result;
+  result.finished = true;
+  result.summary = std::move(b).table();
+  result.steps = engine.counts().collisions;
+  result.wall_seconds = wall;
+  if (folder) {
+    auto series = folder->time_series({sheared ? "strain" : "time", "tau_bagnold", "p_bagnold", "t_bagnold",
+                                       "collision_rate", "pressure", "shear_stress", "temperature"});
+    for (std::size_t k = skip; k < engine.samples().size(); ++k) {
+      const auto& s = engine.samples()[k];
+      series.append({s.time / time_per_unit, s.stress.shear_stress() / bagnold, s.stress.pressure() / bagnold,
+                     s.temperature / temperature_scale, s.collision_rate, s.stress.pressure(),
+                     s.stress.shear_stress(), s.temperature});
+    }
+    series.flush();
+    if (c.run.snapshot_interval > 0)
+      write_extxyz(folder->snapshot_path(0, "extxyz"), engine.particles(), engine.box(), engine.time());
+    folder->write_summary(result.summary);
+  }
+  return result;
+}
+} // namespace
+
+RunResult run_hard_case(const Case& c, const RunOptions& options) {
+  if (c.engine.type != EngineType::hard)
+    throw InputError("engine.type = soft: this case is for the soft-particle engine, not the hard one");
+  return c.state.D == 2 ? run<2>(c, options) : run<3>(c, options);
+}
+
+} // namespace bagnold::hard

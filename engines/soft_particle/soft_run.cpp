@@ -76,25 +76,6 @@ void load_run(const CheckpointReader& in, RunState& r) {
   });
 }
 
-// Summary columns in the order of docs/outputs.md; `add` keeps names and values together.
-struct SummaryBuilder {
-  std::vector<std::string> names;
-  CsvRow row;
-  void add(std::string name, CsvCell value) {
-    names.push_back(std::move(name));
-    row.push_back(std::move(value));
-  }
-  void add(const std::string& name, const MeanAndError& m, double scale) {
-    add(name, m.mean * scale);
-    add(name + "_err", m.error * scale);
-  }
-  CsvTable table() && {
-    CsvTable t(std::move(names));
-    t.add_row(std::move(row));
-    return t;
-  }
-};
-
 // Contact time of the lightest pair relative to the reference pair of two diameter-d particles.
 template <int D>
 double fastest_pair_factor(const ParticleSet<D>& p, const Material& m) {

@@ -16,31 +16,13 @@
 
 #include "common/io/case_file.hpp"
 #include "common/io/csv.hpp"
+#include "common/run_options.hpp"
 
 namespace bagnold::soft {
 
-struct RunProgress {
-  double done;  // strain (with shear) or time done, warm-up included
-  double total; // the same for the whole run
-  double particle_steps_per_second;
-  double seconds_left;
-};
-
-struct RunOptions {
-  std::filesystem::path out;                         // results folder; empty: write nothing
-  std::function<void(const RunProgress&)> progress; // called about once per second; may be empty
-  std::function<void(const std::string&)> warn;     // warnings (e.g. a large dt_fraction)
-  // Asked after every sample: true stops the run after writing a checkpoint into `out` (SIGTERM,
-  // SIGINT); a later run of the same case into the same folder continues from it.
-  std::function<bool()> stop_requested;
-};
-
-struct RunResult {
-  bool finished = false;       // false: stopped on request, with a checkpoint to continue from
-  CsvTable summary{{"state"}}; // one row, the columns of docs/outputs.md (finished runs)
-  std::uint64_t steps = 0;
-  double wall_seconds = 0.0;
-};
+using bagnold::RunOptions;
+using bagnold::RunProgress;
+using bagnold::RunResult;
 
 // Throws InputError for cases that cannot run (checked before anything is computed or written).
 RunResult run_soft_case(const Case& c, const RunOptions& options);

@@ -126,11 +126,45 @@ TEST_CASE("bagnold run runs a soft case into its results folder", "[cli]") {
   CHECK(summary.at(0, "p_bagnold").number() > 0.0);
 }
 
+TEST_CASE("bagnold run runs a hard case, and labels a collapsing one instead of hanging", "[cli]") {
+  const std::string cases = std::string(BAGNOLD_SOURCE_DIR) + "/tests/data/cases/";
+  bagnold::test::ScratchDir dir("cli-run-hard");
+  const auto r = run_bagnold("run " + cases + "cooling_hard_2d.ini --set state.N=400 --set run.measure_time=2 "
+                             "--set run.sample_interval=0.05 --out " + (dir / "cooling").string());
+  INFO(r.out);
+  REQUIRE(r.status == 0);
+  const auto summary = bagnold::read_csv(dir / "cooling" / "summary.csv");
+  CHECK(summary.at(0, "state").text() == "ok");
+  CHECK(summary.at(0, "engine").text() == "hard");
+  CHECK(summary.at(0, "compressibility").number() > 1.0);
+  CHECK(std::filesystem::exists(dir / "cooling" / "timeseries.csv"));
+  // Dense, strongly inelastic, no TC model: inelastic collapse, detected and labelled.
+  const auto collapse = run_bagnold("run " + cases + "sheared_soft_3d.ini --set engine.type=hard --set state.N=500 "
+                                    "--set material.e=0.1 --set material.mu=0 --set engine.tc_model=off "
+                                    "--set run.warmup_strain=1 --set run.measure_strain=2 --out " +
+                                    (dir / "collapse").string());
+  INFO(collapse.out);
+  REQUIRE(collapse.status == 0);
+  CHECK(bagnold::read_csv(dir / "collapse" / "summary.csv").at(0, "state").text() == "collapsed");
+}
+
+TEST_CASE("bagnold collide and bench with the hard engine", "[cli]") {
+  const auto r = run_bagnold("collide --engine hard --e 0.9 --mu 0.3 --ks-over-k 0.2 --angle 70");
+  REQUIRE(r.status == 0);
+  const auto rows = lines(r.out);
+  REQUIRE(rows.size() == 2);
+  CHECK(column(rows[0], rows[1], "e_measured") == Approx(0.9).epsilon(1e-12));
+  // Sliding branch: beta = -1 + mu (1 + e) (7/2) cot(70 degrees).
+  CHECK(column(rows[0], rows[1], "beta_measured") == Approx(-1 + 0.3 * 1.9 * 3.5 / std::tan(70 * 3.14159265358979 / 180)));
+  CHECK(column(rows[0], rows[1], "energy_loss") == Approx(column(rows[0], rows[1], "energy_loss_formula")));
+  const auto bench = run_bagnold("bench hard --N 500 --collisions 20");
+  CHECK(bench.status == 0);
+  CHECK_THAT(bench.out, Catch::Contains("collisions_per_second"));
+}
+
 TEST_CASE("bagnold run checks the case file, the material and the packing before it runs", "[cli][input]") {
   const std::string cases = std::string(BAGNOLD_SOURCE_DIR) + "/tests/data/cases/";
-  const auto hard = run_bagnold("run " + cases + "cooling_hard_2d.ini");
-  CHECK(hard.status == 3);
-  CHECK_THAT(hard.out, Catch::Contains("the case is valid") && Catch::Contains("not built yet"));
+
   const auto bad = run_bagnold("run " + cases + "sheared_soft_3d.ini --set material.e=3");
   CHECK(bad.status == 2);
   CHECK_THAT(bad.out, Catch::Contains("material.e = 3 is outside the allowed range (0, 1]"));
@@ -149,7 +183,7 @@ TEST_CASE("bagnold run checks the case file, the material and the packing before
   CHECK(run_bagnold("run").status == 2);
 }
 
-TEST_CASE("every subcommand has --help, and the unbuilt ones say so with exit status 3", "[cli]") {
+TEST_CASE("every subcommand has --help, and the unbuilt study says so with exit status 3", "[cli]") {
   for (const char* command : {"collide", "run", "study", "bench"}) {
     const auto help = run_bagnold(std::string(command) + " --help");
     INFO(command);
@@ -161,15 +195,10 @@ TEST_CASE("every subcommand has --help, and the unbuilt ones say so with exit st
   const auto study = run_bagnold("study regime-map --quick");
   CHECK(study.status == 3);
   CHECK_THAT(study.out, Catch::Contains("not built yet"));
-  const auto bench = run_bagnold("bench hard --N 1000");
-  CHECK(bench.status == 3);
-  CHECK_THAT(bench.out, Catch::Contains("not built yet"));
   const auto soft = run_bagnold("bench soft --N 300 --steps 50 --warmup-steps 10");
   CHECK(soft.status == 0);
   CHECK_THAT(soft.out, Catch::Contains("particle_steps_per_second"));
   CHECK(run_bagnold("bench soft --N 1").status == 2);
   CHECK(run_bagnold("bench lattice").status == 2);
-  const auto hard = run_bagnold("collide --engine hard");
-  CHECK(hard.status == 3);
-  CHECK_THAT(hard.out, Catch::Contains("hard-particle engine is not built yet"));
+
 }
