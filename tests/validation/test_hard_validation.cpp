@@ -1,0 +1,39 @@
+// The hard engine's equation of state across densities (VALIDATION 4): elastic spheres at
+// eta = 0.2 and 0.45 (0.3 is in tests/unit/test_hard_engine.cpp).
+#include <cmath>
+
+#include <catch2/catch.hpp>
+
+#include "common/packing.hpp"
+#include "common/random.hpp"
+#include "engines/hard_particle/engine.hpp"
+
+using namespace bagnold;
+using namespace bagnold::hard;
+
+TEST_CASE("elastic hard spheres follow Carnahan-Starling / KLM within 0.5 % at eta = 0.2 and 0.45",
+          "[hard][validation]") {
+  const double eta = GENERATE(0.2, 0.45);
+  const std::size_t N = 1000;
+  Random rng(17);
+  auto s = make_packing<3>({N, eta}, rng, 0.0);
+  set_maxwellian_velocities<3>(s.particles, rng, 1.0);
+  HardEngineConfig config; // e = 1: no TC model
+  config.sample_interval = 0.5;
+  HardEngine<3> engine(s.particles, s.box, config);
+  REQUIRE(engine.advance_to(100.0) == RunState::running);
+  const HardSummary sum = engine.summary(10); // drop 5 time units of equilibration
+  const double nkT = static_cast<double>(N) / s.box.volume() * s.particles.mass[0] * sum.temperature.mean;
+  const double Z = sum.pressure.mean / nkT, Z_err = sum.pressure.error / nkT;
+  const double Z_CS = (1 + eta + eta * eta - eta * eta * eta) / std::pow(1 - eta, 3);
+  const double Z_KLM = (1 + eta + eta * eta - 2.0 / 3.0 * (std::pow(eta, 3) + std::pow(eta, 4))) / std::pow(1 - eta, 3);
+  INFO("eta = " << eta << ": Z = " << Z << " +- " << Z_err << " (CS " << Z_CS << ", KLM " << Z_KLM << "), "
+                << engine.counts().collisions << " collisions");
+  // VALIDATION 4 tables: Z_CS = 2.4062 / 9.3847, Z_KLM = 2.4094 / 9.4029.
+  CHECK(Z_CS == Approx(eta < 0.3 ? 2.4062 : 9.3847).epsilon(1e-4));
+  // The 0.5 %, plus three block errors; accurate MD lies between CS and KLM.
+  const double lo = std::min(Z_CS, Z_KLM), hi = std::max(Z_CS, Z_KLM);
+  const double outside = Z < lo ? lo - Z : (Z > hi ? Z - hi : 0.0);
+  CHECK(outside < 0.005 * Z_CS + 3.0 * Z_err);
+  CHECK(Z_err < 0.002 * Z);
+}
