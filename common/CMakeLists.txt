@@ -16,6 +16,7 @@ add_library(bagnold_common
   io/snapshot.cpp
   io/checkpoint.cpp
   io/results_folder.cpp
+  case_setup.cpp
 )
 add_library(bagnold::common ALIAS bagnold_common)
 target_include_directories(bagnold_common PUBLIC

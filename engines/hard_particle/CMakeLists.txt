@@ -4,6 +4,7 @@ add_library(bagnold_hard
   cell_lattice.cpp
   engine_config.cpp
   engine.cpp
+  hard_checkpoint.cpp
   bench.cpp
   hard_run.cpp
 )

@@ -30,6 +30,11 @@
 #include "engines/hard_particle/engine_config.hpp"
 #include "engines/hard_particle/minimum_image.hpp"
 
+namespace bagnold {
+class CheckpointWriter;
+class CheckpointReader;
+} // namespace bagnold
+
 namespace bagnold::hard {
 
 // One measurement window, ending at `time`.
@@ -88,6 +93,14 @@ public:
   [[nodiscard]] double memory_bytes() const;
   // Smallest |r_ij| / (a_i + a_j) - 1 over all neighbour pairs at time() (negative = overlap).
   [[nodiscard]] double min_gap();
+
+  // Complete state (hard_checkpoint.cpp), sections "hard.*": a restored engine continues with the
+  // identical event sequence (particles, predictions, calendar, cells, lists, clocks, samples, stress
+  // window, counts, watchdog). restore() replaces this engine's state with the checkpoint's; the
+  // configuration (D, particle count, box, collision law, TC model, search mode, sampling, watchdog)
+  // must match, else InputError naming the field, and a failed restore leaves the engine untouched.
+  void save(CheckpointWriter& out) const;
+  void restore(const CheckpointReader& in);
 
 private:
   // What a prediction reads of a partner, on one cache line.

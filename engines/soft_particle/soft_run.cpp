@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "common/case_setup.hpp"
 #include "common/errors.hpp"
 #include "common/io/checkpoint.hpp"
 #include "common/io/results_folder.hpp"
@@ -97,13 +98,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const bool sheared = shear_rate > 0.0;
   const double d = c.material.d;
 
-  Random packing_rng(c.state.seed, 0);
-  InitialState<D> init = make_packing<D>(packing_spec(c), packing_rng, shear_rate);
-  Random velocity_rng(c.state.seed, 1);
-  const double initial_temperature =
-      c.state.temperature.value_or(sheared ? 0.1 * shear_rate * shear_rate * d * d : 1.0);
-  set_maxwellian_velocities(init.particles, velocity_rng, initial_temperature);
-  add_shear_profile(init.particles, init.box);
+  InitialState<D> init = initial_state<D>(c);
 
   const double tc = material.contact_time();
   const double dt = c.engine.dt_fraction * tc * fastest_pair_factor(init.particles, material);
@@ -120,10 +115,9 @@ RunResult run(const Case& c, const RunOptions& opt) {
   SoftEngine<D> engine(std::move(init.particles), init.box, material, settings);
 
   // Progress is counted in strain with shear, in time without.
-  const double time_per_unit = sheared ? 1.0 / shear_rate : 1.0;
-  const double warmup = sheared ? c.run.warmup_strain.value_or(0.0) : c.run.warmup_time.value_or(0.0);
-  const double measure = sheared ? *c.run.measure_strain : *c.run.measure_time;
-  const double interval = c.run.sample_interval.value_or(std::min(measure / 400.0, sheared ? 0.05 : INFINITY));
+  const RunSchedule schedule = run_schedule(c);
+  const double time_per_unit = schedule.time_per_unit;
+  const double warmup = schedule.warmup, measure = schedule.measure, interval = schedule.interval;
   const std::size_t samples = std::max<std::size_t>(1, static_cast<std::size_t>(std::floor(measure / interval + 1e-9)));
   if (samples < 20 && opt.warn)
     opt.warn(fmt::format("only {} samples in the measurement: block errors need at least 20 (lower run.sample_interval)",

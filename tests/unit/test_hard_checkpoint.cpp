@@ -1,0 +1,322 @@
+// HardEngine save / restore: a restored run continues with the identical event sequence. Run A goes
+// two legs straight; run B goes one leg, is saved, goes on; the checkpoint is restored into a fresh
+// engine C built from a different initial state, which goes the second leg. A, B and C must agree
+// exactly (particles, counts, samples), and C must save the same bytes as B did. Damaged checkpoints
+// and checkpoints of another configuration are refused with InputError and leave the engine as it was.
+#include <catch2/catch.hpp>
+
+#include <functional>
+#include <string>
+
+#include "common/errors.hpp"
+#include "common/io/checkpoint.hpp"
+#include "common/packing.hpp"
+#include "engines/hard_particle/engine.hpp"
+
+using namespace bagnold;
+using namespace bagnold::hard;
+
+namespace {
+
+template <int D>
+InitialState<D> fluid(std::size_t N, double nu, std::uint64_t seed, double shear = 0.0) {
+  Random rng(seed);
+  InitialState<D> s = make_packing<D>({N, nu}, rng, shear);
+  set_maxwellian_velocities<D>(s.particles, rng, 1.0);
+  add_shear_profile<D>(s.particles, s.box);
+  return s;
+}
+
+template <int D>
+std::string checkpoint_of(const HardEngine<D>& engine) {
+  CheckpointWriter out;
+  engine.save(out);
+  return out.bytes();
+}
+
+CheckpointReader reader(std::string bytes) { return CheckpointReader::from_bytes(std::move(bytes), "test checkpoint"); }
+
+template <class F>
+void require_input_error(F&& f, const std::string& part) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    INFO("message: " << e.what());
+    CHECK(std::string(e.what()).find(part) != std::string::npos);
+    return;
+  }
+  FAIL("no InputError (expected one mentioning '" << part << "')");
+}
+
+// Copies one section of any type.
+void copy_section(const CheckpointReader& in, const std::string& name, CheckpointWriter& out) {
+  try {
+    out.put_u64(name, in.get_u64(name));
+    return;
+  } catch (const InputError&) {
+  }
+  try {
+    out.put_f64(name, in.get_f64(name));
+    return;
+  } catch (const InputError&) {
+  }
+  try {
+    out.put_u64s(name, in.get_u64s(name));
+    return;
+  } catch (const InputError&) {
+  }
+  try {
+    out.put_f64s(name, in.get_f64s(name));
+    return;
+  } catch (const InputError&) {
+  }
+  try {
+    out.put_string(name, in.get_string(name));
+    return;
+  } catch (const InputError&) {
+  }
+  out.put_bytes(name, in.get_bytes(name));
+}
+
+// A well-formed container with section `name` replaced by what `edit` writes (nothing: removed).
+std::string rewrite(const std::string& bytes, const std::string& name, const std::function<void(CheckpointWriter&)>& edit) {
+  const CheckpointReader in = reader(bytes);
+  CheckpointWriter out;
+  for (const std::string& s : in.names()) {
+    if (s == name) edit(out);
+    else copy_section(in, s, out);
+  }
+  return out.bytes();
+}
+
+template <int D>
+void require_same(HardEngine<D>& a, HardEngine<D>& b) {
+  REQUIRE(a.time() == b.time());
+  REQUIRE(a.state() == b.state());
+  const EventCounts &ca = a.counts(), &cb = b.counts();
+  CHECK(ca.collisions == cb.collisions);
+  CHECK(ca.tc_elastic == cb.tc_elastic);
+  CHECK(ca.cell_crossings == cb.cell_crossings);
+  CHECK(ca.lees_edwards_crossings == cb.lees_edwards_crossings);
+  CHECK(ca.stencil_shifts == cb.stencil_shifts);
+  CHECK(ca.list_rebuilds == cb.list_rebuilds);
+  CHECK(ca.stale == cb.stale);
+  CHECK(ca.samples == cb.samples);
+  REQUIRE(a.samples().size() == b.samples().size());
+  for (std::size_t k = 0; k < a.samples().size(); ++k) {
+    const HardSample<D>&sa = a.samples()[k], &sb = b.samples()[k];
+    INFO("sample " << k);
+    CHECK(sa.time == sb.time);
+    CHECK(sa.duration == sb.duration);
+    CHECK(sa.stress.kinetic == sb.stress.kinetic);
+    CHECK(sa.stress.contact == sb.stress.contact);
+    CHECK(sa.temperature == sb.temperature);
+    CHECK(sa.rotational_temperature == sb.rotational_temperature);
+    CHECK(sa.collision_rate == sb.collision_rate);
+  }
+  const ParticleSet<D>& pa = a.particles();
+  const ParticleSet<D>& pb = b.particles();
+  REQUIRE(pa.size() == pb.size());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < pa.size(); ++i)
+    if (!(pa.position[i] == pb.position[i]) || !(pa.velocity[i] == pb.velocity[i]) || !(pa.spin[i] == pb.spin[i]))
+      ++differ;
+  CHECK(differ == 0);
+}
+
+// A: two legs; B: one leg, saved, a second leg; C: fresh from `other`, restored, the second leg.
+// advance(engine, legs) runs that many legs. Returns the checkpoint (B after one leg).
+template <int D, class Advance>
+std::string round_trip(const InitialState<D>& s, const InitialState<D>& other, const HardEngineConfig& config,
+                       Advance advance, const std::function<void(const HardEngine<D>&)>& check_saved) {
+  HardEngine<D> a(s.particles, s.box, config), b(s.particles, s.box, config);
+  REQUIRE(advance(a, 2) == RunState::running);
+  REQUIRE(advance(b, 1) == RunState::running);
+  check_saved(b);
+  const std::string bytes = checkpoint_of(b);
+  HardEngine<D> c(other.particles, other.box, config);
+  c.restore(reader(bytes));
+  REQUIRE(c.time() == b.time());
+  REQUIRE(checkpoint_of(c) == bytes); // everything saved came back bit for bit
+  REQUIRE(advance(b, 1) == RunState::running);
+  REQUIRE(advance(c, 1) == RunState::running);
+  require_same(a, c);
+  require_same(b, c);
+  REQUIRE(c.counts().collisions > a.counts().collisions / 3);
+  return bytes;
+}
+
+template <int D>
+auto by_collisions(std::uint64_t n) {
+  return [n](HardEngine<D>& e, int legs) { return e.advance_collisions(static_cast<std::uint64_t>(legs) * n); };
+}
+
+template <int D>
+auto by_time(double t) {
+  return [t](HardEngine<D>& e, int legs) { return e.advance_to(e.time() + legs * t); };
+}
+
+} // namespace
+
+TEMPLATE_TEST_CASE_SIG("checkpoint round trip: elastic spheres with neighbour lists", "[hard][checkpoint]", ((int D), D),
+                       2, 3) {
+  const std::size_t N = 400;
+  auto s = fluid<D>(N, 0.35, 71);
+  auto other = fluid<D>(N, 0.35, 72);
+  HardEngineConfig config; // e = 1, neighbour lists (no shear)
+  config.sample_interval = 0.25;
+  round_trip<D>(s, other, config, by_collisions<D>(10 * N), [](const HardEngine<D>& b) {
+    REQUIRE(b.counts().list_rebuilds > 0);
+    REQUIRE(b.counts().stale > 0);
+    REQUIRE(b.counts().samples > 0);
+    REQUIRE(b.counts().cell_crossings == 0);
+  });
+}
+
+TEMPLATE_TEST_CASE_SIG("checkpoint round trip: inelastic spheres, TC model, Lees-Edwards shear in cells",
+                       "[hard][checkpoint]", ((int D), D), 2, 3) {
+  const std::size_t N = 400;
+  auto s = fluid<D>(N, 0.3, 73, 1.0);
+  auto other = fluid<D>(N, 0.3, 74, 1.0);
+  HardEngineConfig config;
+  config.law = CollisionLaw::smooth(0.9);
+  config.tc_duration = 0.02; // long enough that some collisions are made elastic
+  config.sample_interval = 0.5;
+  // Saved at t = 2.3: in the middle of a stress window.
+  round_trip<D>(s, other, config, by_time<D>(2.3), [](const HardEngine<D>& b) {
+    REQUIRE(b.tc_model());
+    REQUIRE(b.counts().tc_elastic > 0);
+    REQUIRE(b.counts().lees_edwards_crossings > 0);
+    REQUIRE(b.counts().stencil_shifts > 0);
+    REQUIRE(b.counts().samples == 4);
+    REQUIRE(b.counts().list_rebuilds == 0);
+    REQUIRE(b.box().offset() != 0.0);
+  });
+}
+
+TEMPLATE_TEST_CASE_SIG("checkpoint round trip: rough spheres", "[hard][checkpoint]", ((int D), D), 2, 3) {
+  const std::size_t N = 400;
+  auto s = fluid<D>(N, 0.3, 75);
+  auto other = fluid<D>(N, 0.3, 76);
+  HardEngineConfig config;
+  config.law = CollisionLaw::rough(0.9, 0.5, 0.4);
+  config.tc_duration = 1e-3;
+  config.sample_interval = 0.3;
+  config.neighbour_lists = GENERATE(true, false);
+  round_trip<D>(s, other, config, by_collisions<D>(8 * N), [](const HardEngine<D>& b) {
+    REQUIRE(b.counts().samples > 0);
+    REQUIRE(b.samples().back().rotational_temperature > 0.0);
+  });
+}
+
+TEMPLATE_TEST_CASE_SIG("damaged checkpoints and checkpoints of another configuration are refused",
+                       "[hard][checkpoint]", ((int D), D), 2, 3) {
+  const std::size_t N = 300;
+  auto s = fluid<D>(N, 0.3, 77);
+  HardEngineConfig config;
+  config.law = CollisionLaw::smooth(0.9);
+  config.tc_duration = 1e-3;
+  HardEngine<D> b(s.particles, s.box, config);
+  REQUIRE(b.advance_to(1.5) == RunState::running);
+  const std::string bytes = checkpoint_of(b);
+
+  HardEngine<D> c(fluid<D>(N, 0.3, 78).particles, s.box, config);
+  const std::string before = checkpoint_of(c);
+  auto refused = [&](const std::string& damaged, const std::string& part) {
+    require_input_error([&] { c.restore(reader(damaged)); }, part);
+    REQUIRE(checkpoint_of(c) == before); // untouched
+  };
+
+  SECTION("truncated or corrupted bytes") {
+    for (std::size_t keep : {std::size_t{0}, std::size_t{17}, bytes.size() / 3, bytes.size() - 1})
+      require_input_error([&] { (void)reader(bytes.substr(0, keep)); }, "test checkpoint");
+    std::string flipped = bytes;
+    flipped[flipped.size() / 2] = static_cast<char>(flipped[flipped.size() / 2] ^ 0x10);
+    require_input_error([&] { (void)reader(flipped); }, "test checkpoint");
+  }
+  SECTION("well-formed containers with inconsistent content") {
+    refused(rewrite(bytes, "hard.calendar.time", [](CheckpointWriter&) {}), "hard.calendar.time");
+    refused(rewrite(bytes, "hard.body.time", [](CheckpointWriter& w) { w.put_f64s("hard.body.time", std::vector<double>(3, 0.0)); }),
+            "hard.body.time");
+    refused(rewrite(bytes, "hard.collision.partner",
+                    [&](CheckpointWriter& w) { w.put_u64s("hard.collision.partner", std::vector<std::uint64_t>(N, N + 5)); }),
+            "hard.collision.partner");
+    refused(rewrite(bytes, "hard.order",
+                    [&](CheckpointWriter& w) { w.put_u64s("hard.order", std::vector<std::uint64_t>(N, 1)); }),
+            "hard.order");
+    refused(rewrite(bytes, "hard.lattice.members",
+                    [&](CheckpointWriter& w) { w.put_u64s("hard.lattice.members", std::vector<std::uint64_t>(N, 0)); }),
+            "hard.lattice.members");
+    refused(rewrite(bytes, "hard.calendar.time",
+                    [&](CheckpointWriter& w) { w.put_f64s("hard.calendar.time", std::vector<double>(N, std::nan(""))); }),
+            "NaN");
+    {
+      // Neighbour lists that are not symmetric (lengths consistent).
+      const CheckpointReader in = reader(bytes);
+      auto length = in.get_u64s("hard.lists.length");
+      auto members = in.get_u64s("hard.lists.members");
+      REQUIRE(length.size() == N);
+      std::size_t i = 0;
+      while (length[i] == 0) ++i;
+      // i's first neighbour replaced by another particle: the pair (i, old) loses its mirror.
+      std::uint64_t j = (i + 1) % N;
+      while (j == members[0] || j == i) j = (j + 1) % N;
+      members[0] = j;
+      std::string asym = rewrite(bytes, "hard.lists.members", [&](CheckpointWriter& w) { w.put_u64s("hard.lists.members", members); });
+      refused(asym, "symmetric");
+    }
+    CheckpointWriter foreign; // e.g. a soft-engine checkpoint
+    save_particles<D>(foreign, s.particles, "soft.particles");
+    refused(foreign.bytes(), "not a hard-particle");
+  }
+  SECTION("another configuration") {
+    auto refused_by = [&](const HardEngineConfig& other, const std::string& field) {
+      HardEngine<D> e(s.particles, s.box, other);
+      const std::string own = checkpoint_of(e);
+      require_input_error([&] { e.restore(reader(bytes)); }, field);
+      REQUIRE(checkpoint_of(e) == own);
+    };
+    HardEngineConfig other = config;
+    other.law = CollisionLaw::smooth(0.8);
+    refused_by(other, "material.e");
+    other = config;
+    other.law = CollisionLaw::rough(0.9, 0.5, 0.4);
+    refused_by(other, "material.mu");
+    other = config;
+    other.tc_duration = 2e-3;
+    refused_by(other, "engine.tc_duration");
+    other = config;
+    other.tc_model = false;
+    refused_by(other, "engine.tc_model");
+    other = config;
+    other.neighbour_lists = false;
+    refused_by(other, "engine.neighbour_lists");
+    other = config;
+    other.shell = 0.2;
+    refused_by(other, "engine.shell");
+    other = config;
+    other.sample_interval = 0.5;
+    refused_by(other, "engine.sample_interval");
+    other = config;
+    other.watchdog_factor = 50.0;
+    refused_by(other, "engine.watchdog_factor");
+
+    // Another particle count, another box (shear), another dimension.
+    auto fewer = fluid<D>(N - 20, 0.3, 79);
+    HardEngine<D> small(fewer.particles, fewer.box, config);
+    require_input_error([&] { small.restore(reader(bytes)); }, "particle count");
+    auto sheared = fluid<D>(N, 0.3, 77, 0.5);
+    HardEngineConfig cells = config;
+    cells.neighbour_lists = false;
+    HardEngine<D> shear_engine(sheared.particles, sheared.box, cells);
+    {
+      HardEngine<D> plain(s.particles, s.box, cells);
+      REQUIRE(plain.advance_to(0.5) == RunState::running);
+      require_input_error([&] { shear_engine.restore(reader(checkpoint_of(plain))); }, "flow.shear_rate");
+    }
+    constexpr int E = D == 2 ? 3 : 2;
+    auto s_other = fluid<E>(N, 0.3, 80);
+    HardEngine<E> other_dimension(s_other.particles, s_other.box, config);
+    require_input_error([&] { other_dimension.restore(reader(bytes)); }, "dimension");
+  }
+}
