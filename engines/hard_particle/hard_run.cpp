@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <vector>
 
 #include <fmt/format.h>
 
 #include "common/case_setup.hpp"
 #include "common/errors.hpp"
+#include "common/io/checkpoint.hpp"
 #include "common/io/results_folder.hpp"
 #include "common/io/snapshot.hpp"
 #include "common/packing.hpp"
@@ -45,26 +48,77 @@ RunResult run(const Case& c, const RunOptions& opt) {
 
   std::optional<ResultsFolder> folder;
   if (!opt.out.empty()) folder.emplace(opt.out);
-  if (folder) folder->write_case(c);
+  const std::string case_text = to_ini(c);
   const auto start = Clock::now();
   const double total = warmup + measure;
-  // Advance in pieces so that progress is reported and a stop request is honoured between them.
-  auto advance = [&](double target_units) {
-    const int pieces = 100;
-    const double from = engine.time() / time_per_unit;
-    for (int k = 1; k <= pieces && engine.state() == RunState::running; ++k) {
-      engine.advance_to((from + (target_units - from) * k / pieces) * time_per_unit);
-      if (opt.progress) {
-        const double done = engine.time() / time_per_unit, elapsed = seconds_since(start);
-        opt.progress({done, total, static_cast<double>(engine.counts().collisions) / elapsed,
-                      elapsed * (total - done) / std::max(done, 1e-300)});
-      }
-    }
+
+  // The run goes in pieces on a fixed grid of progress (the warm-up's end among them), so that
+  // progress is reported, checkpoints written and stop requests honoured between pieces; a continued
+  // run meets the same boundaries as an uninterrupted one and so repeats it exactly.
+  std::vector<double> boundaries;
+  const int pieces = 200;
+  for (int k = 1; k <= pieces; ++k) {
+    const double b = total * k / pieces;
+    if ((boundaries.empty() ? 0.0 : boundaries.back()) < warmup && warmup < b) boundaries.push_back(warmup);
+    boundaries.push_back(b);
+  }
+  std::size_t done_pieces = 0;
+  std::size_t skip = 0;
+  std::uint64_t collisions_before = 0;
+  bool warmed_up = warmup <= 0.0;
+  if (folder && std::filesystem::exists(folder->checkpoint_path())) {
+    const auto in = CheckpointReader::read(folder->checkpoint_path());
+    if (in.get_string("run.case") != case_text)
+      throw InputError(fmt::format("{} holds a checkpoint of a different case: use another --out, or remove it to "
+                                   "start again",
+                                   folder->checkpoint_path().string()));
+    engine.restore(in);
+    done_pieces = in.get_u64("run.pieces_done");
+    skip = in.get_u64("run.skip");
+    collisions_before = in.get_u64("run.collisions_before");
+    warmed_up = in.get_u64("run.warmed_up") == 1;
+    if (done_pieces > boundaries.size()) in.fail("run.pieces_done is beyond the run");
+  } else if (folder) {
+    folder->write_case(c);
+  }
+  const bool checkpointing = folder && c.run.checkpoint_interval > 0;
+  double next_checkpoint = engine.time() / time_per_unit + c.run.checkpoint_interval;
+  auto write_checkpoint = [&] {
+    CheckpointWriter out;
+    engine.save(out);
+    out.put_string("run.case", case_text);
+    out.put_u64("run.pieces_done", done_pieces);
+    out.put_u64("run.skip", skip);
+    out.put_u64("run.collisions_before", collisions_before);
+    out.put_u64("run.warmed_up", warmed_up ? 1 : 0);
+    out.write(folder->checkpoint_path());
+    next_checkpoint = engine.time() / time_per_unit + c.run.checkpoint_interval;
   };
-  advance(warmup);
-  const std::size_t skip = engine.samples().size();
-  const std::uint64_t collisions_before = engine.counts().collisions;
-  if (engine.state() == RunState::running) advance(total);
+  if (warmed_up && done_pieces == 0) collisions_before = engine.counts().collisions;
+  while (done_pieces < boundaries.size() && engine.state() == RunState::running) {
+    const double target = boundaries[done_pieces];
+    engine.advance_to(target * time_per_unit);
+    ++done_pieces;
+    if (!warmed_up && target >= warmup) {
+      warmed_up = true;
+      skip = engine.samples().size();
+      collisions_before = engine.counts().collisions;
+    }
+    if (opt.progress) {
+      const double elapsed = seconds_since(start);
+      opt.progress({target, total, static_cast<double>(engine.counts().collisions) / elapsed,
+                    elapsed * (total - target) / std::max(target, 1e-300)});
+    }
+    const bool more = done_pieces < boundaries.size() && engine.state() == RunState::running;
+    const bool stop = more && opt.stop_requested && opt.stop_requested();
+    if (folder && more && (stop || (checkpointing && target >= next_checkpoint))) write_checkpoint();
+    if (stop) {
+      RunResult stopped;
+      stopped.steps = engine.counts().collisions;
+      stopped.wall_seconds = seconds_since(start);
+      return stopped;
+    }
+  }
   const bool collapsed = engine.state() == RunState::collapsed;
   const double wall = seconds_since(start);
 
@@ -147,6 +201,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
     if (c.run.snapshot_interval > 0)
       write_extxyz(folder->snapshot_path(0, "extxyz"), engine.particles(), engine.box(), engine.time());
     folder->write_summary(result.summary);
+    std::filesystem::remove(folder->checkpoint_path()); // the run is complete: its checkpoint has served
   }
   return result;
 }

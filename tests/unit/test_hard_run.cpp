@@ -1,0 +1,53 @@
+// The hard run protocol: results folder, and continuing a stopped run to the very same results.
+#include <filesystem>
+
+#include <catch2/catch.hpp>
+
+#include "common/io/atomic_file.hpp"
+#include "common/io/case_file.hpp"
+#include "common/io/csv.hpp"
+#include "engines/hard_particle/hard_run.hpp"
+#include "tests/support/scratch_dir.hpp"
+
+using namespace bagnold;
+
+namespace {
+const char* sheared_case = "[state]\nN = 300\nnu = 0.3\nseed = 9\n[material]\ne = 0.9\nmu = 0.3\n[flow]\nkstar = 1e5\n"
+                           "[engine]\ntype = hard\n[run]\nwarmup_strain = 1\nmeasure_strain = 2\nsample_interval = 0.05\n"
+                           "checkpoint_interval = 0.5\n";
+bool timing_column(const std::string& name) { return name == "wall_seconds" || name == "collisions_per_second"; }
+} // namespace
+
+TEST_CASE("a stopped hard run continues from its checkpoint to the very same results", "[hard][run][checkpoint]") {
+  test::ScratchDir dir("hard-run");
+  const Case c = parse_case(sheared_case);
+  RunOptions straight;
+  straight.out = dir / "straight";
+  const auto a_result = hard::run_hard_case(c, straight);
+  REQUIRE(a_result.finished);
+  CHECK(a_result.summary.at(0, "state").text() == "ok");
+  CHECK_FALSE(std::filesystem::exists(dir / "straight" / "checkpoint.bin"));
+
+  int pieces = 0;
+  RunOptions stopping;
+  stopping.out = dir / "resumed";
+  stopping.stop_requested = [&] { return ++pieces == 57; }; // in the measurement (the warm-up is 67 pieces)
+  REQUIRE_FALSE(hard::run_hard_case(c, stopping).finished);
+  REQUIRE(std::filesystem::exists(dir / "resumed" / "checkpoint.bin"));
+  RunOptions again;
+  again.out = dir / "resumed";
+  REQUIRE(hard::run_hard_case(c, again).finished);
+
+  const auto a = read_csv(dir / "straight" / "summary.csv");
+  const auto b = read_csv(dir / "resumed" / "summary.csv");
+  REQUIRE(a.header() == b.header());
+  for (const auto& column : a.header()) {
+    if (timing_column(column)) continue;
+    INFO(column);
+    CHECK(a.at(0, column).text() == b.at(0, column).text());
+  }
+  CHECK(read_file(dir / "straight" / "timeseries.csv") == read_file(dir / "resumed" / "timeseries.csv"));
+  // A short start-up run (physics is checked in test_hard_engine): the stresses are positive.
+  CHECK(a.at(0, "tau_bagnold").number() > 0.0);
+  CHECK(a.at(0, "p_bagnold").number() > 0.0);
+}
