@@ -63,6 +63,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
     boundaries.push_back(b);
   }
   std::size_t done_pieces = 0;
+  std::size_t snapshots = 0;
   std::size_t skip = 0;
   std::uint64_t collisions_before = 0;
   bool warmed_up = warmup <= 0.0;
@@ -74,6 +75,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
                                    folder->checkpoint_path().string()));
     engine.restore(in);
     done_pieces = in.get_u64("run.pieces_done");
+    snapshots = in.get_u64("run.snapshots");
     skip = in.get_u64("run.skip");
     collisions_before = in.get_u64("run.collisions_before");
     warmed_up = in.get_u64("run.warmed_up") == 1;
@@ -88,6 +90,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
     engine.save(out);
     out.put_string("run.case", case_text);
     out.put_u64("run.pieces_done", done_pieces);
+    out.put_u64("run.snapshots", snapshots);
     out.put_u64("run.skip", skip);
     out.put_u64("run.collisions_before", collisions_before);
     out.put_u64("run.warmed_up", warmed_up ? 1 : 0);
@@ -103,6 +106,12 @@ RunResult run(const Case& c, const RunOptions& opt) {
       warmed_up = true;
       skip = engine.samples().size();
       collisions_before = engine.counts().collisions;
+    }
+    // Snapshots from the start of the measurement on, at the first piece boundary past each due
+    // time (fixed boundaries: a continued run writes the same frames).
+    if (folder && c.run.snapshot_interval > 0 && warmed_up &&
+        target + 1e-12 >= warmup + static_cast<double>(snapshots) * c.run.snapshot_interval) {
+      write_extxyz(folder->snapshot_path(snapshots++, "extxyz"), engine.particles(), engine.box(), engine.time());
     }
     if (opt.progress) {
       const double elapsed = seconds_since(start);
@@ -198,8 +207,6 @@ RunResult run(const Case& c, const RunOptions& opt) {
                      s.stress.shear_stress(), s.temperature});
     }
     series.flush();
-    if (c.run.snapshot_interval > 0)
-      write_extxyz(folder->snapshot_path(0, "extxyz"), engine.particles(), engine.box(), engine.time());
     folder->write_summary(result.summary);
     std::filesystem::remove(folder->checkpoint_path()); // the run is complete: its checkpoint has served
   }

@@ -14,7 +14,7 @@ using namespace bagnold;
 namespace {
 const char* sheared_case = "[state]\nN = 300\nnu = 0.3\nseed = 9\n[material]\ne = 0.9\nmu = 0.3\n[flow]\nkstar = 1e5\n"
                            "[engine]\ntype = hard\n[run]\nwarmup_strain = 1\nmeasure_strain = 2\nsample_interval = 0.05\n"
-                           "checkpoint_interval = 0.5\n";
+                           "checkpoint_interval = 0.5\nsnapshot_interval = 0.5\n";
 bool timing_column(const std::string& name) { return name == "wall_seconds" || name == "collisions_per_second"; }
 } // namespace
 
@@ -47,6 +47,8 @@ TEST_CASE("a stopped hard run continues from its checkpoint to the very same res
     CHECK(a.at(0, column).text() == b.at(0, column).text());
   }
   CHECK(read_file(dir / "straight" / "timeseries.csv") == read_file(dir / "resumed" / "timeseries.csv"));
+  for (const char* frame : {"frame_000000.extxyz", "frame_000004.extxyz"})
+    CHECK(read_file(dir / "straight" / "snapshots" / frame) == read_file(dir / "resumed" / "snapshots" / frame));
   // A short start-up run (physics is checked in test_hard_engine): the stresses are positive.
   CHECK(a.at(0, "tau_bagnold").number() > 0.0);
   CHECK(a.at(0, "p_bagnold").number() > 0.0);
