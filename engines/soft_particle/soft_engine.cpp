@@ -322,9 +322,16 @@ void SoftEngine<D>::contact_loop(const Law& law) {
 
     // Observables. The contact virial is summed over every evaluation: collisions are brief, and an
     // instantaneous virial would be a poor, spiky estimate of the stress.
-    const Mat<D> virial = r * f.transpose();
-    contact_virial_ += virial;
-    if (time_ - c.start > settings_.enduring_contact_time) enduring_virial_ += virial;
+    // Component by component: an Eigen temporary for r f^T stalls store forwarding here.
+    const bool enduring = time_ - c.start > settings_.enduring_contact_time;
+    double* virial = contact_virial_.data();
+    double* enduring_virial = enduring_virial_.data();
+    for (int b = 0; b < D; ++b)
+      for (int a = 0; a < D; ++a) {
+        const double rf = r[a] * f[b]; // column-major: (a, b) at a + D b
+        virial[a + D * b] += rf;
+        if (enduring) enduring_virial[a + D * b] += rf;
+      }
     if (observe) {
       ++contacts_per_particle_[i];
       ++contacts_per_particle_[j];
