@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "common/errors.hpp"
 #include "common/io/atomic_file.hpp"
 
 namespace bagnold {
@@ -26,6 +27,16 @@ void ResultsFolder::write_summary(const CsvTable& summary) const {
 
 TimeSeriesWriter ResultsFolder::time_series(std::vector<std::string> header) const {
   return TimeSeriesWriter(time_series_path(), std::move(header));
+}
+
+std::optional<CheckpointReader> ResultsFolder::checkpoint_of(const std::string& case_text) const {
+  if (!std::filesystem::exists(checkpoint_path())) return std::nullopt;
+  auto in = CheckpointReader::read(checkpoint_path());
+  if (in.get_string("run.case") != case_text)
+    throw InputError(fmt::format("{} holds a checkpoint of a different case: use another --out, or remove it to "
+                                 "start again",
+                                 checkpoint_path().string()));
+  return in;
 }
 
 } // namespace bagnold

@@ -13,7 +13,10 @@
 #include <string_view>
 #include <vector>
 
+#include <optional>
+
 #include "common/io/case_file.hpp"
+#include "common/io/checkpoint.hpp"
 #include "common/io/csv.hpp"
 
 namespace bagnold {
@@ -35,6 +38,10 @@ public:
   // std::logic_error unless the table has exactly one data row.
   void write_summary(const CsvTable& summary) const;
   [[nodiscard]] TimeSeriesWriter time_series(std::vector<std::string> header) const;
+
+  // The checkpoint a stopped run of this case left here (section run.case holds its resolved text),
+  // or none. A checkpoint of another case is refused with InputError rather than mixed in.
+  [[nodiscard]] std::optional<CheckpointReader> checkpoint_of(const std::string& case_text) const;
 
 private:
   std::filesystem::path dir_;

@@ -67,12 +67,9 @@ RunResult run(const Case& c, const RunOptions& opt) {
   std::size_t skip = 0;
   std::uint64_t collisions_before = 0;
   bool warmed_up = warmup <= 0.0;
-  if (folder && std::filesystem::exists(folder->checkpoint_path())) {
-    const auto in = CheckpointReader::read(folder->checkpoint_path());
-    if (in.get_string("run.case") != case_text)
-      throw InputError(fmt::format("{} holds a checkpoint of a different case: use another --out, or remove it to "
-                                   "start again",
-                                   folder->checkpoint_path().string()));
+  const auto saved = folder ? folder->checkpoint_of(case_text) : std::nullopt;
+  if (saved) {
+    const CheckpointReader& in = *saved;
     engine.restore(in);
     done_pieces = in.get_u64("run.pieces_done");
     snapshots = in.get_u64("run.snapshots");

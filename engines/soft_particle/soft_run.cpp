@@ -147,12 +147,9 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const std::string case_text = to_ini(c);
   RunState run_state;
   const bool checkpointing = folder && c.run.checkpoint_interval > 0;
-  if (folder && std::filesystem::exists(folder->checkpoint_path())) {
-    const auto in = CheckpointReader::read(folder->checkpoint_path());
-    if (in.get_string("run.case") != case_text)
-      throw InputError(fmt::format("{} holds a checkpoint of a different case: use another --out, or remove it to "
-                                   "start again",
-                                   folder->checkpoint_path().string()));
+  const auto saved = folder ? folder->checkpoint_of(case_text) : std::nullopt;
+  if (saved) {
+    const CheckpointReader& in = *saved;
     engine.restore(in);
     load_run(in, run_state);
   }
