@@ -24,6 +24,7 @@ target_compile_options(bagnold_warnings INTERFACE -Wall -Wextra -Wpedantic
 
 add_subdirectory(common)
 add_subdirectory(engines)
+add_subdirectory(studies)
 add_subdirectory(tools)
 
 if(BAGNOLD_BUILD_TESTS)

@@ -34,6 +34,7 @@ endfunction()
 # Each engine lists its own tests.
 include(unit/hard_particle.cmake)
 include(unit/soft_particle.cmake)
+include(unit/studies.cmake)
 
 # Command-line tests run the real `bagnold` executable.
 bagnold_unit_test(cli)

@@ -18,5 +18,6 @@ int collide(const Arguments& args);
 int run(const Arguments& args);
 int study(const Arguments& args);
 int bench(const Arguments& args);
+int advise(const Arguments& args);
 
 } // namespace bagnold::cli

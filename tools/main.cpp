@@ -19,6 +19,7 @@ commands:
   run       one case (CASE.ini [--set section.key=value]...) through either engine
   study     sweeps of matched hard/soft cases and the regime map
   bench     throughput of an engine on a standard case
+  advise    from a computed regime map: may your material and flow be simulated with hard particles?
 
 `bagnold <command> --help` describes each command.
 )";
@@ -33,6 +34,7 @@ constexpr Command commands[] = {
     {"run", bagnold::cli::run},
     {"study", bagnold::cli::study},
     {"bench", bagnold::cli::bench},
+    {"advise", bagnold::cli::advise},
 };
 
 } // namespace

@@ -1,0 +1,86 @@
+#pragma once
+// The regime of each point of the map, from measured stresses alone (no engine, no files): pure
+// functions, so that every rule can be tested on synthetic inputs. The rules and thresholds are
+// documented in docs/regime-map.md; ClassificationRules holds every threshold (a study's [study]
+// section sets them).
+#include <cmath>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace bagnold::studies {
+
+enum class Regime {
+  inertial,            // the hard-particle model holds: |delta| within the tolerance
+  elastic_inertial,    // stress depends on softness; Campbell's scaling tau d/K ~ k*^-1/2
+  elastic_quasistatic, // tau d/K independent of k*, persistent contact network
+  hard_model_fails,    // the hard reference collapsed, jammed or could not run
+  no_data,             // the soft case itself did not finish
+};
+std::string_view to_string(Regime regime); // "inertial", "elastic-inertial", ...
+
+struct ClassificationRules {
+  double tolerance = 0.05;                 // |delta| allowed for `inertial`
+  double error_multiplier = 1.0;           // within tolerance: |delta| - m * err <= tolerance
+  double quasistatic_slope = -0.25;        // d ln(tau d/K) / d ln k* above this: quasi-static candidate
+  double persistent_stress_fraction = 0.5; // ... and at least this share of stress in enduring contacts
+};
+
+// A mean and its standard error; NaN when unknown.
+struct Measured {
+  double mean = NAN;
+  double error = NAN;
+};
+
+// One soft case of a series (a series: fixed nu and everything else, k* varying).
+struct SoftPoint {
+  double kstar = NAN;
+  bool ok = false; // the case finished with state ok
+  Measured tau_bagnold, p_bagnold;
+  Measured tau_elastic; // tau d / K
+  double enduring_stress_fraction = NAN;
+};
+
+// The hard-limit case of a series.
+struct HardReference {
+  bool ok = false;   // finished with state ok (not collapsed, not failed)
+  std::string state; // its state word, for the reason text ("collapsed", "failed: ...")
+  Measured tau_bagnold, p_bagnold;
+};
+
+struct ClassifiedPoint {
+  double kstar = NAN;
+  Measured delta_tau; // tau*_soft / tau*_hard - 1
+  Measured delta_p;   // p*_soft / p*_hard - 1
+  Measured delta;     // whichever of the two is larger in magnitude: what the tolerance is applied to
+  Measured slope;     // d ln(tau d/K) / d ln k*, central differences (one-sided at the ends)
+  Regime regime = Regime::no_data;
+  std::string reason; // the rule that decided, in words, with the numbers
+};
+
+// Classifies the soft points of one series against its hard reference. Points may come in any
+// order; the result is sorted by k*.
+std::vector<ClassifiedPoint> classify_series(std::vector<SoftPoint> points, const HardReference& hard,
+                                             const ClassificationRules& rules);
+
+// Where |delta| crosses the tolerance, interpolated in ln k*.
+struct Boundary {
+  enum class Kind {
+    crossed,             // kstar_c within the sweep
+    inertial_everywhere, // |delta| within tolerance at every k*: kstar_c below the sweep
+    never_inertial,      // never within tolerance: kstar_c above the sweep
+    undefined,           // no delta (hard reference failed or too few points)
+  };
+  Kind kind = Kind::undefined;
+  double kstar_c = NAN;      // the crossing of |delta| (central values)
+  double kstar_c_low = NAN;  // the crossing of |delta| - m err (NaN when it does not cross in the sweep)
+  double kstar_c_high = NAN; // the crossing of |delta| + m err
+};
+std::string_view to_string(Boundary::Kind kind); // "crossed", "inertial-everywhere", ...
+
+Boundary find_boundary(const std::vector<ClassifiedPoint>& series, const ClassificationRules& rules);
+
+// a/b - 1 with its error from independent relative errors.
+Measured ratio_minus_one(const Measured& a, const Measured& b);
+
+} // namespace bagnold::studies
