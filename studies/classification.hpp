@@ -1,8 +1,8 @@
 #pragma once
 // The regime of each point of the map, from measured stresses alone (no engine, no files): pure
-// functions, so that every rule can be tested on synthetic inputs. The rules and thresholds are
-// documented in docs/regime-map.md; ClassificationRules holds every threshold (a study's [study]
-// section sets them).
+// functions, so that every rule can be tested on synthetic inputs. The rules, thresholds and the
+// boundary interpolation are documented in docs/regime-classification.md; ClassificationRules
+// holds every threshold (a study's [study] section sets them).
 #include <cmath>
 #include <string>
 #include <string_view>
@@ -25,6 +25,11 @@ struct ClassificationRules {
   double quasistatic_slope = -0.25;        // d ln(tau d/K) / d ln k* above this: quasi-static candidate
   double persistent_stress_fraction = 0.5; // ... and at least this share of stress in enduring contacts
 };
+
+// Throws InputError naming the study-file key (study.tolerance, study.error_multiplier,
+// study.quasistatic_slope, study.persistent_stress_fraction) unless tolerance is in (0, 1),
+// error_multiplier >= 0, quasistatic_slope in (-1, 0.5) and persistent_stress_fraction in [0, 1].
+void validate(const ClassificationRules& rules);
 
 // A mean and its standard error; NaN when unknown.
 struct Measured {
@@ -59,7 +64,10 @@ struct ClassifiedPoint {
 };
 
 // Classifies the soft points of one series against its hard reference. Points may come in any
-// order; the result is sorted by k*.
+// order; the result is sorted by k*. Deltas are NaN where the hard reference or the soft point is
+// not ok. Labels, first that applies: no_data (soft not ok), elastic_quasistatic (slope and
+// enduring stress), hard_model_fails (hard not ok), no_data (no finite delta), inertial (|delta|
+// within tolerance allowing m errors), elastic_inertial.
 std::vector<ClassifiedPoint> classify_series(std::vector<SoftPoint> points, const HardReference& hard,
                                              const ClassificationRules& rules);
 
@@ -72,15 +80,22 @@ struct Boundary {
     undefined,           // no delta (hard reference failed or too few points)
   };
   Kind kind = Kind::undefined;
-  double kstar_c = NAN;      // the crossing of |delta| (central values)
-  double kstar_c_low = NAN;  // the crossing of |delta| - m err (NaN when it does not cross in the sweep)
-  double kstar_c_high = NAN; // the crossing of |delta| + m err
+  double kstar_c = NAN; // the crossing of |delta| (central values); NaN unless kind == crossed
+  // The crossing of max(|delta| - m err, 0): a lower bound on kstar_c. The largest k* when that
+  // curve is never within (the boundary lies above the sweep); NaN when it is within everywhere
+  // (no lower bound inside the sweep).
+  double kstar_c_low = NAN;
+  // The crossing of |delta| + m err: an upper bound on kstar_c. The smallest k* when that curve is
+  // within everywhere (the boundary lies below the sweep); NaN when it is never within (no upper
+  // bound inside the sweep).
+  double kstar_c_high = NAN;
 };
 std::string_view to_string(Boundary::Kind kind); // "crossed", "inertial-everywhere", ...
 
 Boundary find_boundary(const std::vector<ClassifiedPoint>& series, const ClassificationRules& rules);
 
-// a/b - 1 with its error from independent relative errors.
+// a/b - 1 with its error (a/b) sqrt((ea/a)^2 + (eb/b)^2) from independent relative errors. NaN in
+// gives NaN out; b == 0 gives NaN.
 Measured ratio_minus_one(const Measured& a, const Measured& b);
 
 } // namespace bagnold::studies
