@@ -1,1 +1,260 @@
-// Placeholder: filled in with the study runner (issue: study runner and regime map).
+#include "studies/regime_tables.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <optional>
+
+#include <fmt/format.h>
+
+namespace bagnold::studies {
+
+namespace {
+
+// "state.nu" -> "state_nu": input columns are the case keys, snake_case.
+std::string column_of_key(const std::string& key) {
+  std::string out;
+  for (const char ch : key) out += ch == '.' ? '_' : static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return out;
+}
+
+double number_or_nan(const std::string& text) {
+  if (text.empty() || text == "nan") return NAN;
+  if (text == "inf") return INFINITY;
+  if (text == "-inf") return -INFINITY;
+  double x = NAN;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), x);
+  return error == std::errc{} && end == text.data() + text.size() ? x : NAN;
+}
+
+// One cases.csv row seen by column name.
+class Row {
+public:
+  explicit Row(const CaseRecord& r) {
+    for (const auto& [k, v] : r) cells_.emplace(k, v);
+  }
+  [[nodiscard]] std::string text(const std::string& column) const {
+    const auto it = cells_.find(column);
+    return it == cells_.end() ? std::string{} : it->second;
+  }
+  [[nodiscard]] double number(const std::string& column) const { return number_or_nan(text(column)); }
+  [[nodiscard]] Measured measured(const std::string& column) const {
+    return {number(column), number(column + "_err")};
+  }
+
+private:
+  std::map<std::string, std::string> cells_;
+};
+
+struct Series {
+  std::string label;
+  double nu = NAN;
+  std::vector<Row> soft;
+  std::optional<Row> hard;
+  std::vector<Row> bridges;
+};
+
+} // namespace
+
+CaseRecord case_record(const StudyCase& c, const CsvTable* summary, const std::string& status,
+                       const std::string& error) {
+  CaseRecord r;
+  r.emplace_back("case_index", fmt::format("{}", c.index));
+  r.emplace_back("case_id", c.id);
+  r.emplace_back("case_hash", c.hash);
+  r.emplace_back("role", std::string(to_string(c.role)));
+  r.emplace_back("series", c.series);
+  r.emplace_back("map_kstar", fmt::format("{}", c.map_kstar));
+  r.emplace_back("status", status);
+  r.emplace_back("error", error);
+  for (const auto& [key, value] : case_fields(c.resolved)) r.emplace_back(column_of_key(key), value);
+  if (summary && summary->row_count() == 1)
+    for (std::size_t j = 0; j < summary->column_count(); ++j)
+      r.emplace_back(summary->header()[j], summary->rows()[0][j].text());
+  return r;
+}
+
+CsvTable cases_table(std::vector<CaseRecord> records) {
+  const auto index_of = [](const CaseRecord& r) { return number_or_nan(r.front().second); };
+  std::sort(records.begin(), records.end(),
+            [&](const CaseRecord& a, const CaseRecord& b) { return index_of(a) < index_of(b); });
+  std::vector<std::string> header;
+  std::map<std::string, std::size_t> column;
+  for (const auto& r : records)
+    for (const auto& [k, v] : r)
+      if (column.emplace(k, header.size()).second) header.push_back(k);
+  if (header.empty()) header = {"case_index", "case_id", "case_hash", "role", "series", "map_kstar", "status", "error"};
+  CsvTable table(header);
+  for (const auto& r : records) {
+    CsvRow row(header.size(), CsvCell(std::string{}));
+    for (const auto& [k, v] : r) row[column.at(k)] = CsvCell(v);
+    table.add_row(std::move(row));
+  }
+  return table;
+}
+
+std::vector<CaseRecord> records_of(const CsvTable& cases) {
+  // A record holds the study's columns, every input, and its own engine's summary columns. Summary
+  // cells are never empty (NaN is "nan"), so an empty one is a column of the other engine: leaving
+  // it out gives back the record exactly as the case produced it.
+  const auto always_present = [](const std::string& column) {
+    for (const char* prefix : {"state_", "material_", "flow_", "engine_", "run_"})
+      if (column.starts_with(prefix)) return true;
+    return column == "case_index" || column == "case_id" || column == "case_hash" || column == "role" ||
+           column == "series" || column == "map_kstar" || column == "status" || column == "error";
+  };
+  std::vector<CaseRecord> out;
+  for (const auto& row : cases.rows()) {
+    CaseRecord r;
+    for (std::size_t j = 0; j < cases.column_count(); ++j) {
+      std::string text = row[j].text();
+      if (text.empty() && !always_present(cases.header()[j])) continue;
+      r.emplace_back(cases.header()[j], std::move(text));
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+RegimeTables regime_tables(const CsvTable& cases, const ClassificationRules& rules) {
+  // Group by series, keeping the order in which series first appear (case_index order).
+  std::vector<Series> series;
+  for (const auto& record : records_of(cases)) {
+    const Row row(record);
+    const std::string label = row.text("series");
+    auto it = std::find_if(series.begin(), series.end(), [&](const Series& s) { return s.label == label; });
+    if (it == series.end()) {
+      series.push_back(Series{label, row.number("state_nu"), {}, std::nullopt, {}});
+      it = series.end() - 1;
+    }
+    const std::string role = row.text("role");
+    if (role == "soft") it->soft.push_back(row);
+    else if (role == "hard_limit") it->hard = row;
+    else if (role == "hard_bridge") it->bridges.push_back(row);
+  }
+
+  CsvTable map({"series",
+                "nu",
+                "kstar",
+                "soft_case_id",
+                "hard_case_id",
+                "soft_state",
+                "hard_state",
+                "tau_bagnold",
+                "tau_bagnold_err",
+                "p_bagnold",
+                "p_bagnold_err",
+                "tau_elastic",
+                "tau_elastic_err",
+                "p_elastic",
+                "p_elastic_err",
+                "mu_eff",
+                "t_bagnold",
+                "t_bagnold_err",
+                "coordination",
+                "multi_contact_fraction",
+                "tc_omega",
+                "enduring_stress_fraction",
+                "tau_hard",
+                "tau_hard_err",
+                "p_hard",
+                "p_hard_err",
+                "delta_tau",
+                "delta_tau_err",
+                "delta_p",
+                "delta_p_err",
+                "delta",
+                "delta_err",
+                "slope_tau_elastic",
+                "slope_tau_elastic_err",
+                "tau_bridge",
+                "tau_bridge_err",
+                "delta_tau_bridge",
+                "delta_tau_bridge_err",
+                "regime",
+                "reason"});
+  CsvTable boundary({"series", "nu", "boundary", "kstar_c", "kstar_c_low", "kstar_c_high", "tolerance"});
+
+  for (auto& s : series) {
+    HardReference hard;
+    if (s.hard) {
+      hard.state = s.hard->text("status") == "failed" ? "failed: " + s.hard->text("error") : s.hard->text("status");
+      hard.ok = s.hard->text("status") == "ok";
+      hard.tau_bagnold = s.hard->measured("tau_bagnold");
+      hard.p_bagnold = s.hard->measured("p_bagnold");
+    } else {
+      hard.state = "not run";
+    }
+    std::vector<SoftPoint> points;
+    for (const auto& r : s.soft) {
+      SoftPoint p;
+      p.kstar = r.number("map_kstar");
+      p.ok = r.text("status") == "ok";
+      p.tau_bagnold = r.measured("tau_bagnold");
+      p.p_bagnold = r.measured("p_bagnold");
+      p.tau_elastic = r.measured("tau_elastic");
+      p.enduring_stress_fraction = r.number("enduring_stress_fraction");
+      points.push_back(p);
+    }
+    const auto classified = classify_series(points, hard, rules);
+    for (const auto& point : classified) {
+      const auto soft_it = std::find_if(s.soft.begin(), s.soft.end(),
+                                        [&](const Row& r) { return r.number("map_kstar") == point.kstar; });
+      const Row& r = *soft_it;
+      Measured bridge, delta_bridge;
+      for (const auto& b : s.bridges)
+        if (b.number("map_kstar") == point.kstar && b.text("status") == "ok") {
+          bridge = b.measured("tau_bagnold");
+          delta_bridge = ratio_minus_one(r.measured("tau_bagnold"), bridge);
+        }
+      const Measured tau_hard = hard.tau_bagnold, p_hard = hard.p_bagnold;
+      map.add_row({s.label,
+                   s.nu,
+                   point.kstar,
+                   r.text("case_id"),
+                   s.hard ? s.hard->text("case_id") : std::string{},
+                   r.text("status"),
+                   hard.state,
+                   r.number("tau_bagnold"),
+                   r.number("tau_bagnold_err"),
+                   r.number("p_bagnold"),
+                   r.number("p_bagnold_err"),
+                   r.number("tau_elastic"),
+                   r.number("tau_elastic_err"),
+                   r.number("p_elastic"),
+                   r.number("p_elastic_err"),
+                   r.number("mu_eff"),
+                   r.number("t_bagnold"),
+                   r.number("t_bagnold_err"),
+                   r.number("coordination"),
+                   r.number("multi_contact_fraction"),
+                   r.number("tc_omega"),
+                   r.number("enduring_stress_fraction"),
+                   tau_hard.mean,
+                   tau_hard.error,
+                   p_hard.mean,
+                   p_hard.error,
+                   point.delta_tau.mean,
+                   point.delta_tau.error,
+                   point.delta_p.mean,
+                   point.delta_p.error,
+                   point.delta.mean,
+                   point.delta.error,
+                   point.slope.mean,
+                   point.slope.error,
+                   bridge.mean,
+                   bridge.error,
+                   delta_bridge.mean,
+                   delta_bridge.error,
+                   std::string(to_string(point.regime)),
+                   point.reason});
+    }
+    const Boundary b = find_boundary(classified, rules);
+    boundary.add_row({s.label, s.nu, std::string(to_string(b.kind)), b.kstar_c, b.kstar_c_low, b.kstar_c_high,
+                      rules.tolerance});
+  }
+  return {std::move(map), std::move(boundary)};
+}
+
+} // namespace bagnold::studies

@@ -1,1 +1,287 @@
-// Placeholder: filled in with the study runner (issue: study runner and regime map).
+#include "studies/study_runner.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdlib>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "common/errors.hpp"
+#include "common/io/atomic_file.hpp"
+#include "engines/hard_particle/hard_run.hpp"
+#include "engines/soft_particle/soft_run.hpp"
+#include "studies/matched_cases.hpp"
+#include "studies/regime_tables.hpp"
+
+namespace bagnold::studies {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string value_in(const CaseRecord& r, const std::string& column) {
+  for (const auto& [k, v] : r)
+    if (k == column) return v;
+  return {};
+}
+
+// The inputs in which a stored record differs from the case the study would run now.
+std::string differences(const CaseRecord& stored, const StudyCase& now) {
+  std::string out;
+  for (const auto& [key, value] : case_fields(now.resolved)) {
+    std::string column;
+    for (const char ch : key) column += ch == '.' ? '_' : static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    const std::string before = value_in(stored, column);
+    if (before != value)
+      out += fmt::format("{}{} was '{}', now '{}'", out.empty() ? "" : "; ", key, before, value);
+  }
+  return out.empty() ? std::string("the case text differs") : out;
+}
+
+// The records a folder already holds that this study can use; InputError if it holds anything else.
+std::map<std::string, CaseRecord> reusable_records(const fs::path& out, const std::vector<StudyCase>& cases) {
+  std::map<std::string, CaseRecord> reusable;
+  const fs::path table = out / "cases.csv";
+  std::error_code ec;
+  if (!fs::exists(table, ec)) return reusable;
+  std::map<std::string, const StudyCase*> by_id;
+  for (const auto& c : cases) by_id.emplace(c.id, &c);
+  const auto hint = fmt::format("run into another folder (--out) or remove {} to start afresh", out.string());
+  for (auto& record : records_of(read_csv(table))) {
+    const std::string id = value_in(record, "case_id");
+    const auto it = by_id.find(id);
+    if (it == by_id.end())
+      throw InputError(fmt::format("{} holds case {}, which this study does not have (the sweep or the base case "
+                                   "changed): {}",
+                                   out.string(), id, hint));
+    if (value_in(record, "case_hash") != it->second->hash)
+      throw InputError(fmt::format("{} holds case {} with other inputs ({}): {}", out.string(), id,
+                                   differences(record, *it->second), hint));
+    if (value_in(record, "status") == "failed") continue; // tried again
+    reusable.emplace(id, std::move(record));
+  }
+  return reusable;
+}
+
+// A folder is a study's only if it is empty or already one (study.ini): never write a study's files
+// into some unrelated folder of the user's.
+void check_folder(const fs::path& out) {
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return;
+  if (!fs::is_directory(out, ec))
+    throw InputError(fmt::format("--out {} exists and is not a folder", out.string()));
+  if (fs::exists(out / "study.ini", ec) || fs::is_empty(out, ec)) return;
+  throw InputError(fmt::format("--out {} is a folder that holds no study (no study.ini) and is not empty: give a new "
+                               "or empty folder",
+                               out.string()));
+}
+
+std::string study_ini(const StudySpec& spec, const std::vector<StudyCase>& cases) {
+  // The base case is written resolved (the first soft case; the sweep sets its swept keys), so the
+  // file runs as is and records every default that applied.
+  std::string base;
+  for (const auto& c : cases)
+    if (c.role == CaseRole::soft) {
+      base = to_ini(c.resolved);
+      break;
+    }
+  return fmt::format("# bagnold study, resolved: run it again with bagnold study regime-map <this file>.\n"
+                     "# Values of swept keys in the case sections below are replaced by [sweep].\n"
+                     "{}\n{}",
+                     settings_ini(spec), base);
+}
+
+struct RunningCase {
+  std::string id;
+  RunProgress progress{};
+  double cost = 0.0;
+};
+
+// What the workers share, under one mutex.
+struct Shared {
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::vector<CaseRecord> records;
+  std::map<std::size_t, RunningCase> running; // by worker
+  std::size_t next = 0;
+  std::size_t finished_now = 0;
+  std::size_t failed_now = 0;
+  double cost_done = 0.0;    // estimated cost of the cases finished in this run
+  double seconds_done = 0.0; // and the wall time they took
+  bool stopped = false;
+  std::exception_ptr fatal;  // a failure to write the table: ends the study
+};
+
+CaseRecord run_one(const StudyCase& c, const fs::path& folder, const StudyOptions& options, Shared& shared,
+                   std::size_t worker, bool& finished) {
+  RunOptions run;
+  run.out = folder;
+  run.warn = [&](const std::string& w) {
+    if (options.log) options.log(fmt::format("{}: warning: {}", c.id, w));
+  };
+  run.progress = [&](const RunProgress& p) {
+    const std::lock_guard lock(shared.mutex);
+    shared.running[worker].progress = p;
+  };
+  run.stop_requested = options.stop_requested;
+  finished = true;
+  try {
+    const RunResult r = c.resolved.engine.type == EngineType::hard ? hard::run_hard_case(c.resolved, run)
+                                                                    : soft::run_soft_case(c.resolved, run);
+    if (!r.finished) {
+      finished = false;
+      return {};
+    }
+    const std::string state = r.summary.find_column("state") ? r.summary.at(0, "state").text() : "ok";
+    return case_record(c, &r.summary, state == "ok" ? "ok" : state);
+  } catch (const std::exception& e) {
+    return case_record(c, nullptr, "failed", e.what());
+  }
+}
+
+} // namespace
+
+std::string write_map(const StudySpec& spec, const fs::path& out, const StudyOptions& options) {
+  const CsvTable cases = read_csv(out / "cases.csv");
+  const auto tables = regime_tables(cases, spec.settings.rules);
+  tables.regime_map.write(out / "regime_map.csv");
+  tables.boundary.write(out / "boundary.csv");
+  if (options.plot_script.empty()) return "figures: not asked for";
+  std::error_code ec;
+  if (!fs::exists(options.plot_script, ec))
+    return fmt::format("figures: skipped, the plotting script {} is missing", options.plot_script.string());
+  if (!fs::exists(options.python, ec))
+    return fmt::format("figures: skipped, {} is missing; with Python and matplotlib run: python3 {} {}", options.python,
+                       options.plot_script.string(), out.string());
+  const fs::path log = out / "figures.log";
+  const std::string command = fmt::format("'{}' '{}' '{}' > '{}' 2>&1", options.python, options.plot_script.string(),
+                                          out.string(), log.string());
+  if (std::system(command.c_str()) != 0)
+    return fmt::format("figures: the plotting script failed (is python3-matplotlib installed?); see {}",
+                       log.string());
+  return fmt::format("figures: {}", (out / "figures").string());
+}
+
+StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
+  if (options.jobs < 1) throw InputError("--jobs = 0 is outside the allowed range [1, inf)");
+  const auto cases = expand_study(spec); // every case checked before anything is written
+  check_folder(options.out);
+  auto reusable = reusable_records(options.out, cases);
+  ensure_directory(options.out / "cases");
+  write_file_atomically(options.out / "study.ini", study_ini(spec, cases));
+
+  StudyResult result;
+  result.cases_total = cases.size();
+  Shared shared;
+  std::vector<const StudyCase*> pending;
+  for (const auto& c : cases) {
+    if (auto it = reusable.find(c.id); it != reusable.end()) {
+      shared.records.push_back(std::move(it->second));
+      ++result.cases_reused;
+    } else {
+      pending.push_back(&c);
+    }
+  }
+  // The most expensive first: the last few cases then are short ones and the cores stay busy.
+  std::stable_sort(pending.begin(), pending.end(),
+                   [](const StudyCase* a, const StudyCase* b) { return a->cost > b->cost; });
+  if (options.mine) {
+    std::vector<const StudyCase*> mine;
+    for (std::size_t i = 0; i < pending.size(); ++i)
+      if (options.mine(i)) mine.push_back(pending[i]);
+    pending = std::move(mine);
+  }
+  if (options.log && result.cases_reused > 0)
+    options.log(fmt::format("{} of {} cases are already in {}; running the other {}", result.cases_reused,
+                            cases.size(), options.out.string(), pending.size()));
+
+  double cost_pending = 0.0;
+  for (const auto* c : pending) cost_pending += c->cost;
+  const auto started = Clock::now();
+  const auto worker = [&](std::size_t w) {
+    while (true) {
+      const StudyCase* c = nullptr;
+      {
+        const std::lock_guard lock(shared.mutex);
+        if (shared.stopped || shared.fatal || shared.next == pending.size()) return;
+        c = pending[shared.next++];
+        shared.running[w] = RunningCase{c->id, RunProgress{0, 1, 0, 0}, c->cost};
+      }
+      const auto t0 = Clock::now();
+      bool finished = true;
+      CaseRecord record = run_one(*c, options.out / "cases" / c->id, options, shared, w, finished);
+      const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+      const std::lock_guard lock(shared.mutex);
+      shared.running.erase(w);
+      if (!finished) {
+        shared.stopped = true;
+        shared.changed.notify_all();
+        return;
+      }
+      const std::string status = value_in(record, "status");
+      shared.records.push_back(std::move(record));
+      ++shared.finished_now;
+      if (status == "failed") ++shared.failed_now;
+      shared.cost_done += c->cost;
+      shared.seconds_done += seconds;
+      try {
+        cases_table(shared.records).write(options.out / "cases.csv");
+      } catch (...) {
+        shared.fatal = std::current_exception();
+      }
+      if (options.log)
+        options.log(fmt::format("case {} {} in {:.1f} s{}", c->id, status, seconds,
+                                status == "failed" ? ": " + value_in(shared.records.back(), "error") : ""));
+      shared.changed.notify_all();
+    }
+  };
+
+  const std::size_t threads = std::min<std::size_t>(options.jobs, pending.size());
+  {
+    std::vector<std::jthread> pool;
+    for (std::size_t w = 0; w < threads; ++w) pool.emplace_back(worker, w);
+    // Progress from this thread, about once per second, until the workers are done.
+    std::unique_lock lock(shared.mutex);
+    while (true) {
+      const bool done = shared.finished_now == pending.size() || (shared.running.empty() && (shared.stopped || shared.fatal));
+      if (done) break;
+      shared.changed.wait_for(lock, std::chrono::seconds(1));
+      if (options.stop_requested && options.stop_requested()) shared.stopped = true;
+      if (!options.progress) continue;
+      StudyProgress p;
+      p.cases_total = cases.size();
+      p.cases_done = result.cases_reused + shared.finished_now;
+      p.seconds_elapsed = std::chrono::duration<double>(Clock::now() - started).count();
+      double cost_left = cost_pending - shared.cost_done;
+      for (const auto& [w, r] : shared.running) {
+        p.running.emplace_back(r.id, r.progress);
+        cost_left -= r.cost * (r.progress.total > 0 ? r.progress.done / r.progress.total : 0.0);
+      }
+      // Estimated costs are calibrated by the cases finished so far.
+      const double scale = shared.cost_done > 0 ? shared.seconds_done / shared.cost_done : 1.0;
+      p.seconds_left = std::max(0.0, cost_left) * scale / static_cast<double>(std::max<std::size_t>(threads, 1));
+      lock.unlock();
+      options.progress(p);
+      lock.lock();
+    }
+  } // joins the workers
+  if (shared.fatal) std::rethrow_exception(shared.fatal);
+  // The table exists even for a study whose cases were all reused or all stopped before finishing.
+  cases_table(shared.records).write(options.out / "cases.csv");
+  result.cases_run = shared.finished_now;
+  for (const auto& r : shared.records)
+    if (value_in(r, "status") == "failed") ++result.cases_failed;
+  result.finished = !shared.stopped && shared.records.size() == cases.size();
+  if (result.finished) result.figures = write_map(spec, options.out, options);
+  return result;
+}
+
+} // namespace bagnold::studies

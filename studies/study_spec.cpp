@@ -1,1 +1,320 @@
-// Placeholder: filled in with the study runner (issue: study runner and regime map).
+#include "studies/study_spec.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "common/errors.hpp"
+
+namespace bagnold::studies {
+
+namespace {
+
+std::string_view trim(std::string_view s) {
+  const auto first = s.find_first_not_of(" \t\r");
+  if (first == std::string_view::npos) return {};
+  const auto last = s.find_last_not_of(" \t\r");
+  return s.substr(first, last - first + 1);
+}
+
+double parse_number(std::string_view field, std::string_view text) {
+  const std::string t(trim(text));
+  double value = 0.0;
+  const auto [end, error] = std::from_chars(t.data(), t.data() + t.size(), value);
+  if (t.empty() || error != std::errc{} || end != t.data() + t.size() || !std::isfinite(value))
+    throw InputError(fmt::format("{} = '{}' is not a number", field, text));
+  return value;
+}
+
+bool parse_on_off(std::string_view field, std::string_view text) {
+  const auto t = trim(text);
+  if (t == "on" || t == "true" || t == "yes") return true;
+  if (t == "off" || t == "false" || t == "no") return false;
+  fail_input(field, t, "on or off");
+}
+
+// Twelve significant digits: logspace(1e2, 1e6, 5) gives 10000, not 10000.000000000002, so that
+// the values read as the user meant them (and name the cases so).
+std::string tidy(double x) {
+  double rounded = 0.0;
+  const std::string text = fmt::format("{:.12g}", x);
+  std::from_chars(text.data(), text.data() + text.size(), rounded);
+  return fmt::format("{}", rounded);
+}
+
+struct StudyKey {
+  std::string_view name;
+  void (*set)(StudySettings&, std::string_view field, std::string_view text);
+};
+
+constexpr std::array<StudyKey, 7> study_keys{{
+    {"name",
+     [](StudySettings& s, std::string_view field, std::string_view text) {
+       if (trim(text).empty()) fail_input(field, text, "a non-empty name");
+       s.name = std::string(trim(text));
+     }},
+    {"tolerance",
+     [](StudySettings& s, std::string_view field, std::string_view text) {
+       s.rules.tolerance = parse_number(field, text);
+     }},
+    {"error_multiplier",
+     [](StudySettings& s, std::string_view field, std::string_view text) {
+       s.rules.error_multiplier = parse_number(field, text);
+     }},
+    {"quasistatic_slope",
+     [](StudySettings& s, std::string_view field, std::string_view text) {
+       s.rules.quasistatic_slope = parse_number(field, text);
+     }},
+    {"persistent_stress_fraction",
+     [](StudySettings& s, std::string_view field, std::string_view text) {
+       s.rules.persistent_stress_fraction = parse_number(field, text);
+     }},
+    {"hard_bridge",
+     [](StudySettings& s, std::string_view field, std::string_view text) {
+       s.hard_bridge = parse_on_off(field, text);
+     }},
+    {"hard_tc_fraction",
+     [](StudySettings& s, std::string_view field, std::string_view text) {
+       s.hard_tc_fraction = require_in_range(field, parse_number(field, text), Range::open_closed(0.0, 1.0));
+     }},
+}};
+
+std::string study_key_names() {
+  std::string out;
+  for (const auto& k : study_keys) out += fmt::format("{}{}", out.empty() ? "" : ", ", k.name);
+  return out;
+}
+
+void set_study_key(StudySettings& s, std::string_view name, std::string_view value) {
+  const std::string field = fmt::format("study.{}", name);
+  for (const auto& k : study_keys)
+    if (k.name == name) return k.set(s, field, value);
+  throw InputError(fmt::format("unknown key {} = '{}': [study] has {}", field, value, study_key_names()));
+}
+
+// The keys a study decides itself: which engine runs a case and the hard cases' TC time.
+void check_sweepable(std::string_view key) {
+  if (key == "engine.type" || key == "engine.tc")
+    throw InputError(fmt::format("sweep.{} cannot be swept: the study runs every point with both engines and "
+                                 "sets the hard cases' engine.tc itself (see study.hard_tc_fraction)",
+                                 key));
+  if (key.find('.') == std::string_view::npos || key.front() == '.')
+    throw InputError(fmt::format("sweep key '{}' does not name a case key: expected section.key, e.g. state.nu",
+                                 key));
+}
+
+void set_sweep(StudySpec& spec, std::string_view key, std::string_view text) {
+  check_sweepable(key);
+  SweepAxis axis{std::string(key), parse_sweep_values(fmt::format("sweep.{}", key), text)};
+  for (auto& existing : spec.sweep)
+    if (existing.key == key) {
+      existing = std::move(axis);
+      return;
+    }
+  spec.sweep.push_back(std::move(axis));
+}
+
+} // namespace
+
+std::vector<std::string> parse_sweep_values(std::string_view field, std::string_view text) {
+  const auto t = trim(text);
+  const bool log = t.starts_with("logspace(");
+  if (log || t.starts_with("linspace(")) {
+    if (t.back() != ')')
+      throw InputError(fmt::format("{} = '{}' does not close its parenthesis: expected {}(first, last, n)", field,
+                                   text, log ? "logspace" : "linspace"));
+    const auto inner = t.substr(9, t.size() - 10);
+    const auto c1 = inner.find(',');
+    const auto c2 = c1 == std::string_view::npos ? c1 : inner.find(',', c1 + 1);
+    if (c2 == std::string_view::npos || inner.find(',', c2 + 1) != std::string_view::npos)
+      throw InputError(fmt::format("{} = '{}' needs three arguments: {}(first, last, n)", field, text,
+                                   log ? "logspace" : "linspace"));
+    const double a = parse_number(field, inner.substr(0, c1));
+    const double b = parse_number(field, inner.substr(c1 + 1, c2 - c1 - 1));
+    const double n_real = parse_number(field, inner.substr(c2 + 1));
+    if (n_real < 1 || n_real > 1000 || n_real != std::floor(n_real))
+      throw InputError(fmt::format("{} = '{}': the number of values n = {} must be an integer in [1, 1000]", field,
+                                   text, trim(inner.substr(c2 + 1))));
+    if (log && (a <= 0 || b <= 0))
+      throw InputError(fmt::format("{} = '{}': logspace needs positive ends (got {} and {})", field, text, a, b));
+    const int n = static_cast<int>(n_real);
+    std::vector<std::string> values;
+    for (int i = 0; i < n; ++i) {
+      const double f = n == 1 ? 0.0 : static_cast<double>(i) / (n - 1);
+      values.push_back(tidy(log ? std::exp(std::log(a) + f * (std::log(b) - std::log(a))) : a + f * (b - a)));
+    }
+    return values;
+  }
+  std::vector<std::string> values;
+  std::string_view rest = t;
+  while (true) {
+    const auto comma = rest.find(',');
+    const auto value = trim(rest.substr(0, comma));
+    if (value.empty())
+      throw InputError(fmt::format("{} = '{}' has an empty value: expected a list 'a, b, c', "
+                                   "logspace(first, last, n) or linspace(first, last, n)",
+                                   field, text));
+    values.emplace_back(value);
+    if (comma == std::string_view::npos) break;
+    rest = rest.substr(comma + 1);
+  }
+  std::map<std::string, int> seen;
+  for (const auto& v : values)
+    if (++seen[v] > 1) throw InputError(fmt::format("{} = '{}' lists {} twice", field, text, v));
+  return values;
+}
+
+bool is_stiffness_key(std::string_view key) {
+  constexpr std::array<std::string_view, 7> stiffness{"flow.kstar",          "flow.K",
+                                                      "flow.shear_rate",     "material.youngs_modulus",
+                                                      "material.poisson_ratio", "material.d",
+                                                      "material.rho_p"};
+  for (const auto k : stiffness)
+    if (k == key) return true;
+  return false;
+}
+
+StudySpec parse_study(std::string_view ini_text, const std::vector<std::string>& overrides, std::string_view source) {
+  StudySpec spec;
+  if (ini_text.substr(0, 3) == "\xEF\xBB\xBF") ini_text.remove_prefix(3);
+  std::string section;
+  int number = 0;
+  std::map<std::string, int> study_seen;
+  while (!ini_text.empty()) {
+    ++number;
+    const auto eol = ini_text.find('\n');
+    const std::string_view raw = ini_text.substr(0, eol);
+    ini_text = eol == std::string_view::npos ? std::string_view{} : ini_text.substr(eol + 1);
+    const auto line = trim(raw.substr(0, raw.find('#')));
+    const auto where = [&] { return fmt::format("{}: line {}", source, number); };
+    if (!line.empty() && line.front() == '[') {
+      section = std::string(trim(line.substr(1, line.size() > 1 ? line.size() - 2 : 0)));
+      if (section == "study" || section == "sweep") continue;
+    } else if (section == "study" || section == "sweep") {
+      if (line.empty()) continue;
+      const auto eq = line.find('=');
+      if (eq == std::string_view::npos)
+        throw InputError(fmt::format("{}: '{}' is not 'key = value'", where(), line));
+      const auto key = trim(line.substr(0, eq));
+      const auto value = trim(line.substr(eq + 1));
+      try {
+        if (section == "study") {
+          if (++study_seen[std::string(key)] > 1)
+            throw InputError(fmt::format("study.{} is given twice: give it once", key));
+          set_study_key(spec.settings, key, value);
+        } else {
+          for (const auto& axis : spec.sweep)
+            if (axis.key == key) throw InputError(fmt::format("sweep.{} is given twice: give it once", key));
+          set_sweep(spec, key, value);
+        }
+      } catch (const InputError& e) {
+        throw InputError(fmt::format("{}: {}", where(), e.what()));
+      }
+      continue;
+    }
+    // Everything else is the base case, kept line for line so that case-file messages keep their
+    // line numbers meaningful.
+    spec.base_case.append(raw).push_back('\n');
+  }
+  for (const auto& o : overrides) {
+    const auto eq = o.find('=');
+    const std::string_view key = eq == std::string::npos ? std::string_view(o) : trim(std::string_view(o).substr(0, eq));
+    const std::string_view value = eq == std::string::npos ? std::string_view{} : trim(std::string_view(o).substr(eq + 1));
+    if (key.starts_with("study.")) {
+      set_study_key(spec.settings, key.substr(6), value);
+    } else if (key.starts_with("sweep.")) {
+      set_sweep(spec, key.substr(6), value);
+    } else {
+      spec.base_overrides.push_back(o); // checked by parse_case with the case's own messages
+    }
+  }
+  for (const auto& o : spec.base_overrides) {
+    const std::string key(trim(std::string_view(o).substr(0, o.find('='))));
+    for (const auto& axis : spec.sweep)
+      if (axis.key == key)
+        throw InputError(fmt::format("--set {}: {} is swept by the study; change its values with --set sweep.{}=a,b,c",
+                                     o, key, key));
+    if (key == "engine.type" || key == "engine.tc")
+      throw InputError(fmt::format("--set {}: the study sets {} itself for its soft and hard cases", o, key));
+  }
+  validate(spec.settings.rules);
+  return spec;
+}
+
+std::string settings_ini(const StudySpec& spec) {
+  const auto& s = spec.settings;
+  std::string out = "[study]\n";
+  out += fmt::format("name = {}\n", s.name);
+  out += fmt::format("tolerance = {}                # |delta| allowed for the inertial regime\n", s.rules.tolerance);
+  out += fmt::format("error_multiplier = {}          # within tolerance: |delta| - m err <= tolerance\n",
+                     s.rules.error_multiplier);
+  out += fmt::format("quasistatic_slope = {}     # d ln(tau d/K)/d ln k* above this: quasi-static\n",
+                     s.rules.quasistatic_slope);
+  out += fmt::format("persistent_stress_fraction = {} # and this share of stress in enduring contacts\n",
+                     s.rules.persistent_stress_fraction);
+  out += fmt::format("hard_bridge = {}\n", s.hard_bridge ? "on" : "off");
+  out += fmt::format("hard_tc_fraction = {}\n", s.hard_tc_fraction);
+  out += "\n[sweep]\n";
+  for (const auto& axis : spec.sweep) {
+    std::string list;
+    for (const auto& v : axis.values) list += fmt::format("{}{}", list.empty() ? "" : ", ", v);
+    out += fmt::format("{} = {}\n", axis.key, list);
+  }
+  return out;
+}
+
+std::string default_study_text(bool quick) {
+  // Sized for the 2-core machines the project is tested on (docs/regime-map.md has the timings):
+  // the full map in under 10 minutes, the quick one in under 2.
+  struct Size {
+    const char* title;
+    const char* name;
+    int N;
+    double warmup, measure;
+    const char* nu;
+    const char* kstar;
+  };
+  const Size size = quick ? Size{"The quick regime map: two solid fractions, four stiffnesses, small short runs",
+                                 "regime-map-quick", 250, 3, 8, "0.35, 0.60", "logspace(1e3, 1e6, 4)"}
+                          : Size{"The default regime map (bagnold study regime-map): 3D, e = 0.7, mu = 0.5, Ks/K = 2/7",
+                                 "regime-map", 500, 5, 20, "0.30, 0.40, 0.50, 0.55, 0.58, 0.60",
+                                 "logspace(1e2, 1e6, 5)"};
+  return fmt::format(R"(# {}
+[study]
+name = {}
+tolerance = 0.05
+
+[state]
+D = 3
+N = {}
+seed = 1
+
+[material]
+e = 0.7
+mu = 0.5
+ks_over_k = 0.2857142857142857   # 2/7
+law = linear
+
+[flow]
+shear_rate = 1
+
+[engine]
+dt_fraction = 0.02
+
+[run]
+warmup_strain = {}
+measure_strain = {}
+checkpoint_interval = 2
+
+[sweep]
+state.nu = {}
+flow.kstar = {}
+)",
+                     size.title, size.name, size.N, size.warmup, size.measure, size.nu, size.kstar);
+}
+
+} // namespace bagnold::studies

@@ -1,15 +1,20 @@
-// bagnold study (the runner has not landed yet: a clear message and exit status 3) and bagnold bench
-// (the throughput of either engine).
+// bagnold study regime-map (the study runner, studies/) and bagnold bench (the throughput of either
+// engine).
 #include <algorithm>
+#include <csignal>
+#include <filesystem>
+#include <thread>
 #include <cstdint>
 #include <cstdio>
 
 #include <fmt/format.h>
 
 #include "common/errors.hpp"
+#include "common/io/atomic_file.hpp"
 #include "common/io/csv.hpp"
 #include "engines/hard_particle/bench.hpp"
 #include "engines/soft_particle/soft_bench.hpp"
+#include "studies/study_runner.hpp"
 
 #include "tools/commands.hpp"
 #include "tools/options.hpp"
@@ -19,19 +24,60 @@ namespace bagnold::cli {
 namespace po = boost::program_options;
 
 namespace {
-int not_built(const char* what, const char* issue) {
-  fmt::print(stderr, "bagnold {}: not built yet: {} lands with its own issue ({}).\n", what, what, issue);
-  return exit_not_built;
+// SIGINT / SIGTERM: the running cases write checkpoints and stop; the same command continues.
+volatile std::sig_atomic_t stop_signal = 0;
+extern "C" void request_study_stop(int signal) { stop_signal = signal; }
+
+std::string read_text(const std::string& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw InputError(fmt::format("cannot read study file '{}': it is a directory (its study.ini?)", file));
+  return read_file(file);
+}
+
+// The plotting script: installed beside the executable's share folder, else in the source tree it
+// was built from.
+std::filesystem::path plot_script(const char* argv0_hint) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "bagnold" / "plot_regime_map.py";
+    if (fs::exists(installed, ec)) return installed;
+  }
+  (void)argv0_hint;
+  return fs::path(BAGNOLD_SOURCE_DIR) / "tools" / "plot_regime_map.py";
+}
+
+std::string minutes(double seconds) {
+  if (!(seconds >= 0) || seconds > 1e7) return "?";
+  if (seconds < 90) return fmt::format("{:.0f} s", seconds);
+  return fmt::format("{:.1f} min", seconds / 60);
+}
+
+void show_progress(const studies::StudyProgress& p) {
+  std::string running;
+  for (const auto& [id, r] : p.running)
+    running += fmt::format("{}{} {:.3g}/{:.3g}", running.empty() ? "" : ", ", id, r.done, r.total);
+  fmt::print(stderr, "\r\033[K[{}/{} cases] {} | about {} left", p.cases_done, p.cases_total,
+             running.empty() ? "-" : running, minutes(p.seconds_left));
 }
 } // namespace
 
 int study(const Arguments& args) {
   po::options_description options(
-      "bagnold study regime-map [STUDY.ini] [--quick] [--jobs N] [--out DIR]\n\n"
-      "Sweeps matched hard- and soft-particle cases over solid fraction and stiffness k* and draws\n"
-      "the regime map. NOT BUILT YET: it needs both engines and the study runner.\n\noptions");
-  options.add_options()("help,h", "show this help")("quick", "a small sweep for tests")(
-      "jobs", po::value<int>(), "cases run at once")("out", po::value<std::string>(), "output folder")(
+      "bagnold study regime-map [STUDY.ini] [--quick] [--jobs N] [--out DIR] [--set key=value]...\n\n"
+      "Runs matched hard- and soft-particle cases over solid fraction and stiffness k* and draws the\n"
+      "regime map: where the hard-particle (Bagnold) model holds and where softness matters. Without\n"
+      "a study file it runs the embedded default (3D, e = 0.7, mu = 0.5, nu 0.30-0.60, k* 1e2-1e6;\n"
+      "under 10 minutes on 2 cores); --quick runs a small sweep (under 2 minutes). Rerunning the same\n"
+      "command on the same folder skips finished cases. Tables and figures: docs/regime-map.md.\n\noptions");
+  options.add_options()("help,h", "show this help")("quick", "the small embedded sweep")(
+      "jobs", po::value<int>(), "cases run at once (default: all cores)")(
+      "out", po::value<std::string>(), "output folder (default: regime-map, or regime-map-quick)")(
+      "set", po::value<std::vector<std::string>>()->composing(),
+      "override: section.key=value (base case), study.key=value, sweep.section.key=a,b,c")(
+      "no-figures", "do not run the plotting script")(
       "what", po::value<std::vector<std::string>>(), "study name and study file");
   po::positional_options_description positional;
   positional.add("what", -1);
@@ -40,7 +86,46 @@ int study(const Arguments& args) {
     print_help(options);
     return exit_ok;
   }
-  return not_built("study", "the study runner and regime map");
+  const auto what = vm.count("what") ? vm["what"].as<std::vector<std::string>>() : std::vector<std::string>{};
+  if (what.empty() || what.front() != "regime-map")
+    fail_input("study", what.empty() ? "" : what.front(), "regime-map (bagnold study regime-map [STUDY.ini])");
+  if (what.size() > 2) throw InputError(fmt::format("bagnold study regime-map takes one study file, got {}", what.size() - 1));
+  const bool quick = vm.count("quick") > 0;
+  if (quick && what.size() == 2)
+    throw InputError("--quick picks the embedded quick study; with a study file, size the study in the file");
+  const auto overrides = vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
+  const std::string text = what.size() == 2 ? read_text(what[1]) : studies::default_study_text(quick);
+  const auto spec = studies::parse_study(text, overrides, what.size() == 2 ? what[1] : "the embedded study");
+
+  studies::StudyOptions run;
+  run.out = vm.count("out") ? vm["out"].as<std::string>() : (quick ? "regime-map-quick" : "regime-map");
+  const unsigned cores = std::max(1U, std::thread::hardware_concurrency());
+  if (vm.count("jobs")) {
+    const int jobs = vm["jobs"].as<int>();
+    if (jobs < 1) throw InputError(fmt::format("--jobs = {} is outside the allowed range [1, inf)", jobs));
+    run.jobs = static_cast<unsigned>(jobs);
+  } else {
+    run.jobs = cores;
+  }
+  run.log = [](const std::string& line) { fmt::print(stderr, "\r\033[K{}\n", line); };
+  run.progress = show_progress;
+  run.stop_requested = [] { return stop_signal != 0; };
+  if (!vm.count("no-figures")) run.plot_script = plot_script(nullptr);
+  std::signal(SIGINT, request_study_stop);
+  std::signal(SIGTERM, request_study_stop);
+  fmt::print(stderr, "bagnold study: {} into {} with {} job{}\n", spec.settings.name, run.out.string(), run.jobs,
+             run.jobs == 1 ? "" : "s");
+  const auto r = studies::run_study(spec, run);
+  if (!r.finished) {
+    fmt::print(stderr, "\r\033[Kbagnold study: stopped by signal {} with {} of {} cases done; run the same command "
+                       "again to continue\n",
+               static_cast<int>(stop_signal), r.cases_reused + r.cases_run, r.cases_total);
+    return exit_failure;
+  }
+  fmt::print(stderr, "\r\033[Kbagnold study: done: {} cases ({} run now, {} reused, {} failed)\n", r.cases_total,
+             r.cases_run, r.cases_reused, r.cases_failed);
+  fmt::print("tables: {0}/cases.csv {0}/regime_map.csv {0}/boundary.csv\n{1}\n", run.out.string(), r.figures);
+  return r.cases_failed > 0 ? exit_failure : exit_ok;
 }
 
 // bench hard: collisions (and all events) per second for elastic or inelastic spheres; defaults N = 4000,

@@ -583,6 +583,12 @@ std::string to_ini(const Case& c) {
   return out;
 }
 
+std::vector<std::pair<std::string, std::string>> case_fields(const Case& c) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const Key& key : keys()) out.emplace_back(key.field(), key.text(c).value_or(std::string{}));
+  return out;
+}
+
 MaterialInput material_input(const Case& c) {
   MaterialInput in;
   in.dimension = c.state.D;

@@ -20,6 +20,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "common/contact_laws.hpp" // ContactLawKind
@@ -112,6 +113,10 @@ Case read_case(const std::filesystem::path& file, const std::vector<std::string>
 // value commented out. parse_case(to_ini(c)) == c for every case parse_case returns; doubles are
 // written shortest round-trip.
 std::string to_ini(const Case& c);
+
+// Every key of the case in file order, as ("section.key", text); the text is empty for a key without
+// a value. The same words and numbers as to_ini (what a results table lists as the case's inputs).
+std::vector<std::pair<std::string, std::string>> case_fields(const Case& c);
 
 // Ranges of every field and the rules across fields (which keys go together). parse_case calls it;
 // call it again after building or editing a Case in code.
