@@ -8,6 +8,7 @@ add_library(bagnold_studies
   regime_tables.cpp
   study_runner.cpp
   advise.cpp
+  tangential_calibration.cpp
 )
 add_library(bagnold::studies ALIAS bagnold_studies)
 target_link_libraries(bagnold_studies PUBLIC bagnold::common bagnold::soft bagnold::hard Threads::Threads

@@ -11,6 +11,7 @@
 #include "common/case_setup.hpp"
 #include "common/errors.hpp"
 #include "common/material.hpp"
+#include "studies/tangential_calibration.hpp"
 
 namespace bagnold::studies {
 
@@ -174,8 +175,14 @@ std::vector<StudyCase> expand_study(const StudySpec& spec) {
         if (is_stiffness_key(key) && !value.empty()) overrides.push_back(fmt::format("{}={}", key, value));
       overrides.emplace_back("engine.type=hard");
       overrides.push_back(fmt::format("engine.tc={}", tc));
+      const Material material(material_input(s.resolved));
+      const double beta0 = spec.settings.calibrate_beta0
+                               ? calibrate_tangential_restitution(material, s.resolved.engine.dt_fraction).beta0
+                               : material.hard_law().beta0;
+      overrides.push_back(fmt::format("engine.beta0={}", beta0));
       StudyCase h = make_case(spec, overrides, std::move(id));
       h.role = role;
+      h.beta0_closed_form = material.hard_law().beta0;
       h.contact_time = tc;
       h.map_kstar = role == CaseRole::hard_limit ? INFINITY : s.map_kstar;
       return h;

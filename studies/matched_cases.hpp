@@ -6,11 +6,13 @@
 // For every series (one value of each swept key that is not a stiffness key, state.nu among them):
 //   - a soft case at every stiffness (one value of each swept stiffness key);
 //   - the hard limit: the series' stiffest soft case run by the hard engine, with the Material's
-//     matched hard law (the soft law's realised e; Walton's beta0 of its tangential spring, exact
-//     for the linear law) and the TC model's t_c = study.hard_tc_fraction x the stiffest soft case's
-//     contact time (the TC model only guards against collapse there);
+//     matched hard law (the soft law's realised e and mu; Walton's beta0 calibrated on the soft law's
+//     oblique collisions, studies/tangential_calibration.hpp, or its closed form) and the TC model's
+//     t_c = study.hard_tc_fraction x the stiffest soft case's contact time (the TC model only guards
+//     against collapse there);
 //   - with study.hard_bridge = on, a hard case at every soft case's stiffness whose TC model uses
 //     that case's own contact time.
+#include <cmath>
 #include <cstddef>
 #include <string>
 #include <string_view>
@@ -36,6 +38,7 @@ struct StudyCase {
   std::string text;       // to_ini(resolved): what the case folder's case.ini holds
   std::string hash;       // 16 hex digits of FNV-1a 64 over text: identity for resuming
   double cost = 0.0;      // estimated seconds on one core, for ordering and time-left estimates
+  double beta0_closed_form = NAN; // hard cases: the closed-form beta0 beside the one they use
 };
 
 // Builds and checks every case (case keys, materials, packings) before anything runs: InputError

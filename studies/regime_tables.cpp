@@ -69,6 +69,7 @@ CaseRecord case_record(const StudyCase& c, const CsvTable* summary, const std::s
   r.emplace_back("status", status);
   r.emplace_back("error", error);
   for (const auto& [key, value] : case_fields(c.resolved)) r.emplace_back(column_of_key(key), value);
+  if (c.role != CaseRole::soft) r.emplace_back("beta0_closed_form", fmt::format("{}", c.beta0_closed_form));
   if (summary && summary->row_count() == 1)
     for (std::size_t j = 0; j < summary->column_count(); ++j)
       r.emplace_back(summary->header()[j], summary->rows()[0][j].text());

@@ -51,7 +51,7 @@ struct StudyKey {
   void (*set)(StudySettings&, std::string_view field, std::string_view text);
 };
 
-constexpr std::array<StudyKey, 7> study_keys{{
+constexpr std::array<StudyKey, 8> study_keys{{
     {"name",
      [](StudySettings& s, std::string_view field, std::string_view text) {
        if (trim(text).empty()) fail_input(field, text, "a non-empty name");
@@ -80,6 +80,12 @@ constexpr std::array<StudyKey, 7> study_keys{{
     {"hard_tc_fraction",
      [](StudySettings& s, std::string_view field, std::string_view text) {
        s.hard_tc_fraction = require_in_range(field, parse_number(field, text), Range::open_closed(0.0, 1.0));
+     }},
+    {"hard_beta0",
+     [](StudySettings& s, std::string_view field, std::string_view text) {
+       const auto t = trim(text);
+       if (t != "calibrated" && t != "closed-form") fail_input(field, t, "calibrated or closed-form");
+       s.calibrate_beta0 = t == "calibrated";
      }},
 }};
 
@@ -258,6 +264,7 @@ std::string settings_ini(const StudySpec& spec) {
                      s.rules.persistent_stress_fraction);
   out += fmt::format("hard_bridge = {}\n", s.hard_bridge ? "on" : "off");
   out += fmt::format("hard_tc_fraction = {}\n", s.hard_tc_fraction);
+  out += fmt::format("hard_beta0 = {}\n", s.calibrate_beta0 ? "calibrated" : "closed-form");
   out += "\n[sweep]\n";
   for (const auto& axis : spec.sweep) {
     std::string list;
@@ -278,8 +285,8 @@ std::string default_study_text(bool quick) {
     const char* nu;
     const char* kstar;
   };
-  const Size size = quick ? Size{"The quick regime map: two solid fractions, four stiffnesses, small short runs",
-                                 "regime-map-quick", 250, 3, 8, "0.35, 0.60", "logspace(1e3, 1e6, 4)"}
+  const Size size = quick ? Size{"The quick regime map: two solid fractions, three stiffnesses, small short runs",
+                                 "regime-map-quick", 250, 3, 10, "0.35, 0.60", "logspace(1e2, 1e6, 3)"}
                           : Size{"The default regime map (bagnold study regime-map): 3D, e = 0.7, mu = 0.5, Ks/K = 2/7",
                                  "regime-map", 500, 5, 20, "0.30, 0.40, 0.50, 0.55, 0.58, 0.60",
                                  "logspace(1e2, 1e6, 5)"};

@@ -255,6 +255,9 @@ const std::vector<Key>& keys() {
       real_key<engine, &E::skin>("engine", "skin", "soft: neighbour-list skin in diameters", positive),
       word_key<engine, &E::tc_model, on_off_words>("engine", "tc_model", "hard: TC model against inelastic collapse"),
       real_key<engine, &E::tc>("engine", "tc", "hard: the TC model's contact time (default: from K)", positive),
+      real_key<engine, &E::beta0>("engine", "beta0",
+                                  "hard: Walton's sticking tangential restitution (default: the material's)",
+                                  Range::closed(-1.0, 1.0)),
 
       real_key<run, &R::warmup_strain>("run", "warmup_strain", "strain before measuring (with shear)",
                                        non_negative),

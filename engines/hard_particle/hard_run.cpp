@@ -42,6 +42,8 @@ RunResult run(const Case& c, const RunOptions& opt) {
   HardEngineConfig config = HardEngineConfig::from_material(material);
   config.tc_model = c.engine.tc_model;
   if (c.engine.tc) config.tc_duration = *c.engine.tc;
+  // A study calibrates beta0 against the soft law's oblique collisions (studies/tangential_calibration).
+  if (c.engine.beta0) config.law.beta0 = *c.engine.beta0;
   config.sample_interval = interval * time_per_unit;
   const std::size_t n = init.particles.size();
   HardEngine<D> engine(init.particles, init.box, config);
