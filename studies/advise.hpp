@@ -111,7 +111,7 @@ struct Estimate {
 
 // The boundary k*_c at the query's nu, from boundary.csv.
 struct BoundaryAdvice {
-  bool known = false;    // k*_c (and its band, where finite) interpolated at nu
+  bool known = false; // k*_c (and its band, where finite) interpolated at nu
   double kstar_c = NAN, kstar_c_low = NAN, kstar_c_high = NAN;
   double tolerance = NAN;
   std::string statement; // where k* lies relative to it, in words (or why it is unknown)
@@ -120,7 +120,7 @@ struct BoundaryAdvice {
 struct Interpolation {
   Estimate tc_omega;
   Estimate delta_tau, delta_p, delta;
-  std::string regime;                   // a regime word, or "unknown"
+  std::string regime;                    // a regime word, or "unknown"
   std::vector<std::string> alternatives; // other regimes among the neighbours: near a boundary
   std::vector<MapPoint> sources;         // the map points the values come from
   std::vector<std::string> notes;        // out-of-sweep statements, gaps in the data
@@ -135,7 +135,7 @@ Interpolation interpolate(const RegimeMap& map, const MapMaterial& material, dou
 struct Advice {
   MapMaterial material; // the map's (and so the user's) law settings
   double kstar = NAN;
-  double tc = NAN;          // contact time of two particles of diameter d, in the user's units
+  double tc = NAN;            // contact time of two particles of diameter d, in the user's units
   double tc_shear_rate = NAN; // t_c gammadot
   Interpolation map;
 };
