@@ -1,3 +1,278 @@
-// Placeholder until the study runner lands.
+// The study runner: a study's folder, resuming, refusing to mix results, and being killed midway.
 #include <catch2/catch.hpp>
-TEST_CASE("placeholder of study_runner", "[.]") {}
+
+#include <chrono>
+#include <csignal>
+#include <fcntl.h>
+#include <filesystem>
+#include <set>
+#include <spawn.h>
+#include <string>
+#include <sys/wait.h>
+#include <thread>
+#include <vector>
+
+#include "common/errors.hpp"
+#include "common/io/atomic_file.hpp"
+#include "common/io/csv.hpp"
+#include "studies/study_runner.hpp"
+#include "tests/support/scratch_dir.hpp"
+
+extern char** environ;
+
+using namespace bagnold;
+using namespace bagnold::studies;
+using Catch::Matchers::Contains;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Small enough for a unit test (about a second), big enough for every column to have a value.
+const char* tiny_study = R"(
+[study]
+name = tiny
+
+[state]
+N = 80
+seed = 11
+
+[material]
+e = 0.8
+mu = 0.4
+
+[run]
+warmup_strain = 0.5
+measure_strain = 1.5
+checkpoint_interval = 0.25
+
+[sweep]
+state.nu = 0.3
+flow.kstar = 1e3, 1e4
+)";
+
+StudyOptions options_for(const fs::path& out, unsigned jobs = 2) {
+  StudyOptions o;
+  o.out = out;
+  o.jobs = jobs;
+  return o;
+}
+
+// The table without the columns that measure this machine's speed: they differ from run to run.
+std::string without_timing(const fs::path& table) {
+  const CsvTable t = read_csv(table);
+  std::vector<std::string> keep;
+  for (const auto& name : t.header())
+    if (name != "wall_seconds" && name != "particle_steps_per_second" && name != "collisions_per_second")
+      keep.push_back(name);
+  CsvTable out(keep);
+  for (std::size_t i = 0; i < t.row_count(); ++i) {
+    CsvRow row;
+    for (const auto& name : keep) row.push_back(t.at(i, name));
+    out.add_row(row);
+  }
+  return out.str();
+}
+
+// Starts `bagnold args...` with its output in `log`; returns the pid.
+pid_t spawn_bagnold(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> all{BAGNOLD_EXECUTABLE};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  REQUIRE(rc == 0);
+  return pid;
+}
+
+int wait_for(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+std::size_t rows_in(const fs::path& table) {
+  std::error_code ec;
+  if (!fs::exists(table, ec)) return 0;
+  try {
+    return read_csv(table).row_count();
+  } catch (const InputError&) {
+    return 0;
+  }
+}
+
+} // namespace
+
+TEST_CASE("a study writes its folder: resolved study, cases, map, boundary, case folders", "[study]") {
+  test::ScratchDir dir("study");
+  const auto out = dir / "map";
+  const auto spec = parse_study(tiny_study);
+  const auto r = run_study(spec, options_for(out));
+  CHECK(r.finished);
+  CHECK(r.cases_total == 3);
+  CHECK(r.cases_run == 3);
+  CHECK(r.cases_failed == 0);
+  const auto cases = read_csv(out / "cases.csv");
+  REQUIRE(cases.row_count() == 3);
+  for (const char* column : {"case_index", "case_id", "case_hash", "role", "series", "map_kstar", "status", "error",
+                             "state_nu", "material_e", "flow_kstar", "engine_type", "engine_tc", "engine_beta0",
+                             "tau_bagnold", "tau_bagnold_err", "p_elastic", "tc_omega", "enduring_stress_fraction",
+                             "collisions", "beta0_closed_form"})
+    CHECK(cases.find_column(column));
+  const auto map = read_csv(out / "regime_map.csv");
+  REQUIRE(map.row_count() == 2);
+  for (const char* column : {"series", "nu", "kstar", "tau_bagnold", "tau_elastic", "p_elastic", "mu_eff", "t_bagnold",
+                             "coordination", "multi_contact_fraction", "tc_omega", "enduring_stress_fraction",
+                             "tau_hard", "delta_tau", "delta_tau_err", "delta_p", "slope_tau_elastic", "regime", "reason"})
+    CHECK(map.find_column(column));
+  CHECK(map.at(0, "kstar").number() == Approx(1e3));
+  CHECK(std::isfinite(map.at(0, "delta_tau").number()));
+  const std::set<std::string> regimes{"inertial", "elastic-inertial", "elastic-quasistatic", "hard-model-fails"};
+  CHECK(regimes.count(map.at(0, "regime").text()) == 1);
+  const auto boundary = read_csv(out / "boundary.csv");
+  REQUIRE(boundary.row_count() == 1);
+  CHECK(boundary.at(0, "series").text() == "nu=0.3");
+  for (const auto& id : {"soft-nu0.3-kstar1e3", "soft-nu0.3-kstar1e4", "hard-nu0.3"}) {
+    CHECK(fs::exists(out / "cases" / id / "summary.csv"));
+    CHECK_FALSE(fs::exists(out / "cases" / id / "checkpoint.bin")); // removed when a case finishes
+  }
+  // study.ini runs as is and builds the same cases.
+  const auto again = parse_study(read_file(out / "study.ini"));
+  CHECK(again.sweep == spec.sweep);
+}
+
+TEST_CASE("rerunning a finished study reuses every case and writes the same tables", "[study]") {
+  test::ScratchDir dir("study");
+  const auto out = dir / "map";
+  const auto spec = parse_study(tiny_study);
+  run_study(spec, options_for(out));
+  const std::string cases = read_file(out / "cases.csv");
+  const std::string map = read_file(out / "regime_map.csv");
+  const auto r = run_study(spec, options_for(out, 1));
+  CHECK(r.finished);
+  CHECK(r.cases_reused == 3);
+  CHECK(r.cases_run == 0);
+  CHECK(read_file(out / "cases.csv") == cases);
+  CHECK(read_file(out / "regime_map.csv") == map);
+  // A stricter tolerance reclassifies from the same cases; nothing is run again.
+  const auto strict = run_study(parse_study(tiny_study, {"study.tolerance=0.001"}), options_for(out));
+  CHECK(strict.cases_run == 0);
+}
+
+TEST_CASE("a changed parameter or sweep is refused instead of mixed with old results", "[study]") {
+  test::ScratchDir dir("study");
+  const auto out = dir / "map";
+  run_study(parse_study(tiny_study), options_for(out));
+  CHECK_THROWS_WITH(run_study(parse_study(tiny_study, {"material.e=0.7"}), options_for(out)),
+                    Contains("soft-nu0.3-kstar1e3") && Contains("material.e was '0.8', now '0.7'") &&
+                        Contains("--out"));
+  CHECK_THROWS_WITH(run_study(parse_study(tiny_study, {"sweep.flow.kstar=1e3"}), options_for(out)),
+                    Contains("does not have"));
+  // Nothing was touched by the refused runs.
+  CHECK(read_csv(out / "cases.csv").at(0, "material_e").text() == "0.8");
+}
+
+TEST_CASE("a study does not write into a folder that holds something else", "[study]") {
+  test::ScratchDir dir("study");
+  write_file_atomically(dir / "thesis.tex", "precious");
+  CHECK_THROWS_WITH(run_study(parse_study(tiny_study), options_for(dir.path())), Contains("holds no study"));
+  CHECK(read_file(dir / "thesis.tex") == "precious");
+  CHECK_THROWS_WITH(run_study(parse_study(tiny_study), options_for(dir / "thesis.tex")), Contains("not a folder"));
+  CHECK_THROWS_WITH(run_study(parse_study(tiny_study), options_for(dir / "x", 0)), Contains("--jobs"));
+}
+
+TEST_CASE("a study killed midway and rerun gives the tables of an uninterrupted one", "[study][kill]") {
+  test::ScratchDir dir("study");
+  const auto file = dir / "tiny.ini";
+  // More cases, so that the kill lands while some are running and others are done.
+  write_file_atomically(file, std::string(tiny_study) + "\n# more points\n");
+  const std::vector<std::string> more{"--set", "sweep.flow.kstar=1e3,1e4,1e5", "--set", "state.N=400", "--set", "run.measure_strain=4",
+                                      "--no-figures"};
+  const auto args_for = [&](const fs::path& out, const char* jobs) {
+    std::vector<std::string> a{"study", "regime-map", file.string(), "--out", out.string(), "--jobs", jobs};
+    a.insert(a.end(), more.begin(), more.end());
+    return a;
+  };
+  const auto whole = dir / "whole";
+  REQUIRE(wait_for(spawn_bagnold(args_for(whole, "2"), dir / "whole.log")) == 0);
+
+  const auto killed = dir / "killed";
+  const pid_t pid = spawn_bagnold(args_for(killed, "1"), dir / "killed.log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (rows_in(killed / "cases.csv") < 1 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(pid, SIGKILL);
+  CHECK(wait_for(pid) == -SIGKILL);
+  const std::size_t done_before = rows_in(killed / "cases.csv");
+  CHECK(done_before >= 1);
+  CHECK(done_before < 4);
+  CHECK_FALSE(fs::exists(killed / "regime_map.csv"));
+
+  REQUIRE(wait_for(spawn_bagnold(args_for(killed, "2"), dir / "resumed.log")) == 0);
+  CHECK_THAT(read_file(dir / "resumed.log"), Contains(fmt::format("{} of 4 cases are already in", done_before)));
+  CHECK(without_timing(killed / "cases.csv") == without_timing(whole / "cases.csv"));
+  CHECK(read_file(killed / "regime_map.csv") == read_file(whole / "regime_map.csv"));
+  CHECK(read_file(killed / "boundary.csv") == read_file(whole / "boundary.csv"));
+}
+
+TEST_CASE("SIGTERM stops a study with checkpoints and the same command continues it", "[study][kill]") {
+  test::ScratchDir dir("study");
+  const auto file = dir / "tiny.ini";
+  write_file_atomically(file, tiny_study);
+  const auto out = dir / "map";
+  const std::vector<std::string> args{"study", "regime-map", file.string(), "--out", out.string(), "--jobs", "1",
+                                      "--set", "state.N=150", "--set", "run.measure_strain=4", "--no-figures"};
+  const pid_t pid = spawn_bagnold(args, dir / "stopped.log");
+  // Wait until the first case has written a checkpoint: it is running.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  const auto any_checkpoint = [&] {
+    std::error_code ec;
+    if (!fs::exists(out / "cases", ec)) return false;
+    for (const auto& e : fs::directory_iterator(out / "cases", ec))
+      if (fs::exists(e.path() / "checkpoint.bin", ec)) return true;
+    return false;
+  };
+  while (!any_checkpoint() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ::kill(pid, SIGTERM);
+  const int status = wait_for(pid);
+  const std::string log = read_file(dir / "stopped.log");
+  if (status == 0) {
+    WARN("the study finished before SIGTERM arrived; nothing to continue");
+    return;
+  }
+  CHECK(status == 1);
+  CHECK_THAT(log, Contains("stopped by signal") && Contains("run the same command again"));
+  CHECK(any_checkpoint());
+  REQUIRE(wait_for(spawn_bagnold(args, dir / "continued.log")) == 0);
+  CHECK(read_csv(out / "cases.csv").row_count() == 3);
+  CHECK(fs::exists(out / "regime_map.csv"));
+}
+
+TEST_CASE("bad study commands exit 2 with a message", "[study]") {
+  test::ScratchDir dir("study");
+  const auto run = [&](std::vector<std::string> args) {
+    const int status = wait_for(spawn_bagnold(args, dir / "bad.log"));
+    return std::make_pair(status, read_file(dir / "bad.log"));
+  };
+  auto [status, log] = run({"study", "regime-mop"});
+  CHECK(status == 2);
+  CHECK_THAT(log, Contains("regime-map"));
+  std::tie(status, log) = run({"study", "regime-map", (dir / "missing.ini").string()});
+  CHECK(status == 2);
+  CHECK_THAT(log, Contains("missing.ini"));
+  std::tie(status, log) = run({"study", "regime-map", "--quick", "--jobs", "0"});
+  CHECK(status == 2);
+  CHECK_THAT(log, Contains("--jobs = 0"));
+  std::tie(status, log) = run({"study", "regime-map", "--quick", "--set", "sweep.state.nu=0.99", "--out",
+                               (dir / "x").string()});
+  CHECK(status == 2);
+  CHECK_THAT(log, Contains("nu"));
+  CHECK_FALSE(fs::exists(dir / "x" / "cases.csv"));
+}
