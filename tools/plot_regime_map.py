@@ -286,6 +286,7 @@ def errors(values):
 
 def draw_bagnold_panel(ax, groups, colors):
     drawn = False
+    values = []
     for (name, members), color in zip(groups.items(), colors):
         pts = [p for p in members if p.placed and math.isfinite(p.tau_bagnold)]
         label = series_label(name, members)
@@ -293,6 +294,8 @@ def draw_bagnold_panel(ax, groups, colors):
         if not hard:
             state = next((p.hard_state for p in members if p.hard_state), "")
             label += f" (no hard limit: {state})" if state and state != "ok" else " (no hard limit)"
+        values += [p.tau_bagnold for p in pts if p.tau_bagnold > 0]
+        values += [p.tau_hard for p in hard if p.tau_hard > 0]
         if pts:
             ax.errorbar([p.kstar for p in pts], [p.tau_bagnold for p in pts],
                         yerr=errors([p.tau_bagnold_err for p in pts]), marker="o", ms=4, capsize=3,
@@ -307,6 +310,9 @@ def draw_bagnold_panel(ax, groups, colors):
             drawn = True
     if drawn:
         ax.set_xscale("log")
+        # Dense quasi-static series reach stresses orders of magnitude above the dilute ones.
+        if values and max(values) > 30 * min(values):
+            ax.set_yscale("log")
         ax.plot([], [], color="gray", ls="--", lw=1, label="hard limit $\\pm$ err")
         ax.legend(fontsize=8, loc="best")
     else:

@@ -9,3 +9,9 @@ foreach(t study_runner study_advise)
                                                BAGNOLD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(test_${t} bagnold)
 endforeach()
+
+# The physics of the map: the quick study end to end and the dilute limit (label validation).
+bagnold_validation_test(regime_map_validation LIBRARIES bagnold::studies)
+target_compile_definitions(test_regime_map_validation PRIVATE BAGNOLD_EXECUTABLE="$<TARGET_FILE:bagnold>"
+                                                              BAGNOLD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_regime_map_validation bagnold)
