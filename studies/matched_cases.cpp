@@ -180,6 +180,9 @@ std::vector<StudyCase> expand_study(const StudySpec& spec) {
                                ? calibrate_tangential_restitution(material, s.resolved.engine.dt_fraction).beta0
                                : material.hard_law().beta0;
       overrides.push_back(fmt::format("engine.beta0={}", beta0));
+      // The bridge measures the TC model at a finite contact time on purpose: no limit there.
+      if (role == CaseRole::hard_limit)
+        overrides.push_back(fmt::format("engine.tc_share_limit={}", spec.settings.tc_elastic_limit));
       StudyCase h = make_case(spec, overrides, std::move(id));
       h.role = role;
       h.beta0_closed_form = material.hard_law().beta0;

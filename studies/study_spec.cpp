@@ -51,7 +51,7 @@ struct StudyKey {
   void (*set)(StudySettings&, std::string_view field, std::string_view text);
 };
 
-constexpr std::array<StudyKey, 8> study_keys{{
+constexpr std::array<StudyKey, 9> study_keys{{
     {"name",
      [](StudySettings& s, std::string_view field, std::string_view text) {
        if (trim(text).empty()) fail_input(field, text, "a non-empty name");
@@ -80,6 +80,10 @@ constexpr std::array<StudyKey, 8> study_keys{{
     {"hard_tc_fraction",
      [](StudySettings& s, std::string_view field, std::string_view text) {
        s.hard_tc_fraction = require_in_range(field, parse_number(field, text), Range::open_closed(0.0, 1.0));
+     }},
+    {"tc_elastic_limit",
+     [](StudySettings& s, std::string_view field, std::string_view text) {
+       s.tc_elastic_limit = require_in_range(field, parse_number(field, text), Range::open_closed(0.0, 1.0));
      }},
     {"hard_beta0",
      [](StudySettings& s, std::string_view field, std::string_view text) {
@@ -265,6 +269,8 @@ std::string settings_ini(const StudySpec& spec) {
   out += fmt::format("hard_bridge = {}\n", s.hard_bridge ? "on" : "off");
   out += fmt::format("hard_tc_fraction = {}\n", s.hard_tc_fraction);
   out += fmt::format("hard_beta0 = {}\n", s.calibrate_beta0 ? "calibrated" : "closed-form");
+  out += fmt::format("tc_elastic_limit = {}          # hard limit: tc-dominated above this share\n",
+                     s.tc_elastic_limit);
   out += "\n[sweep]\n";
   for (const auto& axis : spec.sweep) {
     std::string list;

@@ -2,7 +2,7 @@
 // Study files: a sweep of matched hard/soft cases described as INI.
 //
 //   [study]   name, tolerance, error_multiplier, quasistatic_slope, persistent_stress_fraction,
-//             hard_bridge, hard_tc_fraction, hard_beta0
+//             hard_bridge, hard_tc_fraction, hard_beta0, tc_elastic_limit
 //   [state] [material] [flow] [engine] [run]   the base case, as in a case file (docs/case-files.md)
 //   [sweep]   section.key = list of values for any case key:
 //               state.nu = 0.30, 0.40, 0.50         a list
@@ -36,10 +36,13 @@ struct StudySettings {
   // the engines (Luding & McNamara's TC model as a stand-in for finite contact duration).
   bool hard_bridge = false;
   // The hard-limit case's TC contact time as a fraction of the stiffest soft case's, (0, 1]: the TC
-  // model only guards against collapse there, so it must not be softer than any soft case. At 1 it
-  // makes 3.5 % of the collisions elastic at nu = 0.35 (k* = 1e6) and so raises T and p by about as
-  // much; at 0.1 the share is 0.3 %.
-  double hard_tc_fraction = 0.1;
+  // model only guards against collapse there, so it must not be softer than any soft case. The share
+  // of collisions it makes elastic biases the stresses by about as much: at nu = 0.35 (k* = 1e6) it
+  // is 3.5 % at fraction 1 and 0.3 % at 0.1; at nu = 0.5, 26 %, 6.5 % and 1.1 % at 1, 0.1, 0.01.
+  double hard_tc_fraction = 0.01;
+  // A hard limit whose TC model makes more than this share of its collisions elastic is stopped and
+  // labelled tc-dominated (its stresses would be the regulariser's: hard-model-fails), (0, 1].
+  double tc_elastic_limit = 0.025;
   // The hard cases' Walton beta0: calibrated on the soft law's oblique collisions
   // (studies/tangential_calibration.hpp), or the closed form -cos(omega_t t_c).
   bool calibrate_beta0 = true;

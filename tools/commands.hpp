@@ -12,7 +12,6 @@ using Arguments = std::vector<std::string>;
 inline constexpr int exit_ok = 0;
 inline constexpr int exit_failure = 1;    // a run that could not finish
 inline constexpr int exit_bad_input = 2;  // the user's input was rejected
-inline constexpr int exit_not_built = 3;  // the subcommand's engine has not landed yet
 
 int collide(const Arguments& args);
 int run(const Arguments& args);

@@ -258,6 +258,10 @@ const std::vector<Key>& keys() {
       real_key<engine, &E::beta0>("engine", "beta0",
                                   "hard: Walton's sticking tangential restitution (default: the material's)",
                                   Range::closed(-1.0, 1.0)),
+      real_key<engine, &E::tc_share_limit>("engine", "tc_share_limit",
+                                           "hard: end the run (state tc-dominated) when the TC model made more "
+                                           "than this share of collisions elastic",
+                                           Range::open_closed(0.0, 1.0)),
 
       real_key<run, &R::warmup_strain>("run", "warmup_strain", "strain before measuring (with shear)",
                                        non_negative),

@@ -5,7 +5,7 @@
 //   [material]  d, rho_p, e, mu, ks_over_k, tangential_damping, law, youngs_modulus, poisson_ratio,
 //               clamp_attraction
 //   [flow]      shear_rate, kstar | K
-//   [engine]    type, dt_fraction, skin, tc_model, tc, beta0
+//   [engine]    type, dt_fraction, skin, tc_model, tc, beta0, tc_share_limit
 //   [run]       warmup_strain, measure_strain | warmup_time, measure_time,
 //               sample_interval, snapshot_interval, checkpoint_interval
 //
@@ -72,6 +72,7 @@ struct EngineSection {
   bool tc_model = true;                  // hard: TC model against inelastic collapse ("on"/"off")
   std::optional<double> tc;              // hard: the TC model's contact time, > 0 (else from K)
   std::optional<double> beta0;           // hard: Walton's sticking restitution in [-1, 1] (else the material's)
+  std::optional<double> tc_share_limit;  // hard: end as tc-dominated above this share of TC-elastic collisions
 
   bool operator==(const EngineSection&) const = default;
 };

@@ -68,6 +68,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   std::size_t snapshots = 0;
   std::size_t skip = 0;
   std::uint64_t collisions_before = 0;
+  std::uint64_t tc_elastic_before = 0;
   bool warmed_up = warmup <= 0.0;
   const auto saved = folder ? folder->checkpoint_of(case_text) : std::nullopt;
   if (saved) {
@@ -77,6 +78,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
     snapshots = in.get_u64("run.snapshots");
     skip = in.get_u64("run.skip");
     collisions_before = in.get_u64("run.collisions_before");
+    tc_elastic_before = in.get_u64("run.tc_elastic_before");
     warmed_up = in.get_u64("run.warmed_up") == 1;
     if (done_pieces > boundaries.size()) in.fail("run.pieces_done is beyond the run");
   } else if (folder) {
@@ -92,12 +94,25 @@ RunResult run(const Case& c, const RunOptions& opt) {
     out.put_u64("run.snapshots", snapshots);
     out.put_u64("run.skip", skip);
     out.put_u64("run.collisions_before", collisions_before);
+    out.put_u64("run.tc_elastic_before", tc_elastic_before);
     out.put_u64("run.warmed_up", warmed_up ? 1 : 0);
     out.write(folder->checkpoint_path());
     next_checkpoint = engine.time() / time_per_unit + c.run.checkpoint_interval;
   };
-  if (warmed_up && done_pieces == 0) collisions_before = engine.counts().collisions;
-  while (done_pieces < boundaries.size() && engine.state() == RunState::running) {
+  if (warmed_up && done_pieces == 0) {
+    collisions_before = engine.counts().collisions;
+    tc_elastic_before = engine.counts().tc_elastic;
+  }
+  // The TC model is a regulariser: where it makes many collisions elastic, the result is the
+  // regulariser's, not the material's. With engine.tc_share_limit the run ends as soon as that is
+  // clear (20 collisions per particle seen), instead of spending hours on a meaningless answer.
+  const auto tc_dominated = [&] {
+    if (!c.engine.tc_share_limit) return false;
+    const auto& k = engine.counts();
+    return k.collisions >= 20 * n && static_cast<double>(k.tc_elastic) > *c.engine.tc_share_limit * static_cast<double>(k.collisions);
+  };
+  bool dominated = false;
+  while (done_pieces < boundaries.size() && engine.state() == RunState::running && !dominated) {
     const double target = boundaries[done_pieces];
     engine.advance_to(target * time_per_unit);
     ++done_pieces;
@@ -105,7 +120,9 @@ RunResult run(const Case& c, const RunOptions& opt) {
       warmed_up = true;
       skip = engine.samples().size();
       collisions_before = engine.counts().collisions;
+      tc_elastic_before = engine.counts().tc_elastic;
     }
+    dominated = tc_dominated();
     // Snapshots from the start of the measurement on, at the first piece boundary past each due
     // time (fixed boundaries: a continued run writes the same frames).
     if (folder && c.run.snapshot_interval > 0 && warmed_up &&
@@ -117,7 +134,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
       opt.progress({target, total, static_cast<double>(engine.counts().collisions) / elapsed,
                     elapsed * (total - target) / std::max(target, 1e-300)});
     }
-    const bool more = done_pieces < boundaries.size() && engine.state() == RunState::running;
+    const bool more = done_pieces < boundaries.size() && engine.state() == RunState::running && !dominated;
     const bool stop = more && opt.stop_requested && opt.stop_requested();
     if (folder && more && (stop || (checkpointing && target >= next_checkpoint))) write_checkpoint();
     if (stop) {
@@ -127,7 +144,8 @@ RunResult run(const Case& c, const RunOptions& opt) {
       return stopped;
     }
   }
-  const bool collapsed = engine.state() == RunState::collapsed;
+  // Both end a run without a usable measurement: observables are NaN, the state says why.
+  const bool collapsed = engine.state() == RunState::collapsed || dominated;
   const double wall = seconds_since(start);
 
   const double bagnold = sheared ? material.bagnold_stress_scale() : NAN;
@@ -143,7 +161,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   auto value = [&](const MeanAndError& m) { return collapsed ? nan : m; };
 
   SummaryBuilder b;
-  b.add("state", collapsed ? "collapsed" : "ok");
+  b.add("state", dominated ? "tc-dominated" : collapsed ? "collapsed" : "ok");
   b.add("engine", "hard");
   b.add("dimension", static_cast<long long>(D));
   b.add("n", static_cast<unsigned long long>(n));
@@ -157,7 +175,14 @@ RunResult run(const Case& c, const RunOptions& opt) {
   b.add("tc", tc);
   b.add("tc_model", config.uses_tc_model() ? "on" : "off");
   b.add("collisions", static_cast<unsigned long long>(engine.counts().collisions - collisions_before));
-  b.add("tc_elastic_collisions", static_cast<unsigned long long>(engine.counts().tc_elastic));
+  const std::uint64_t measured_collisions = engine.counts().collisions - collisions_before;
+  const std::uint64_t measured_tc_elastic = engine.counts().tc_elastic - tc_elastic_before;
+  b.add("tc_elastic_collisions", static_cast<unsigned long long>(measured_tc_elastic));
+  // Over the whole run when it ended early (no measurement), else over the measurement.
+  b.add("tc_elastic_share", dominated || measured_collisions == 0
+                                ? static_cast<double>(engine.counts().tc_elastic) /
+                                      static_cast<double>(std::max<std::uint64_t>(engine.counts().collisions, 1))
+                                : static_cast<double>(measured_tc_elastic) / static_cast<double>(measured_collisions));
   b.add("tau_bagnold", value(sum.shear_stress), 1.0 / bagnold);
   b.add("p_bagnold", value(sum.pressure), 1.0 / bagnold);
   b.add("tau_elastic", value(sum.shear_stress), 1.0 / elastic);

@@ -183,8 +183,8 @@ TEST_CASE("bagnold run checks the case file, the material and the packing before
   CHECK(run_bagnold("run").status == 2);
 }
 
-TEST_CASE("every subcommand has --help, and the unbuilt study says so with exit status 3", "[cli]") {
-  for (const char* command : {"collide", "run", "study", "bench"}) {
+TEST_CASE("every subcommand has --help", "[cli]") {
+  for (const char* command : {"collide", "run", "study", "bench", "advise"}) {
     const auto help = run_bagnold(std::string(command) + " --help");
     INFO(command);
     CHECK(help.status == 0);
@@ -192,9 +192,6 @@ TEST_CASE("every subcommand has --help, and the unbuilt study says so with exit 
   }
   CHECK(run_bagnold("--help").status == 0);
   CHECK(run_bagnold("").status == 2);
-  const auto study = run_bagnold("study regime-map --quick");
-  CHECK(study.status == 3);
-  CHECK_THAT(study.out, Catch::Contains("not built yet"));
   const auto soft = run_bagnold("bench soft --N 300 --steps 50 --warmup-steps 10");
   CHECK(soft.status == 0);
   CHECK_THAT(soft.out, Catch::Contains("particle_steps_per_second"));

@@ -64,7 +64,8 @@ TEST_CASE("a study file splits into settings, base case and sweep", "[study]") {
   const auto spec = parse_study(small_study);
   CHECK(spec.settings.name == "small");
   CHECK(spec.settings.rules.tolerance == 0.08);
-  CHECK(spec.settings.hard_tc_fraction == 0.1);
+  CHECK(spec.settings.hard_tc_fraction == 0.01);
+  CHECK(spec.settings.tc_elastic_limit == 0.025);
   CHECK(spec.settings.calibrate_beta0);
   REQUIRE(spec.sweep.size() == 2);
   CHECK(spec.sweep[0].key == "state.nu");
@@ -114,7 +115,7 @@ TEST_CASE("the matched cases: a soft case per stiffness and one hard limit per s
   CHECK(std::isinf(cases[3].map_kstar));
   CHECK(cases[4].series == "nu=0.4");
   for (std::size_t i = 0; i < cases.size(); ++i) CHECK(cases[i].index == i);
-  // Same state and protocol; the hard limit is the stiffest soft case with the TC time a tenth of its t_c.
+  // Same state and protocol; the hard limit is the stiffest soft case with the TC time a hundredth of its t_c.
   const auto& stiffest = cases[2];
   const auto& hard = cases[3];
   CHECK(stiffest.map_kstar == Approx(1e5));
@@ -123,7 +124,8 @@ TEST_CASE("the matched cases: a soft case per stiffness and one hard limit per s
   CHECK(hard.resolved.material == stiffest.resolved.material);
   CHECK(hard.resolved.run == stiffest.resolved.run);
   CHECK(hard.resolved.flow == stiffest.resolved.flow);
-  CHECK(*hard.resolved.engine.tc == Approx(0.1 * stiffest.contact_time).epsilon(1e-12));
+  CHECK(*hard.resolved.engine.tc == Approx(0.01 * stiffest.contact_time).epsilon(1e-12));
+  CHECK(*hard.resolved.engine.tc_share_limit == 0.025);
   // t_c gammadot = 1.6075 / sqrt(k*) for light damping (VALIDATION.md), within the damping correction.
   CHECK(stiffest.contact_time * std::sqrt(1e5) == Approx(1.6075).epsilon(0.03));
   // The hard law: realised e and mu of the soft law, beta0 calibrated and recorded beside the closed form.
