@@ -11,6 +11,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 
 option(BAGNOLD_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (CI turns this on)" OFF)
+option(BAGNOLD_WITH_MPI "Spread studies over MPI ranks (Open MPI from Debian: libopenmpi-dev openmpi-bin)" OFF)
 option(BAGNOLD_BUILD_TESTS "Build the Catch2 test suite" ${PROJECT_IS_TOP_LEVEL})
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

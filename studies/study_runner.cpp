@@ -172,11 +172,17 @@ std::string write_map(const StudySpec& spec, const fs::path& out, const StudyOpt
 
 StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
   if (options.jobs < 1) throw InputError("--jobs = 0 is outside the allowed range [1, inf)");
+  const StudyTransport single;
+  const StudyTransport& net = options.transport ? *options.transport : single;
+  const bool root = net.rank == 0;
+  const std::size_t others = net.size - 1;
   const auto cases = expand_study(spec); // every case checked before anything is written
   check_folder(options.out);
   auto reusable = reusable_records(options.out, cases);
+  // Every rank has read the same table before rank 0 writes anything: they agree on what is left.
+  if (net.barrier) net.barrier();
   ensure_directory(options.out / "cases");
-  write_file_atomically(options.out / "study.ini", study_ini(spec, cases));
+  if (root) write_file_atomically(options.out / "study.ini", study_ini(spec, cases));
 
   StudyResult result;
   result.cases_total = cases.size();
@@ -193,19 +199,32 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
   // The most expensive first: the last few cases then are short ones and the cores stay busy.
   std::stable_sort(pending.begin(), pending.end(),
                    [](const StudyCase* a, const StudyCase* b) { return a->cost > b->cost; });
-  if (options.mine) {
+  const std::size_t pending_everywhere = pending.size();
+  if (net.size > 1) { // round-robin over the ranks, in cost order
     std::vector<const StudyCase*> mine;
-    for (std::size_t i = 0; i < pending.size(); ++i)
-      if (options.mine(i)) mine.push_back(pending[i]);
+    for (std::size_t i = net.rank; i < pending.size(); i += net.size) mine.push_back(pending[i]);
     pending = std::move(mine);
   }
-  if (options.log && result.cases_reused > 0)
+  if (options.log && root && result.cases_reused > 0)
     options.log(fmt::format("{} of {} cases are already in {}; running the other {}", result.cases_reused,
-                            cases.size(), options.out.string(), pending.size()));
+                            cases.size(), options.out.string(), pending_everywhere));
 
   double cost_pending = 0.0;
   for (const auto* c : pending) cost_pending += c->cost;
   const auto started = Clock::now();
+  std::vector<CaseRecord> outbox; // ranks > 0: finished records for rank 0, sent from this thread
+  const auto store = [&](CaseRecord record) { // with the mutex held
+    if (!root) {
+      outbox.push_back(std::move(record));
+      return;
+    }
+    shared.records.push_back(std::move(record));
+    try {
+      cases_table(shared.records).write(options.out / "cases.csv");
+    } catch (...) {
+      shared.fatal = std::current_exception();
+    }
+  };
   const auto worker = [&](std::size_t w) {
     while (true) {
       const StudyCase* c = nullptr;
@@ -227,20 +246,42 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
         return;
       }
       const std::string status = value_in(record, "status");
-      shared.records.push_back(std::move(record));
+      const std::string error = value_in(record, "error");
+      store(std::move(record));
       ++shared.finished_now;
       if (status == "failed") ++shared.failed_now;
       shared.cost_done += c->cost;
       shared.seconds_done += seconds;
-      try {
-        cases_table(shared.records).write(options.out / "cases.csv");
-      } catch (...) {
-        shared.fatal = std::current_exception();
-      }
       if (options.log)
-        options.log(fmt::format("case {} {} in {:.1f} s{}", c->id, status, seconds,
-                                status == "failed" ? ": " + value_in(shared.records.back(), "error") : ""));
+        options.log(fmt::format("case {} {} in {:.1f} s{}{}", c->id, status, seconds,
+                                status == "failed" ? ": " + error : "",
+                                net.size > 1 ? fmt::format(" (rank {})", net.rank) : ""));
       shared.changed.notify_all();
+    }
+  };
+
+  // Rank 0 hears from each other rank one record per case and then "done" or "stopped".
+  std::size_t others_done = 0;
+  std::size_t remote_records = 0;
+  bool others_stopped = false;
+  const auto exchange = [&](bool local_done) { // with the mutex held
+    if (net.size == 1) return;
+    if (!root) {
+      for (const auto& r : outbox) net.send_to_root("record\n" + cases_table({r}).str());
+      outbox.clear();
+      if (local_done) net.send_to_root(shared.stopped ? "stopped" : "done");
+      return;
+    }
+    for (const auto& message : net.receive()) {
+      if (message == "done" || message == "stopped") {
+        ++others_done;
+        others_stopped = others_stopped || message == "stopped";
+      } else if (message.starts_with("record\n")) {
+        for (auto& r : records_of(parse_csv(std::string_view(message).substr(7), "a record from another rank"))) {
+          store(std::move(r));
+          ++remote_records;
+        }
+      }
     }
   };
 
@@ -248,24 +289,28 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
   {
     std::vector<std::jthread> pool;
     for (std::size_t w = 0; w < threads; ++w) pool.emplace_back(worker, w);
-    // Progress from this thread, about once per second, until the workers are done.
+    // Progress (and the other ranks' messages) from this thread until the workers are done.
     std::unique_lock lock(shared.mutex);
+    bool sent_done = false;
     while (true) {
-      const bool done = shared.finished_now == pending.size() || (shared.running.empty() && (shared.stopped || shared.fatal));
-      if (done) break;
-      shared.changed.wait_for(lock, std::chrono::seconds(1));
+      const bool local_done =
+          shared.finished_now == pending.size() || (shared.running.empty() && (shared.stopped || shared.fatal));
+      if (!sent_done || root) exchange(local_done);
+      sent_done = sent_done || local_done;
+      if (local_done && (!root || others_done == others)) break;
+      shared.changed.wait_for(lock, net.size > 1 ? std::chrono::milliseconds(100) : std::chrono::milliseconds(1000));
       if (options.stop_requested && options.stop_requested()) shared.stopped = true;
       if (!options.progress) continue;
       StudyProgress p;
       p.cases_total = cases.size();
-      p.cases_done = result.cases_reused + shared.finished_now;
+      p.cases_done = result.cases_reused + shared.finished_now + remote_records;
       p.seconds_elapsed = std::chrono::duration<double>(Clock::now() - started).count();
       double cost_left = cost_pending - shared.cost_done;
       for (const auto& [w, r] : shared.running) {
         p.running.emplace_back(r.id, r.progress);
         cost_left -= r.cost * (r.progress.total > 0 ? r.progress.done / r.progress.total : 0.0);
       }
-      // Estimated costs are calibrated by the cases finished so far.
+      // Estimated costs are calibrated by the cases finished so far (this rank's share).
       const double scale = shared.cost_done > 0 ? shared.seconds_done / shared.cost_done : 1.0;
       p.seconds_left = std::max(0.0, cost_left) * scale / static_cast<double>(std::max<std::size_t>(threads, 1));
       lock.unlock();
@@ -274,12 +319,16 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
     }
   } // joins the workers
   if (shared.fatal) std::rethrow_exception(shared.fatal);
+  result.cases_run = shared.finished_now + remote_records;
+  if (!root) {
+    result.finished = !shared.stopped;
+    return result;
+  }
   // The table exists even for a study whose cases were all reused or all stopped before finishing.
   cases_table(shared.records).write(options.out / "cases.csv");
-  result.cases_run = shared.finished_now;
   for (const auto& r : shared.records)
     if (value_in(r, "status") == "failed") ++result.cases_failed;
-  result.finished = !shared.stopped && shared.records.size() == cases.size();
+  result.finished = !shared.stopped && !others_stopped && shared.records.size() == cases.size();
   if (result.finished) result.figures = write_map(spec, options.out, options);
   return result;
 }

@@ -33,15 +33,27 @@ struct StudyProgress {
   double seconds_left = 0.0; // estimate
 };
 
+// How the processes of one study (MPI ranks) talk; studies/ knows nothing of MPI itself
+// (tools/study_mpi.cpp implements this over MPI). Rank 0 owns the folder's tables: the others run
+// their share of the cases into their case folders and send each finished case's record to it. Every
+// call comes from the thread that called run_study.
+struct StudyTransport {
+  std::size_t rank = 0;
+  std::size_t size = 1;
+  std::function<void()> barrier;                           // all ranks
+  std::function<void(const std::string&)> send_to_root;    // ranks > 0
+  std::function<std::vector<std::string>()> receive;       // rank 0: the messages that have arrived
+};
+
 struct StudyOptions {
   std::filesystem::path out;
   unsigned jobs = 1;
   std::function<void(const StudyProgress&)> progress; // about once per second; may be empty
   std::function<void(const std::string&)> log;        // one line per finished case, warnings
   std::function<bool()> stop_requested;               // true: running cases checkpoint and stop
-  // Cases to run in this process, by position in the list of cases still to run: MPI ranks split
-  // the work this way; empty runs everything.
-  std::function<bool(std::size_t)> mine;
+  // Set when the study is spread over processes: cases still to run go round-robin (most
+  // expensive first) to the ranks.
+  const StudyTransport* transport = nullptr;
   std::filesystem::path plot_script; // tools/plot_regime_map.py; empty: no figures
   std::string python = "/usr/bin/python3";
 };

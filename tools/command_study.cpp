@@ -2,6 +2,7 @@
 // engine).
 #include <algorithm>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <thread>
 #include <cstdint>
@@ -15,6 +16,7 @@
 #include "engines/hard_particle/bench.hpp"
 #include "engines/soft_particle/soft_bench.hpp"
 #include "studies/study_runner.hpp"
+#include "tools/study_mpi.hpp"
 
 #include "tools/commands.hpp"
 #include "tools/options.hpp"
@@ -73,7 +75,7 @@ int study(const Arguments& args) {
       "under 10 minutes on 2 cores); --quick runs a small sweep (under 2 minutes). Rerunning the same\n"
       "command on the same folder skips finished cases. Tables and figures: docs/regime-map.md.\n\noptions");
   options.add_options()("help,h", "show this help")("quick", "the small embedded sweep")(
-      "jobs", po::value<int>(), "cases run at once (default: all cores)")(
+      "jobs", po::value<int>(), "cases run at once (default: all cores; under mpirun, per rank: the cores over the ranks on the machine)")(
       "out", po::value<std::string>(), "output folder (default: regime-map, or regime-map-quick)")(
       "set", po::value<std::vector<std::string>>()->composing(),
       "override: section.key=value (base case), study.key=value, sweep.section.key=a,b,c")(
@@ -97,9 +99,16 @@ int study(const Arguments& args) {
   const std::string text = what.size() == 2 ? read_text(what[1]) : studies::default_study_text(quick);
   const auto spec = studies::parse_study(text, overrides, what.size() == 2 ? what[1] : "the embedded study");
 
+  const MpiSession mpi; // under mpirun: the ranks share the cases, rank 0 writes the tables
+  const bool root = !mpi.transport() || mpi.transport()->rank == 0;
   studies::StudyOptions run;
+  run.transport = mpi.transport();
   run.out = vm.count("out") ? vm["out"].as<std::string>() : (quick ? "regime-map-quick" : "regime-map");
-  const unsigned cores = std::max(1U, std::thread::hardware_concurrency());
+  unsigned cores = std::max(1U, std::thread::hardware_concurrency());
+  // Ranks on one machine share its cores.
+  for (const char* name : {"OMPI_COMM_WORLD_LOCAL_SIZE", "MPI_LOCALNRANKS"})
+    if (const char* local = std::getenv(name); local && mpi.transport())
+      cores = std::max(1U, cores / static_cast<unsigned>(std::max(1, std::atoi(local))));
   if (vm.count("jobs")) {
     const int jobs = vm["jobs"].as<int>();
     if (jobs < 1) throw InputError(fmt::format("--jobs = {} is outside the allowed range [1, inf)", jobs));
@@ -108,14 +117,17 @@ int study(const Arguments& args) {
     run.jobs = cores;
   }
   run.log = [](const std::string& line) { fmt::print(stderr, "\r\033[K{}\n", line); };
-  run.progress = show_progress;
+  if (root) run.progress = show_progress;
   run.stop_requested = [] { return stop_signal != 0; };
   if (!vm.count("no-figures")) run.plot_script = plot_script(nullptr);
   std::signal(SIGINT, request_study_stop);
   std::signal(SIGTERM, request_study_stop);
-  fmt::print(stderr, "bagnold study: {} into {} with {} job{}\n", spec.settings.name, run.out.string(), run.jobs,
-             run.jobs == 1 ? "" : "s");
+  if (root)
+    fmt::print(stderr, "bagnold study: {} into {} with {} job{}{}\n", spec.settings.name, run.out.string(), run.jobs,
+               run.jobs == 1 ? "" : "s",
+               mpi.transport() ? fmt::format(" on each of {} MPI ranks", mpi.transport()->size) : "");
   const auto r = studies::run_study(spec, run);
+  if (!root) return r.finished ? exit_ok : exit_failure;
   if (!r.finished) {
     fmt::print(stderr, "\r\033[Kbagnold study: stopped by signal {} with {} of {} cases done; run the same command "
                        "again to continue\n",

@@ -5,6 +5,8 @@
 BAGNOLD_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BAGNOLD_BUILD_DIR=${BAGNOLD_BUILD_DIR:-$BAGNOLD_ROOT/build}
 BAGNOLD_PACKAGES=(g++ make cmake libeigen3-dev libboost-dev libboost-program-options-dev libfmt-dev catch2)
+# Optional: studies over MPI ranks (BAGNOLD_WITH_MPI=ON; CI turns it on).
+if [[ ${BAGNOLD_WITH_MPI:-OFF} == ON ]]; then BAGNOLD_PACKAGES+=(libopenmpi-dev openmpi-bin); fi
 
 bagnold_missing_packages() {
   local p
@@ -35,6 +37,6 @@ bagnold_build() {
   # Keep the generator of an existing build folder; on a fresh one prefer Ninja when it is there.
   if [[ ! -f $BAGNOLD_BUILD_DIR/CMakeCache.txt ]] && command -v ninja >/dev/null; then generator=(-G Ninja); fi
   cmake -S "$BAGNOLD_ROOT" -B "$BAGNOLD_BUILD_DIR" "${generator[@]}" \
-    -DBAGNOLD_WARNINGS_AS_ERRORS="${BAGNOLD_WARNINGS_AS_ERRORS:-OFF}" >/dev/null &&
+    -DBAGNOLD_WARNINGS_AS_ERRORS="${BAGNOLD_WARNINGS_AS_ERRORS:-OFF}" -DBAGNOLD_WITH_MPI="${BAGNOLD_WITH_MPI:-OFF}" >/dev/null &&
     cmake --build "$BAGNOLD_BUILD_DIR" --parallel "$(nproc)"
 }

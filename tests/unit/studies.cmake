@@ -15,3 +15,12 @@ bagnold_validation_test(regime_map_validation LIBRARIES bagnold::studies)
 target_compile_definitions(test_regime_map_validation PRIVATE BAGNOLD_EXECUTABLE="$<TARGET_FILE:bagnold>"
                                                               BAGNOLD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_regime_map_validation bagnold)
+
+# With MPI: the same study under mpirun -np 2 (CI builds with -DBAGNOLD_WITH_MPI=ON).
+if(BAGNOLD_WITH_MPI)
+  bagnold_unit_test(study_mpi)
+  target_compile_definitions(test_study_mpi PRIVATE BAGNOLD_EXECUTABLE="$<TARGET_FILE:bagnold>"
+                                                    MPIEXEC_EXECUTABLE="${MPIEXEC_EXECUTABLE}"
+                                                    MPIEXEC_NUMPROC_FLAG="${MPIEXEC_NUMPROC_FLAG}")
+  add_dependencies(test_study_mpi bagnold)
+endif()

@@ -1,0 +1,76 @@
+// A study under `mpirun -np 2` (builds with -DBAGNOLD_WITH_MPI=ON): both ranks run cases, rank 0
+// gathers one folder, and the tables equal those of the same study in one process.
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "common/io/atomic_file.hpp"
+#include "common/io/csv.hpp"
+#include "tests/support/scratch_dir.hpp"
+
+using namespace bagnold;
+
+namespace {
+
+const char* study = R"([study]
+name = mpi
+[state]
+N = 150
+seed = 5
+[material]
+e = 0.8
+mu = 0.4
+[run]
+warmup_strain = 0.5
+measure_strain = 1.5
+[sweep]
+state.nu = 0.3, 0.4
+flow.kstar = 1e3, 1e4, 1e5
+)";
+
+// cases.csv without the columns that time this machine.
+std::string without_timing(const std::filesystem::path& table) {
+  const CsvTable t = read_csv(table);
+  std::vector<std::string> keep;
+  for (const auto& name : t.header())
+    if (name != "wall_seconds" && name != "particle_steps_per_second" && name != "collisions_per_second")
+      keep.push_back(name);
+  CsvTable out(keep);
+  for (std::size_t i = 0; i < t.row_count(); ++i) {
+    CsvRow row;
+    for (const auto& name : keep) row.push_back(t.at(i, name));
+    out.add_row(row);
+  }
+  return out.str();
+}
+
+} // namespace
+
+TEST_CASE("mpirun -np 2 spreads a study over both ranks into one folder with the same tables", "[study][mpi]") {
+  test::ScratchDir dir("mpi");
+  write_file_atomically(dir / "study.ini", study);
+  // Open MPI refuses root (CI containers) unless told; --oversubscribe: the machine may have 1 core.
+  const std::string mpirun = fmt::format("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 {} {} 2 --oversubscribe",
+                                         MPIEXEC_EXECUTABLE, MPIEXEC_NUMPROC_FLAG);
+  const auto spread = dir / "spread";
+  const std::string command = fmt::format("{} {} study regime-map {} --out {} --jobs 1 --no-figures > {} 2>&1", mpirun,
+                                          BAGNOLD_EXECUTABLE, (dir / "study.ini").string(), spread.string(),
+                                          (dir / "mpi.log").string());
+  const int status = std::system(command.c_str());
+  const std::string log = read_file(dir / "mpi.log");
+  INFO(log);
+  REQUIRE(status == 0);
+  CHECK_THAT(log, Catch::Contains("on each of 2 MPI ranks") && Catch::Contains("(rank 0)") &&
+                      Catch::Contains("(rank 1)"));
+  const auto alone = dir / "alone";
+  REQUIRE(std::system(fmt::format("{} study regime-map {} --out {} --no-figures > /dev/null 2>&1", BAGNOLD_EXECUTABLE,
+                                  (dir / "study.ini").string(), alone.string())
+                          .c_str()) == 0);
+  CHECK(read_csv(spread / "cases.csv").row_count() == 8);
+  CHECK(without_timing(spread / "cases.csv") == without_timing(alone / "cases.csv"));
+  CHECK(read_file(spread / "regime_map.csv") == read_file(alone / "regime_map.csv"));
+  CHECK(read_file(spread / "boundary.csv") == read_file(alone / "boundary.csv"));
+}

@@ -1,0 +1,24 @@
+#pragma once
+// One study spread over the processes of `mpirun -np K bagnold study ...` (built with
+// -DBAGNOLD_WITH_MPI=ON). Without MPI, or when not started by mpirun, there is no transport and the
+// study runs in this process alone.
+#include <memory>
+
+#include "studies/study_runner.hpp"
+
+namespace bagnold::cli {
+
+class MpiSession {
+public:
+  MpiSession();  // initialises MPI only when this process was started by an MPI launcher
+  ~MpiSession(); // finalises it
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+  // Null when the study runs alone.
+  [[nodiscard]] const studies::StudyTransport* transport() const { return transport_.get(); }
+
+private:
+  std::unique_ptr<studies::StudyTransport> transport_;
+};
+
+} // namespace bagnold::cli
