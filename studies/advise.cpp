@@ -81,7 +81,9 @@ std::map<std::string, MapMaterial> soft_materials(const fs::path& path) {
     const std::string where = fmt::format("{}, row {}", path.string(), i + 2);
     MapMaterial m;
     const double D = r.number(i, "state_d");
-    m.dimension = std::isfinite(D) ? static_cast<int>(D) : 3;
+    if (D != 2 && D != 3)
+      throw InputError(fmt::format("{}, column state_d: '{}' is not a dimension (2 or 3)", where, r.text_at(i, "state_d")));
+    m.dimension = static_cast<int>(D);
     m.restitution = r.number(i, "material_e");
     m.friction = r.number(i, "material_mu");
     m.ks_over_k = r.number(i, "material_ks_over_k");
@@ -210,6 +212,8 @@ std::string set_hint(const MaterialField& f, double user) {
     return user > 0.5 ? "--set material.law=hertz --set material.youngs_modulus=... --set material.poisson_ratio=... "
                         "(and sweep.material.youngs_modulus for k*)"
                       : "--set material.law=linear (and sweep.flow.kstar for k*)";
+  // Case files spell the clamp true/false (the advise option takes on/off too).
+  if (f.key == "material.clamp_attraction") return fmt::format("--set {}={}", f.key, user > 0.5 ? "true" : "false");
   return fmt::format("--set {}={}", f.key, f.show(user));
 }
 
@@ -677,7 +681,7 @@ std::string verdict(const Interpolation& m) {
   if (m.regime == "inertial")
     return m.near_boundary() ? "a hard-particle model is close to its limit here: check with a soft run"
                              : "a hard-particle (Bagnold) model describes this flow";
-  if (m.regime == "hard-model-fails") return "the hard-particle model itself fails here (its run collapsed or jammed)";
+  if (m.regime == "hard-model-fails") return "the hard-particle model itself fails here (its run collapsed, or its answer depended on the TC regulariser)";
   if (m.regime == "unknown") return "the map cannot tell: extend the sweep";
   return "use soft particles: the stresses depend on the contact stiffness";
 }

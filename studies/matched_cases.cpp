@@ -198,6 +198,9 @@ std::vector<StudyCase> expand_study(const StudySpec& spec) {
       for (const auto& s : soft)
         series_cases.push_back(
             hard_from(s, CaseRole::hard_bridge, s.contact_time, "bridge" + s.id.substr(std::string("soft").size())));
+    for (const auto& c : cases)
+      if (c.series == label)
+        throw InputError(fmt::format("two series of the study are both labelled '{}': give distinct sweep values", label));
     for (auto& sc : series_cases) {
       sc.series = label;
       sc.cost = estimate_cost(sc.resolved, sc.contact_time);

@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "common/errors.hpp"
+
 namespace bagnold::studies {
 
 namespace {
@@ -203,6 +205,10 @@ RegimeTables regime_tables(const CsvTable& cases, const ClassificationRules& rul
     for (const auto& point : classified) {
       const auto soft_it = std::find_if(s.soft.begin(), s.soft.end(),
                                         [&](const Row& r) { return r.number("map_kstar") == point.kstar; });
+      if (soft_it == s.soft.end())
+        throw InputError(fmt::format("cases.csv: series {} has a soft point at k* = {} that no row's map_kstar matches "
+                                     "(an edited or damaged table?)",
+                                     s.label, point.kstar));
       const Row& r = *soft_it;
       Measured bridge, delta_bridge;
       for (const auto& b : s.bridges)

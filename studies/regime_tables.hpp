@@ -19,8 +19,8 @@ namespace bagnold::studies {
 // One cases.csv row as (column, text) pairs in column order.
 using CaseRecord = std::vector<std::pair<std::string, std::string>>;
 
-// status: "ok" or "collapsed" (from the summary's state) or "failed" (then error says why and
-// summary may be null).
+// status: the summary's state ("ok", "collapsed", "tc-dominated") or "failed" (then error says
+// why and summary may be null).
 CaseRecord case_record(const StudyCase& c, const CsvTable* summary, const std::string& status,
                        const std::string& error = {});
 

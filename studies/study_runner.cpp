@@ -51,11 +51,11 @@ std::map<std::string, CaseRecord> reusable_records(const fs::path& out, const st
   std::map<std::string, CaseRecord> reusable;
   const fs::path table = out / "cases.csv";
   std::error_code ec;
-  if (!fs::exists(table, ec)) return reusable;
   std::map<std::string, const StudyCase*> by_id;
   for (const auto& c : cases) by_id.emplace(c.id, &c);
   const auto hint = fmt::format("run into another folder (--out) or remove {} to start afresh", out.string());
-  for (auto& record : records_of(read_csv(table))) {
+  const bool table_exists = fs::exists(table, ec);
+  for (auto& record : table_exists ? records_of(read_csv(table)) : std::vector<CaseRecord>{}) {
     const std::string id = value_in(record, "case_id");
     const auto it = by_id.find(id);
     if (it == by_id.end())
@@ -67,6 +67,27 @@ std::map<std::string, CaseRecord> reusable_records(const fs::path& out, const st
                                    differences(record, *it->second), hint));
     if (value_in(record, "status") == "failed") continue; // tried again
     reusable.emplace(id, std::move(record));
+  }
+  // A case that was running when the study was stopped continues from its checkpoint: only if the
+  // checkpoint is of this very case.
+  for (const auto& c : cases) {
+    const fs::path folder = out / "cases" / c.id;
+    if (reusable.count(c.id) || !fs::exists(folder / "checkpoint.bin", ec) || !fs::exists(folder / "case.ini", ec))
+      continue;
+    const std::string before = read_file(folder / "case.ini");
+    if (before == c.text) continue;
+    CaseRecord stored;
+    try {
+      for (const auto& [key, value] : case_fields(parse_case(before, {}, (folder / "case.ini").string()))) {
+        std::string column;
+        for (const char ch : key) column += ch == '.' ? '_' : static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+        stored.emplace_back(column, value);
+      }
+    } catch (const InputError&) {
+      // Unreadable: say only that it differs.
+    }
+    throw InputError(fmt::format("{} holds an interrupted run of case {} with other inputs ({}): {}", out.string(), c.id,
+                                 differences(stored, c), hint));
   }
   return reusable;
 }
@@ -93,6 +114,21 @@ std::string study_ini(const StudySpec& spec, const std::vector<StudyCase>& cases
       base = to_ini(c.resolved);
       break;
     }
+  // The keys the study sets for each case are commented out: a study file may not set them.
+  std::string out;
+  std::string section;
+  std::size_t start = 0;
+  while (start < base.size()) {
+    const auto end = base.find('\n', start);
+    std::string line = base.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    start = end == std::string::npos ? base.size() : end + 1;
+    if (line.starts_with("[")) section = line;
+    const auto name = line.substr(0, line.find_first_of(" ="));
+    if (section == "[engine]" && (name == "type" || name == "tc" || name == "beta0" || name == "tc_share_limit"))
+      line = "# (set by the study) " + line;
+    out += line + "\n";
+  }
+  base = std::move(out);
   return fmt::format("# bagnold study, resolved: run it again with bagnold study regime-map <this file>.\n"
                      "# Values of swept keys in the case sections below are replaced by [sweep].\n"
                      "{}\n{}",
@@ -125,6 +161,7 @@ CaseRecord run_one(const StudyCase& c, const fs::path& folder, const StudyOption
   RunOptions run;
   run.out = folder;
   run.warn = [&](const std::string& w) {
+    const std::lock_guard lock(shared.mutex); // log sinks need not be thread-safe
     if (options.log) options.log(fmt::format("{}: warning: {}", c.id, w));
   };
   run.progress = [&](const RunProgress& p) {
@@ -204,6 +241,13 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
     std::vector<const StudyCase*> mine;
     for (std::size_t i = net.rank; i < pending.size(); i += net.size) mine.push_back(pending[i]);
     pending = std::move(mine);
+  }
+  // Tables and figures of an earlier, smaller run of this folder would no longer describe cases.csv.
+  if (root && pending_everywhere > 0) {
+    std::error_code ec;
+    fs::remove(options.out / "regime_map.csv", ec);
+    fs::remove(options.out / "boundary.csv", ec);
+    fs::remove_all(options.out / "figures", ec);
   }
   if (options.log && root && result.cases_reused > 0)
     options.log(fmt::format("{} of {} cases are already in {}; running the other {}", result.cases_reused,

@@ -106,12 +106,19 @@ void set_study_key(StudySettings& s, std::string_view name, std::string_view val
   throw InputError(fmt::format("unknown key {} = '{}': [study] has {}", field, value, study_key_names()));
 }
 
-// The keys a study decides itself: which engine runs a case and the hard cases' TC time.
+// The keys a study decides itself (which engine runs a case; the hard cases' TC time, beta0 and
+// TC limit), and the setting that controls each.
+std::string_view study_owned(std::string_view key) {
+  if (key == "engine.type") return "the study runs every point with both engines";
+  if (key == "engine.tc") return "study.hard_tc_fraction sets the hard cases' TC time";
+  if (key == "engine.beta0") return "study.hard_beta0 sets the hard cases' beta0";
+  if (key == "engine.tc_share_limit") return "study.tc_elastic_limit sets the hard limit's";
+  return {};
+}
+
 void check_sweepable(std::string_view key) {
-  if (key == "engine.type" || key == "engine.tc")
-    throw InputError(fmt::format("sweep.{} cannot be swept: the study runs every point with both engines and "
-                                 "sets the hard cases' engine.tc itself (see study.hard_tc_fraction)",
-                                 key));
+  if (const auto why = study_owned(key); !why.empty())
+    throw InputError(fmt::format("sweep.{} cannot be swept: {}", key, why));
   if (key.find('.') == std::string_view::npos || key.front() == '.')
     throw InputError(fmt::format("sweep key '{}' does not name a case key: expected section.key, e.g. state.nu",
                                  key));
@@ -172,9 +179,16 @@ std::vector<std::string> parse_sweep_values(std::string_view field, std::string_
     if (comma == std::string_view::npos) break;
     rest = rest.substr(comma + 1);
   }
-  std::map<std::string, int> seen;
-  for (const auto& v : values)
-    if (++seen[v] > 1) throw InputError(fmt::format("{} = '{}' lists {} twice", field, text, v));
+  // Twice the same value, also as two spellings of one number (0.3 and 0.30), would make two
+  // cases of one point.
+  std::map<std::string, std::string> seen;
+  for (const auto& v : values) {
+    double x = 0.0;
+    const auto [end, error] = std::from_chars(v.data(), v.data() + v.size(), x);
+    const std::string canonical = error == std::errc{} && end == v.data() + v.size() ? fmt::format("{}", x) : v;
+    if (const auto [it, fresh] = seen.emplace(canonical, v); !fresh)
+      throw InputError(fmt::format("{} = '{}' lists the same value twice ({} and {})", field, text, it->second, v));
+  }
   return values;
 }
 
@@ -228,6 +242,11 @@ StudySpec parse_study(std::string_view ini_text, const std::vector<std::string>&
     }
     // Everything else is the base case, kept line for line so that case-file messages keep their
     // line numbers meaningful.
+    if (const auto eq = line.find('='); eq != std::string_view::npos && !line.empty() && line.front() != '[') {
+      const std::string key = fmt::format("{}.{}", section, trim(line.substr(0, eq)));
+      if (const auto why = study_owned(key); !why.empty())
+        throw InputError(fmt::format("{}: {} is set by the study, not in its base case ({})", where(), key, why));
+    }
     spec.base_case.append(raw).push_back('\n');
   }
   for (const auto& o : overrides) {
@@ -248,8 +267,8 @@ StudySpec parse_study(std::string_view ini_text, const std::vector<std::string>&
       if (axis.key == key)
         throw InputError(fmt::format("--set {}: {} is swept by the study; change its values with --set sweep.{}=a,b,c",
                                      o, key, key));
-    if (key == "engine.type" || key == "engine.tc")
-      throw InputError(fmt::format("--set {}: the study sets {} itself for its soft and hard cases", o, key));
+    if (const auto why = study_owned(key); !why.empty())
+      throw InputError(fmt::format("--set {}: the study sets {} itself ({})", o, key, why));
   }
   validate(spec.settings.rules);
   return spec;

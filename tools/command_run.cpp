@@ -22,7 +22,9 @@ namespace po = boost::program_options;
 
 namespace {
 // SIGINT / SIGTERM ask the run to stop at its next sample, after writing a checkpoint.
-volatile std::sig_atomic_t stop_signal = 0;
+// Lock-free atomic: safe in a signal handler and read by the run's threads.
+std::atomic<int> stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free);
 extern "C" void request_stop(int signal) { stop_signal = signal; }
 } // namespace
 
@@ -64,7 +66,7 @@ int run(const Arguments& args) {
   if (!result.finished) {
     fmt::print(stderr, "\rbagnold run: stopped by signal {} after {} steps; the checkpoint is in {}: run the same "
                        "command again to continue\n",
-               static_cast<int>(stop_signal), result.steps, out.string());
+               stop_signal.load(), result.steps, out.string());
     return exit_failure;
   }
   if (result.summary.find_column("state") && result.summary.at(0, "state").text() == "collapsed")

@@ -1,6 +1,7 @@
 // bagnold study regime-map (the study runner, studies/) and bagnold bench (the throughput of either
 // engine).
 #include <algorithm>
+#include <atomic>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -27,7 +28,9 @@ namespace po = boost::program_options;
 
 namespace {
 // SIGINT / SIGTERM: the running cases write checkpoints and stop; the same command continues.
-volatile std::sig_atomic_t stop_signal = 0;
+// Lock-free atomic: safe in a signal handler and read by the run's threads.
+std::atomic<int> stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free);
 extern "C" void request_study_stop(int signal) { stop_signal = signal; }
 
 std::string read_text(const std::string& file) {
@@ -131,7 +134,7 @@ int study(const Arguments& args) {
   if (!r.finished) {
     fmt::print(stderr, "\r\033[Kbagnold study: stopped by signal {} with {} of {} cases done; run the same command "
                        "again to continue\n",
-               static_cast<int>(stop_signal), r.cases_reused + r.cases_run, r.cases_total);
+               stop_signal.load(), r.cases_reused + r.cases_run, r.cases_total);
     return exit_failure;
   }
   fmt::print(stderr, "\r\033[Kbagnold study: done: {} cases ({} run now, {} reused, {} failed)\n", r.cases_total,

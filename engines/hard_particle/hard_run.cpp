@@ -78,6 +78,9 @@ RunResult run(const Case& c, const RunOptions& opt) {
     snapshots = in.get_u64("run.snapshots");
     skip = in.get_u64("run.skip");
     collisions_before = in.get_u64("run.collisions_before");
+    if (!in.has("run.tc_elastic_before"))
+      in.fail("run.tc_elastic_before is missing: the checkpoint was written by an older bagnold; remove it to run "
+              "the case afresh");
     tc_elastic_before = in.get_u64("run.tc_elastic_before");
     warmed_up = in.get_u64("run.warmed_up") == 1;
     if (done_pieces > boundaries.size()) in.fail("run.pieces_done is beyond the run");
@@ -105,11 +108,19 @@ RunResult run(const Case& c, const RunOptions& opt) {
   }
   // The TC model is a regulariser: where it makes many collisions elastic, the result is the
   // regulariser's, not the material's. With engine.tc_share_limit the run ends as soon as that is
-  // clear (20 collisions per particle seen), instead of spending hours on a meaningless answer.
-  const auto tc_dominated = [&] {
+  // clear instead of spending hours on a meaningless answer: during the warm-up when the share is
+  // twice the limit, during the measurement (and at its end) when the measured share exceeds it,
+  // each after 20 collisions per particle (10 n collisions: a collision involves two).
+  const auto tc_dominated = [&](bool at_end) {
     if (!c.engine.tc_share_limit) return false;
+    const double limit = *c.engine.tc_share_limit;
     const auto& k = engine.counts();
-    return k.collisions >= 20 * n && static_cast<double>(k.tc_elastic) > *c.engine.tc_share_limit * static_cast<double>(k.collisions);
+    const auto share_above = [&](std::uint64_t collisions, std::uint64_t elastic, double bound) {
+      return (at_end || collisions >= 10 * n) && collisions > 0 &&
+             static_cast<double>(elastic) > bound * static_cast<double>(collisions);
+    };
+    if (!warmed_up) return share_above(k.collisions, k.tc_elastic, 2 * limit);
+    return share_above(k.collisions - collisions_before, k.tc_elastic - tc_elastic_before, limit);
   };
   bool dominated = false;
   while (done_pieces < boundaries.size() && engine.state() == RunState::running && !dominated) {
@@ -122,7 +133,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
       collisions_before = engine.counts().collisions;
       tc_elastic_before = engine.counts().tc_elastic;
     }
-    dominated = tc_dominated();
+    dominated = tc_dominated(done_pieces == boundaries.size());
     // Snapshots from the start of the measurement on, at the first piece boundary past each due
     // time (fixed boundaries: a continued run writes the same frames).
     if (folder && c.run.snapshot_interval > 0 && warmed_up &&
@@ -178,8 +189,8 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const std::uint64_t measured_collisions = engine.counts().collisions - collisions_before;
   const std::uint64_t measured_tc_elastic = engine.counts().tc_elastic - tc_elastic_before;
   b.add("tc_elastic_collisions", static_cast<unsigned long long>(measured_tc_elastic));
-  // Over the whole run when it ended early (no measurement), else over the measurement.
-  b.add("tc_elastic_share", dominated || measured_collisions == 0
+  // Over the measurement; over the whole run for one that ended before measuring.
+  b.add("tc_elastic_share", !warmed_up || measured_collisions == 0
                                 ? static_cast<double>(engine.counts().tc_elastic) /
                                       static_cast<double>(std::max<std::uint64_t>(engine.counts().collisions, 1))
                                 : static_cast<double>(measured_tc_elastic) / static_cast<double>(measured_collisions));

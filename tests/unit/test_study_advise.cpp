@@ -510,7 +510,7 @@ TEST_CASE("advise refuses a map computed for another material and names the fiel
   CHECK(contains(message_of([&] { (void)advise(map, q); }), "--set state.D=2"));
   q = matching_query(0.4, 3e3);
   q.clamp_attraction = true;
-  CHECK(contains(message_of([&] { (void)advise(map, q); }), "--set material.clamp_attraction=on"));
+  CHECK(contains(message_of([&] { (void)advise(map, q); }), "--set material.clamp_attraction=true"));
   q = matching_query(0.4, 3e3);
   q.tangential_damping = 1.0;
   CHECK(contains(message_of([&] { (void)advise(map, q); }), "material.tangential_damping"));

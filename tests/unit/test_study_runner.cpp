@@ -276,3 +276,32 @@ TEST_CASE("bad study commands exit 2 with a message", "[study]") {
   CHECK_THAT(log, Contains("nu"));
   CHECK_FALSE(fs::exists(dir / "x" / "cases.csv"));
 }
+
+TEST_CASE("an interrupted case whose checkpoint belongs to other inputs is refused up front", "[study]") {
+  test::ScratchDir dir("study");
+  const auto out = dir / "map";
+  run_study(parse_study(tiny_study), options_for(out));
+  // As if the study had been killed while this case ran: no row yet, a checkpoint in its folder.
+  fs::remove(out / "cases.csv");
+  write_file_atomically(out / "cases" / "soft-nu0.3-kstar1e3" / "checkpoint.bin", "a checkpoint");
+  CHECK_THROWS_WITH(run_study(parse_study(tiny_study, {"material.e=0.7"}), options_for(out)),
+                    Contains("interrupted run of case soft-nu0.3-kstar1e3") &&
+                        Contains("material.e was '0.8', now '0.7'"));
+}
+
+TEST_CASE("extending a finished study drops its old map until the new cases are done", "[study]") {
+  test::ScratchDir dir("study");
+  const auto out = dir / "map";
+  run_study(parse_study(tiny_study), options_for(out));
+  REQUIRE(fs::exists(out / "regime_map.csv"));
+  auto stop_at_once = options_for(out);
+  stop_at_once.stop_requested = [] { return true; };
+  const auto r = run_study(parse_study(tiny_study, {"sweep.state.nu=0.3,0.35"}), stop_at_once);
+  CHECK_FALSE(r.finished);
+  CHECK(r.cases_reused == 3);
+  CHECK_FALSE(fs::exists(out / "regime_map.csv"));
+  CHECK_FALSE(fs::exists(out / "boundary.csv"));
+  const auto done = run_study(parse_study(tiny_study, {"sweep.state.nu=0.3,0.35"}), options_for(out));
+  CHECK(done.finished);
+  CHECK(read_csv(out / "regime_map.csv").row_count() == 4);
+}

@@ -53,6 +53,7 @@ TEST_CASE("sweep values: lists and even log and linear ranges with their ends", 
 TEST_CASE("bad sweep values are refused with the field and the reason", "[study]") {
   CHECK_THROWS_WITH(parse_sweep_values("sweep.state.nu", "0.3,,0.4"), Contains("sweep.state.nu") && Contains("empty"));
   CHECK_THROWS_WITH(parse_sweep_values("sweep.state.nu", "0.3, 0.3"), Contains("twice"));
+  CHECK_THROWS_WITH(parse_sweep_values("sweep.state.nu", "0.3, 0.30"), Contains("twice") && Contains("0.30"));
   CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "logspace(0, 1e6, 3)"), Contains("positive"));
   CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "logspace(1, 1e6, 2.5)"), Contains("integer"));
   CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "logspace(1, 1e6)"), Contains("three arguments"));
@@ -101,6 +102,11 @@ TEST_CASE("bad study settings name the key and what is allowed", "[study]") {
   CHECK_THROWS_WITH(parse_study(small_study, {"state.nu=0.5"}), Contains("swept") && Contains("sweep.state.nu"));
   CHECK_THROWS_WITH(parse_study(small_study, {"engine.type=hard"}), Contains("sets engine.type itself"));
   CHECK_THROWS_WITH(parse_study("[study]\nname = a\nname = b\n"), Contains("twice"));
+  // The hard cases' engine keys belong to the study: neither set, swept nor written in the base case.
+  CHECK_THROWS_WITH(parse_study(small_study, {"engine.beta0=0.5"}), Contains("study.hard_beta0"));
+  CHECK_THROWS_WITH(parse_study(small_study, {"engine.tc_share_limit=0.5"}), Contains("study.tc_elastic_limit"));
+  CHECK_THROWS_WITH(parse_study("[sweep]\nengine.beta0 = 0.3, 0.9\n"), Contains("cannot be swept"));
+  CHECK_THROWS_WITH(parse_study("[engine]\ntc = 1e-4\n"), Contains("line 2") && Contains("engine.tc is set by the study"));
 }
 
 TEST_CASE("the matched cases: a soft case per stiffness and one hard limit per series", "[study]") {
@@ -167,7 +173,7 @@ TEST_CASE("studies that cannot make a map are refused before anything runs", "[s
                     Contains("case soft-nu0.3-kstar1000") && Contains("material.e"));
   CHECK_THROWS_WITH(expand_study(parse_study(small_study, {"sweep.state.nu=0.9"})), Contains("nu"));
   CHECK_THROWS_WITH(expand_study(parse_study("[state]\nN = 64\nnu = 0.3\n[material]\ne = 0.9\n[flow]\nK = 100\n"
-                                             "[run]\nmeasure_strain = 1\n[sweep]\nmaterial.rho_p = 1, 1.0\n")),
+                                             "[run]\nmeasure_strain = 1\n[sweep]\nflow.shear_rate = 1, 2\nmaterial.rho_p = 1, 4\n")),
                     Contains("same k*"));
 }
 
