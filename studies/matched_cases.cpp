@@ -65,15 +65,17 @@ std::vector<std::string> overrides_of(const Choice& choice) {
   return out;
 }
 
-// Seconds on one core, roughly: soft cases cost particle-steps at ~8e6 per second; hard cases cost
+// Seconds on one core, roughly: soft cases cost particle-steps at 5e7 per second at nu = 0.35,
+// falling as exp(-10.2 (nu - 0.35)) with the contacts per particle (measured: 3.9e6 at 0.6); hard cases cost
 // collisions at ~4e5 per second, with the collision frequency of dense hard spheres (Enskog:
 // omega/gammadot ~ 10 nu g0 at T ~ (gammadot d)^2, Carnahan-Starling g0, steepened above nu = 0.5).
 double estimate_cost(const Case& c, double contact_time) {
   const auto schedule = run_schedule(c);
   const double n = static_cast<double>(c.state.N);
   const double run_time = (schedule.warmup + schedule.measure) * schedule.time_per_unit;
-  if (c.engine.type == EngineType::soft) return n * run_time / (c.engine.dt_fraction * contact_time) / 8e6;
   const double nu = c.state.nu.value_or(0.3);
+  if (c.engine.type == EngineType::soft)
+    return n * run_time / (c.engine.dt_fraction * contact_time) / (5e7 * std::exp(-10.2 * (nu - 0.35)));
   const double g0 = (1 - nu / 2) / std::pow(1 - nu, 3) * (nu > 0.5 ? std::pow(0.14 / std::max(0.645 - nu, 0.01), 1.5) : 1.0);
   return n * run_time * c.flow.shear_rate * 10 * nu * g0 / 4e5;
 }

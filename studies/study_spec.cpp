@@ -301,7 +301,7 @@ std::string settings_ini(const StudySpec& spec) {
 
 std::string default_study_text(bool quick) {
   // Sized for the 2-core machines the project is tested on (docs/regime-map.md has the timings):
-  // the full map in under 10 minutes, the quick one in under 2.
+  // the full map in under 10 minutes (2 min 22 s measured), the quick one in under 2 (20 s).
   struct Size {
     const char* title;
     const char* name;

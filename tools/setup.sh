@@ -7,6 +7,8 @@ BAGNOLD_BUILD_DIR=${BAGNOLD_BUILD_DIR:-$BAGNOLD_ROOT/build}
 BAGNOLD_PACKAGES=(g++ make cmake libeigen3-dev libboost-dev libboost-program-options-dev libfmt-dev catch2)
 # Optional: studies over MPI ranks (BAGNOLD_WITH_MPI=ON; CI turns it on).
 if [[ ${BAGNOLD_WITH_MPI:-OFF} == ON ]]; then BAGNOLD_PACKAGES+=(libopenmpi-dev openmpi-bin); fi
+# Optional: the regime-map figures (Debian's /usr/bin/python3 with matplotlib).
+if [[ ${BAGNOLD_WITH_FIGURES:-OFF} == ON ]]; then BAGNOLD_PACKAGES+=(python3-matplotlib); fi
 
 bagnold_missing_packages() {
   local p
