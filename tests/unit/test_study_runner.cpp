@@ -305,3 +305,42 @@ TEST_CASE("extending a finished study drops its old map until the new cases are 
   CHECK(done.finished);
   CHECK(read_csv(out / "regime_map.csv").row_count() == 4);
 }
+
+TEST_CASE("with the bridge each soft point gets the hard case at its own contact time", "[study]") {
+  test::ScratchDir dir("study");
+  const auto out = dir / "map";
+  const auto r = run_study(parse_study(tiny_study, {"study.hard_bridge=on"}), options_for(out));
+  CHECK(r.cases_total == 5);
+  const auto map = read_csv(out / "regime_map.csv");
+  REQUIRE(map.row_count() == 2);
+  const auto cases = read_csv(out / "cases.csv");
+  for (std::size_t i = 0; i < 2; ++i) {
+    CHECK(std::isfinite(map.at(i, "tau_bridge").number()));
+    // The bridge's deviation is the soft tau* over the bridge's tau*, minus one.
+    CHECK(map.at(i, "delta_tau_bridge").number() ==
+          Approx(map.at(i, "tau_bagnold").number() / map.at(i, "tau_bridge").number() - 1).epsilon(1e-12));
+  }
+  std::size_t bridges = 0;
+  for (std::size_t i = 0; i < cases.row_count(); ++i)
+    if (cases.at(i, "role").text() == "hard_bridge") {
+      ++bridges;
+      CHECK(cases.at(i, "engine_tc_share_limit").text().empty()); // the bridge is not limited
+    }
+  CHECK(bridges == 2);
+}
+
+TEST_CASE("a Hertz study: k* from Young's modulus and beta0 calibrated on the Hertz-Mindlin law", "[study]") {
+  test::ScratchDir dir("study");
+  const auto spec = parse_study(
+      "[state]\nN = 150\nseed = 2\n[material]\ne = 0.8\nmu = 0.3\nlaw = hertz\npoisson_ratio = 0.3\n"
+      "[run]\nwarmup_strain = 0.3\nmeasure_strain = 1\n[sweep]\nstate.nu = 0.3\nmaterial.youngs_modulus = 1e4, 1e6\n");
+  const auto r = run_study(spec, options_for(dir / "map"));
+  CHECK(r.finished);
+  CHECK(r.cases_failed == 0);
+  const auto cases = read_csv(dir / "map" / "cases.csv");
+  REQUIRE(cases.row_count() == 3);
+  // k* grows as E^(2/5) for the Hertz secant stiffness at an impact at gammadot d.
+  const double ratio = cases.at(1, "map_kstar").number() / cases.at(0, "map_kstar").number();
+  CHECK(ratio == Approx(std::pow(100.0, 0.8)).epsilon(0.02));
+  CHECK(cases.at(2, "engine_beta0").number() <= cases.at(2, "beta0_closed_form").number());
+}
