@@ -629,6 +629,16 @@ PackingSpec packing_spec(const Case& c) {
 void check_case_can_run(const Case& c) {
   validate_case(c);
   const Material material(material_input(c));
+  // Explicit stepping of the dashpot is unstable once one step's damping kick C dt / m_eff reaches 1:
+  // the run would not fail, it would blow up (energies of 1e25) and report nonsense as a result.
+  if (c.engine.type == EngineType::soft && material.has_stiffness() && !material.hertz_law()) {
+    const double dt = c.engine.dt_fraction * material.contact_time();
+    const double kick = material.normal_law().C * dt / material.reference_pair().reduced;
+    if (kick >= 1.0)
+      throw InputError(fmt::format("engine.dt_fraction = {} makes the dashpot unstable at material.e = {} (C dt / m_eff "
+                                   "= {:.3g} >= 1): use engine.dt_fraction below {:.3g}",
+                                   c.engine.dt_fraction, *c.material.e, kick, c.engine.dt_fraction / kick));
+  }
   if (c.state.D == 2) check_packing_spec<2>(packing_spec(c));
   else check_packing_spec<3>(packing_spec(c));
 }
