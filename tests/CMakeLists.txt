@@ -41,3 +41,9 @@ bagnold_unit_test(cli)
 target_compile_definitions(test_cli PRIVATE BAGNOLD_EXECUTABLE="$<TARGET_FILE:bagnold>"
                                             BAGNOLD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_cli bagnold)
+
+# The bad-input catalogue (tests/bad_inputs/) through the real executable.
+bagnold_unit_test(bad_inputs)
+target_compile_definitions(test_bad_inputs PRIVATE BAGNOLD_EXECUTABLE="$<TARGET_FILE:bagnold>"
+                                                   BAGNOLD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_bad_inputs bagnold)
