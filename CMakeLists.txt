@@ -32,3 +32,28 @@ if(BAGNOLD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# Installation: the libraries, their headers (under include/bagnold, as the source tree lays them
+# out), the bagnold command, the plotting script and a package config for find_package(bagnold).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set_target_properties(bagnold_common PROPERTIES EXPORT_NAME common)
+set_target_properties(bagnold_soft PROPERTIES EXPORT_NAME soft)
+set_target_properties(bagnold_hard PROPERTIES EXPORT_NAME hard)
+set_target_properties(bagnold_studies PROPERTIES EXPORT_NAME studies)
+install(TARGETS bagnold_common bagnold_soft bagnold_hard bagnold_studies bagnold_warnings
+        EXPORT bagnoldTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS bagnold RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(dir common engines studies)
+  install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bagnold/${dir} FILES_MATCHING PATTERN "*.hpp")
+endforeach()
+install(FILES tools/plot_regime_map.py DESTINATION ${CMAKE_INSTALL_DATADIR}/bagnold)
+set(bagnold_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/bagnold)
+install(EXPORT bagnoldTargets NAMESPACE bagnold:: DESTINATION ${bagnold_cmake_dir})
+configure_package_config_file(cmake/bagnoldConfig.cmake.in ${PROJECT_BINARY_DIR}/bagnoldConfig.cmake
+                              INSTALL_DESTINATION ${bagnold_cmake_dir})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/bagnoldConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/bagnoldConfig.cmake ${PROJECT_BINARY_DIR}/bagnoldConfigVersion.cmake
+        DESTINATION ${bagnold_cmake_dir})

@@ -21,7 +21,7 @@ add_library(bagnold_common
 add_library(bagnold::common ALIAS bagnold_common)
 target_include_directories(bagnold_common PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-  $<INSTALL_INTERFACE:include>)
+  $<INSTALL_INTERFACE:include/bagnold>)
 target_link_libraries(bagnold_common
   PUBLIC Eigen3::Eigen fmt::fmt Boost::headers Boost::program_options
   PRIVATE bagnold_warnings)

@@ -47,3 +47,10 @@ bagnold_unit_test(bad_inputs)
 target_compile_definitions(test_bad_inputs PRIVATE BAGNOLD_EXECUTABLE="$<TARGET_FILE:bagnold>"
                                                    BAGNOLD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_bad_inputs bagnold)
+
+# Install and consume: a project outside the tree finds the installed bagnold and runs a collision.
+add_test(NAME "install: a consumer project finds the installed bagnold and runs a collision"
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+set_tests_properties("install: a consumer project finds the installed bagnold and runs a collision"
+                     PROPERTIES LABELS install TIMEOUT 600)
