@@ -10,8 +10,7 @@
 //   invalidate(i)    i has no event;
 //   top()            the earliest entry {time, particle}; time = +inf when nothing is scheduled;
 //   pop_next()       top(), and invalidates it.
-// Implementations: HeapCalendar (boost::heap::d_ary_heap, arity 4, mutable handles: O(log N) per
-// operation; DESIGN 4 measured it the fastest Boost heap at N <= 1e5) and ReferenceCalendar (a linear
+// Implementations: HeapCalendar (indexed 4-ary heap, contiguous entries: O(log N) per operation) and ReferenceCalendar (a linear
 // scan, obviously right, for tests).
 #include <concepts>
 #include <cstddef>
@@ -19,8 +18,6 @@
 #include <limits>
 #include <vector>
 
-// boost::heap::d_ary_heap: mutable handles let an event move in O(log N) without lazy deletion.
-#include <boost/heap/d_ary_heap.hpp>
 
 namespace bagnold::hard {
 
@@ -48,44 +45,70 @@ concept EventCalendar = requires(C c, const C cc, std::size_t i, double t) {
   { cc.size() } -> std::convertible_to<std::size_t>;
 };
 
-// Binary-heap-like 4-ary heap. Every particle stays in the heap (an invalidated one at +inf), so a
-// handle is made once per particle and update() is the only operation of the inner loop.
+// Indexed 4-ary min-heap on (time, particle). Every particle stays in the heap (an invalidated one at
+// +inf), so update() is the only operation of the inner loop. Entries are stored by value in one
+// contiguous array (16 bytes each, four children on one cache line) with each particle's position
+// beside it; boost's mutable d_ary_heap reached its entries through handles, a pointer chase per
+// comparison that dominated at large N. The order is total, so every heap pops the same sequence.
 class HeapCalendar {
 public:
   void reset(std::size_t n) {
-    heap_.clear();
-    handles_.clear();
-    handles_.reserve(n);
-    for (std::size_t i = 0; i < n; ++i) handles_.push_back(heap_.push({never, static_cast<std::uint32_t>(i)}));
+    heap_.resize(n);
+    position_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      heap_[i] = {never, static_cast<std::uint32_t>(i)};
+      position_[i] = static_cast<std::uint32_t>(i);
+    }
   }
   void push(std::size_t i, double t) { update(i, t); }
   void update(std::size_t i, double t) {
-    const auto& h = handles_[i];
-    const double old = (*h).time;
-    const CalendarEntry moved{t, static_cast<std::uint32_t>(i)};
-    // d_ary_heap is a max-heap on its comparator; Later makes it a min-heap on time, so an earlier
-    // time is an 'increase'.
-    if (t < old) heap_.increase(h, moved);
-    else if (t > old) heap_.decrease(h, moved);
+    const std::uint32_t p = position_[i];
+    const double old = heap_[p].time;
+    if (t < old) sift_up(p, {t, static_cast<std::uint32_t>(i)});
+    else if (t > old) sift_down(p, {t, static_cast<std::uint32_t>(i)});
   }
   void invalidate(std::size_t i) { update(i, never); }
-  [[nodiscard]] CalendarEntry top() const { return heap_.top(); }
+  [[nodiscard]] CalendarEntry top() const { return heap_.empty() ? CalendarEntry{} : heap_[0]; }
   CalendarEntry pop_next() {
-    const CalendarEntry e = heap_.top();
+    const CalendarEntry e = top();
     if (e.time != never) invalidate(e.particle);
     return e;
   }
-  [[nodiscard]] std::size_t size() const { return handles_.size(); }
-  [[nodiscard]] double time_of(std::size_t i) const { return (*handles_[i]).time; }
+  [[nodiscard]] std::size_t size() const { return heap_.size(); }
+  [[nodiscard]] double time_of(std::size_t i) const { return heap_[position_[i]].time; }
 
 private:
-  struct Later {
-    bool operator()(const CalendarEntry& a, const CalendarEntry& b) const { return b < a; }
-  };
-  using Heap = boost::heap::d_ary_heap<CalendarEntry, boost::heap::arity<4>, boost::heap::mutable_<true>,
-                                       boost::heap::compare<Later>>;
-  Heap heap_;
-  std::vector<Heap::handle_type> handles_;
+  static constexpr std::uint32_t arity = 4;
+  void place(std::uint32_t p, const CalendarEntry& e) {
+    heap_[p] = e;
+    position_[e.particle] = p;
+  }
+  void sift_up(std::uint32_t p, const CalendarEntry e) {
+    while (p > 0) {
+      const std::uint32_t parent = (p - 1) / arity;
+      if (!(e < heap_[parent])) break;
+      place(p, heap_[parent]);
+      p = parent;
+    }
+    place(p, e);
+  }
+  void sift_down(std::uint32_t p, const CalendarEntry e) {
+    const auto n = static_cast<std::uint32_t>(heap_.size());
+    for (;;) {
+      const std::uint32_t first = arity * p + 1;
+      if (first >= n) break;
+      std::uint32_t best = first;
+      const std::uint32_t last = first + arity < n ? first + arity : n;
+      for (std::uint32_t c = first + 1; c < last; ++c)
+        if (heap_[c] < heap_[best]) best = c;
+      if (!(heap_[best] < e)) break;
+      place(p, heap_[best]);
+      p = best;
+    }
+    place(p, e);
+  }
+  std::vector<CalendarEntry> heap_;
+  std::vector<std::uint32_t> position_;
 };
 
 // Linear scan over all particles: the reference every calendar is tested against.

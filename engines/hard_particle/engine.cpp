@@ -186,7 +186,7 @@ template <int D>
 void HardEngine<D>::build_lists() {
   const std::size_t n = body_.size();
   centre_.resize(n);
-  neighbours_.assign(n, {});
+  neighbours_.reset(n);
   mark_.assign(n, 0);
   for (std::uint32_t i = 0; i < n; ++i) centre_[i] = body_[i].x;
   Vec<D> r;
@@ -197,8 +197,8 @@ void HardEngine<D>::build_lists() {
         const double reach = body_[i].radius + body_[j].radius + 2.0 * shell_;
         image_.separation(centre_[i], centre_[j], r);
         if (r.squaredNorm() < reach * reach) {
-          neighbours_[i].push_back(j);
-          neighbours_[j].push_back(i);
+          neighbours_.push(i, j);
+          neighbours_.push(j, i);
         }
       });
 }
@@ -218,42 +218,38 @@ void HardEngine<D>::exit_shell(std::uint32_t i) {
   box_.wrap(b.x, b.v); // no shear in list mode: a periodic shift only
   centre_[i] = b.x;
   ++epoch_;
-  for (std::uint32_t j : neighbours_[i]) {
-    mark_[j] = epoch_; // listed before: its pair prediction with i is already known
-    auto& list = neighbours_[j];
-    const auto it = std::find(list.begin(), list.end(), i);
-    assert(it != list.end() && "neighbour lists are symmetric");
-    *it = list.back();
-    list.pop_back();
+  for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) {
+    mark_[*it] = epoch_; // listed before: its pair prediction with i is already known
+    neighbours_.remove(*it, i);
   }
-  std::vector<std::uint32_t>& mine = neighbours_[i];
-  mine.clear();
+  neighbours_.clear(i);
   const std::uint32_t cell = cell_of(b.x);
   if (cell != cell_[i]) {
     lattice_.remove(i, cell_[i]);
     lattice_.insert(i, cell);
     cell_[i] = cell;
   }
-  // The centres of the stencil's particles, gathered and filtered in a straight loop (every candidate
-  // is written, the write position advances only for the ones within reach).
+  // The centres of the stencil's particles, gathered and filtered in place in a straight loop (every
+  // candidate is written, the write position advances only for the ones within reach).
   const auto& cells = lattice_.stencil(cell);
   const std::size_t room = cells.size() * lattice_.capacity();
   if (candidates_.size() < room) candidates_.resize(room);
   const std::size_t m = lattice_.gather(cells, candidates_.data());
-  mine.resize(m);
   std::size_t kept = 0;
   Vec<D> r;
+  const Vec<D> ci = centre_[i];
   for (std::size_t k = 0; k < m; ++k) {
     const std::uint32_t j = candidates_[k];
     const double reach = b.radius + body_[j].radius + 2.0 * shell_;
-    image_.separation(centre_[i], centre_[j], r);
-    mine[kept] = j;
+    image_.separation(ci, centre_[j], r);
+    candidates_[kept] = j;
     kept += (r.squaredNorm() < reach * reach && j != i) ? 1 : 0;
   }
-  mine.resize(kept);
   fresh_.clear();
-  for (std::uint32_t j : mine) {
-    neighbours_[j].push_back(i);
+  for (std::size_t k = 0; k < kept; ++k) {
+    const std::uint32_t j = candidates_[k];
+    neighbours_.push(i, j);
+    neighbours_.push(j, i);
     if (mark_[j] != epoch_) fresh_.push_back(j);
   }
   ++counts_.list_rebuilds;
@@ -261,7 +257,7 @@ void HardEngine<D>::exit_shell(std::uint32_t i) {
   // Only new neighbours need a prediction, unless i's own prediction has gone stale.
   if (stale(i)) {
     collision_[i] = {};
-    search_candidates(i, mine.data(), mine.size());
+    search_candidates(i, neighbours_.data(i), neighbours_.size(i));
   } else {
     search_candidates(i, fresh_.data(), fresh_.size());
   }
@@ -280,7 +276,7 @@ template <int D>
 void HardEngine<D>::predict(std::uint32_t i) {
   collision_[i] = {};
   if (lists_) {
-    search_candidates(i, neighbours_[i].data(), neighbours_[i].size());
+    search_candidates(i, neighbours_.data(i), neighbours_.size(i));
     predict_shell_exit(i);
   } else {
     search_cells(i, lattice_.stencil(cell_[i]));
@@ -518,11 +514,14 @@ double HardEngine<D>::memory_bytes() const {
   // calendar's heap node and handle (estimated: entry + index + handle pointer), and the output copy.
   const double per_particle = sizeof(Body) + 3 * sizeof(double) + sizeof(Angular<D>) + 2 * sizeof(std::uint32_t) +
                               sizeof(CollisionPrediction) + sizeof(CrossingPrediction) +
-                              (sizeof(CalendarEntry) + 2 * sizeof(void*)) +
+                              (sizeof(CalendarEntry) + sizeof(std::uint32_t)) +
                               (2 * sizeof(Vec<D>) + sizeof(Angular<D>) + 3 * sizeof(double));
   const double cells = static_cast<double>(lattice_.cell_count()) *
                        (sizeof(std::uint32_t) * (1.0 + lattice_.capacity()) + 30 * sizeof(std::uint32_t) + 24);
-  return n * per_particle + cells;
+  const double lists = lists_ ? static_cast<double>(neighbours_.bytes() + centre_.size() * sizeof(Vec<D>) +
+                                                    mark_.size() * sizeof(std::uint32_t))
+                             : 0.0;
+  return n * per_particle + cells + lists;
 }
 
 template <int D>

@@ -29,6 +29,7 @@
 #include "engines/hard_particle/cell_lattice.hpp"
 #include "engines/hard_particle/engine_config.hpp"
 #include "engines/hard_particle/minimum_image.hpp"
+#include "engines/hard_particle/neighbour_table.hpp"
 
 namespace bagnold {
 class CheckpointWriter;
@@ -164,7 +165,7 @@ private:
   std::vector<std::uint32_t> scratch_cells_;
   std::vector<std::uint32_t> candidates_;
   std::vector<Vec<D>> centre_;                       // shell centres (list mode)
-  std::vector<std::vector<std::uint32_t>> neighbours_; // symmetric lists (list mode)
+  NeighbourTable neighbours_;                        // symmetric lists (list mode)
   std::vector<std::uint32_t> mark_, fresh_;          // old-neighbour stamps, new neighbours of a rebuild
   std::uint32_t epoch_ = 0;
   static constexpr std::uint32_t none_ = CellLattice<D>::none;

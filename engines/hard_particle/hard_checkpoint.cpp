@@ -181,9 +181,9 @@ void HardEngine<D>::save(CheckpointWriter& out) const {
   std::vector<double> centre;
   std::vector<std::uint64_t> length, listed, mark(mark_.begin(), mark_.end());
   for (const Vec<D>& c : centre_) put_vec<D>(centre, c);
-  for (const auto& list : neighbours_) {
-    length.push_back(list.size());
-    listed.insert(listed.end(), list.begin(), list.end());
+  for (std::uint32_t i = 0; i < neighbours_.particles(); ++i) {
+    length.push_back(neighbours_.size(i));
+    listed.insert(listed.end(), neighbours_.begin(i), neighbours_.end(i));
   }
   out.put_f64("hard.lists.shell", shell_);
   out.put_f64s("hard.lists.centre", centre);
@@ -427,7 +427,9 @@ void HardEngine<D>::restore(const CheckpointReader& in) {
     shell_ = shell;
     centre_.resize(n);
     for (std::size_t i = 0; i < n; ++i) centre_[i] = vec_at<D>(centre, i);
-    neighbours_ = std::move(neighbours);
+    neighbours_.reset(n);
+    for (std::uint32_t i = 0; i < n; ++i)
+      for (std::uint32_t j : neighbours[i]) neighbours_.push(i, j);
     mark_.assign(mark.begin(), mark.end());
     epoch_ = static_cast<std::uint32_t>(epoch);
   }
