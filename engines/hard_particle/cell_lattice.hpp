@@ -20,6 +20,7 @@
 // without either particle entering a new cell, and that collision would be missed.
 #include <array>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "common/cell_grid.hpp"
@@ -62,11 +63,14 @@ public:
   // entries) and returns how many there are. Whole slot blocks are copied and the write position moves
   // by the occupancy, so no branch depends on the occupancy.
   std::size_t gather(const std::vector<std::uint32_t>& cells, std::uint32_t* out) const {
+    // Locals: stores through `out` could alias the members, which kept the copy from being unrolled.
+    const std::size_t cap = capacity_;
+    const std::uint32_t* slots = slots_.data();
+    const std::uint32_t* count = count_.data();
     std::size_t n = 0;
     for (std::uint32_t c : cells) {
-      const std::uint32_t* slots = &slots_[static_cast<std::size_t>(c) * capacity_];
-      for (std::uint32_t k = 0; k < capacity_; ++k) out[n + k] = slots[k];
-      n += count_[c];
+      std::memcpy(out + n, slots + c * cap, cap * sizeof(std::uint32_t));
+      n += count[c];
     }
     return n;
   }

@@ -66,8 +66,19 @@ HardEngine<D>::HardEngine(const ParticleSet<D>& particles, const Box<D>& box, co
     input_cell[i] = cell_of(x);
     order_[i] = i;
   }
-  std::stable_sort(order_.begin(), order_.end(),
-                   [&](std::uint32_t a, std::uint32_t b) { return input_cell[a] < input_cell[b]; });
+  // Cells in Morton (Z) order: a cell's neighbours along every axis, not only the fastest one, then lie
+  // a few hundred particles away at most for most cells (row-major order put the x neighbours a whole
+  // y-z plane away, out of the caches at large N).
+  std::vector<std::uint64_t> key(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::array<int, D> c = lattice_.coordinates(input_cell[i]);
+    std::uint64_t k = 0;
+    for (int bit = 0; bit < 21; ++bit)
+      for (int a = 0; a < D; ++a)
+        k |= ((static_cast<std::uint64_t>(c[a]) >> bit) & 1u) << (D * bit + a);
+    key[i] = k;
+  }
+  std::stable_sort(order_.begin(), order_.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
   body_.resize(n);
   mass_.resize(n);
   inertia_.resize(n);
