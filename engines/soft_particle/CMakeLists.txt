@@ -9,3 +9,7 @@ add_library(bagnold_soft
 )
 add_library(bagnold::soft ALIAS bagnold_soft)
 target_link_libraries(bagnold_soft PUBLIC bagnold::common PRIVATE bagnold_warnings)
+# The contact law's lanes vectorise only without errno from sqrt and with floating-point operations
+# that may be evaluated unconditionally (values are unchanged: IEEE results, no fast-math; errno and
+# the exception flags are never read).
+target_compile_options(bagnold_soft PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno -fno-trapping-math>)

@@ -16,6 +16,21 @@ double largest_contact_distance(const std::vector<double>& radius) {
   return 2.0 * a;
 }
 
+// out = g - w x n for lane l of structure-of-arrays w and g (component-wise as Eigen's cross).
+template <int D, std::size_t B>
+inline void cross_into(const double (&w)[D == 2 ? 1 : 3][B], std::size_t l, const double* n, const double (&g)[D][B],
+                       double* out) {
+  if constexpr (D == 2) {
+    // w x n = (-w n_y, w n_x)
+    out[0] = g[0][l] - -w[0][l] * n[1];
+    out[1] = g[1][l] - w[0][l] * n[0];
+  } else {
+    out[0] = g[0][l] - (w[1][l] * n[2] - w[2][l] * n[1]);
+    out[1] = g[1][l] - (w[2][l] * n[0] - w[0][l] * n[2]);
+    out[2] = g[2][l] - (w[0][l] * n[1] - w[1][l] * n[0]);
+  }
+}
+
 std::variant<LinearLaw, HertzLaw3> law_of(const Material& m) {
   if (m.hertz_law()) return HertzLaw3::from(m); // the Material admits Hertz for spheres only
   return LinearLaw::from(m);
@@ -218,31 +233,233 @@ void SoftEngine<D>::contact_loop(const Law& law) {
   const double image_velocity = box_.image_velocity();
   const double growth = list_.offset_growth(image_velocity, time_);
   const auto& pairs = list_.pairs();
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    const auto& pair = pairs[k];
-    const std::size_t i = pair.i, j = pair.j;
-    // Most listed pairs do not touch: test that in scalars first (cheap, and no temporaries that
-    // defeat store forwarding).
-    const double* xi = p.position[i].data();
-    const double* xj = p.position[j].data();
-    const double* shift = pair.base_shift.data();
-    double r_c[D];
-    r_c[0] = xi[0] - xj[0] - shift[0] - pair.image_y * growth;
-    double dist2 = r_c[0] * r_c[0];
-    for (int a = 1; a < D; ++a) {
-      r_c[a] = xi[a] - xj[a] - shift[a];
-      dist2 += r_c[a] * r_c[a];
+  // Pass 1: most listed pairs do not touch. A branch-free distance pass lists the pairs that touch
+  // now or touched at the last evaluation (whose contact may just have ended); only those go on to
+  // the force law. The branch on "touching" mispredicted often when it sat in the force loop.
+  const std::size_t listed = pairs.size();
+  candidates_.resize(listed + 1);
+  std::uint32_t* candidate = candidates_.data();
+  std::size_t candidates = 0;
+  {
+    const Vec<D>* position = p.position.data();
+    const NeighbourPair<D>* pair = pairs.data();
+    const std::uint8_t* flag = touching_flag_.data();
+    const double* radius = p.radius.data();
+    const bool mono = monodisperse_;
+    const double mono_reach = pair_reach_;
+    for (std::size_t k = 0; k < listed; ++k) {
+      const std::size_t i = pair[k].i, j = pair[k].j;
+      const double* xi = position[i].data();
+      const double* xj = position[j].data();
+      const double* shift = pair[k].base_shift.data();
+      double r0 = xi[0] - xj[0] - shift[0] - pair[k].image_y * growth;
+      double dist2 = r0 * r0;
+      for (int a = 1; a < D; ++a) {
+        const double ra = xi[a] - xj[a] - shift[a];
+        dist2 += ra * ra;
+      }
+      const double reach = mono ? mono_reach : radius[i] + radius[j];
+      candidate[candidates] = static_cast<std::uint32_t>(k);
+      candidates += static_cast<std::size_t>(!(dist2 >= reach * reach) | (flag[k] != 0));
     }
-    const double reach = monodisperse_ ? pair_reach_ : p.radius[i] + p.radius[j];
-    if (dist2 >= reach * reach && !touching_flag_[k]) continue;
-    Contact& c = contacts_[k];
-    const Vec<D> r = Eigen::Map<const Vec<D>>(r_c);
-    if (dist2 >= reach * reach) {
-      if (c.start >= 0.0) { // the contact ended during this step: interpolate the instant of release
-        const double dist = std::sqrt(dist2);
+  }
+  // Pass 2, in blocks of candidates, in list order (every sum is added in the same order as by one
+  // loop over the pairs, so the result does not depend on the blocking).
+  //   gather (per candidate): r, |r|, n, the spring rotated into the tangent plane (keeping its
+  //     length), the relative and spin velocities the law needs;
+  //   law (over the touching candidates of the block, in structure-of-arrays form with no branches,
+  //     so that the compiler vectorises it): normal and tangential forces, the Coulomb cap;
+  //   tally (per candidate, in order): contacts that ended or began, springs, virial, tallies;
+  //   scatter: forces and torques onto the particles.
+  // A contact's force is a long chain of dependent operations (sqrt and divisions for the normal, the
+  // spring's rotation and the Coulomb cap); the short loops let the chains of many contacts overlap.
+  constexpr int A = D == 2 ? 1 : 3; // components of an angular vector
+  constexpr std::size_t block = 64;
+  struct Lanes {
+    double nrm[D][block], g[D][block], g_half[D][block], spring[D][block];
+    double w[A][block], w_half[A][block];
+    double overlap[block], m_eff[block], r_eff[block];
+    // out
+    double f[D][block], tau[A][block];
+    double vn[block], fn[block], energy[block], spring_energy[block];
+    double normal_dissipation[block], tangential_dissipation[block];
+  };
+  struct Geometry {
+    Vec<D> r;
+    double dist;
+    double arm_i, arm_j;
+    bool touching;
+  };
+  struct Push {
+    std::uint32_t i, j;
+    Vec<D> f;
+    Angular<D> tau;
+    double arm_i, arm_j;
+  };
+  alignas(64) Lanes lanes;
+  Geometry geometry[block];
+  Push push[block];
+  const double enduring_time = settings_.enduring_contact_time;
+  const double tangential_damping = settings_.tangential_damping;
+  const double friction = friction_;
+  const bool clamp = clamp_;
+  double* virial = contact_virial_.data();
+  double* enduring_virial = enduring_virial_.data();
+  for (std::size_t q0 = 0; q0 < candidates; q0 += block) {
+    const std::size_t count = std::min(block, candidates - q0);
+    const std::uint32_t* ks_of = candidate + q0;
+    std::size_t lane = 0;
+    for (std::size_t q = 0; q < count; ++q) {
+      const std::size_t k = ks_of[q];
+      const auto& pair = pairs[k];
+      const std::size_t i = pair.i, j = pair.j;
+      const double* xi = p.position[i].data();
+      const double* xj = p.position[j].data();
+      const double* shift = pair.base_shift.data();
+      Geometry& geo = geometry[q];
+      double* r_c = geo.r.data();
+      r_c[0] = xi[0] - xj[0] - shift[0] - pair.image_y * growth;
+      double dist2 = r_c[0] * r_c[0];
+      for (int a = 1; a < D; ++a) {
+        r_c[a] = xi[a] - xj[a] - shift[a];
+        dist2 += r_c[a] * r_c[a];
+      }
+      const double dist = std::sqrt(dist2);
+      geo.dist = dist;
+      const double reach = monodisperse_ ? pair_reach_ : p.radius[i] + p.radius[j];
+      geo.touching = !(dist2 >= reach * reach);
+      if (!geo.touching) continue; // ended: handled in the tally loop
+      const Vec<D> nrm = geo.r * (1.0 / dist);
+      const double overlap = reach - dist;
+      // Tangential spring: rotate into the current tangent plane keeping its length.
+      const Contact& c = contacts_[k];
+      const double old_length2 = c.spring.squaredNorm();
+      Vec<D> spring = c.spring - c.spring.dot(nrm) * nrm;
+      const double in_plane2 = spring.squaredNorm();
+      if (in_plane2 > 0.0) spring *= std::sqrt(old_length2 / in_plane2);
+      // Predicted velocities at the end of the drift, with the acceleration extrapolated linearly
+      // from the last two steps (see the header).
+      const Vec<D> vi = p.velocity[i] + half * (2.0 * acceleration_[i] - previous_acceleration_[i]);
+      Vec<D> vj = p.velocity[j] + half * (2.0 * acceleration_[j] - previous_acceleration_[j]);
+      vj.x() += pair.image_y * image_velocity;
+      const Angular<D> wi =
+          p.spin[i] + half * (2.0 * angular_acceleration_[i] - previous_angular_acceleration_[i]);
+      const Angular<D> wj =
+          p.spin[j] + half * (2.0 * angular_acceleration_[j] - previous_angular_acceleration_[j]);
+      const Vec<D> g = vi - vj;
+      // Lever arms to the contact point in the middle of the overlap: with these the torques balance
+      // the moment of the tangential force pair exactly, so angular momentum is conserved.
+      const double arm_i = p.radius[i] - 0.5 * overlap, arm_j = p.radius[j] - 0.5 * overlap;
+      geo.arm_i = arm_i;
+      geo.arm_j = arm_j;
+      const Angular<D> w = arm_i * wi + arm_j * wj;
+      // The spring stretches by the contact point's actual displacement over the step, which the
+      // half-step velocities made (second order); the dashpots use the predicted velocities.
+      Vec<D> g_half = p.velocity[i] - p.velocity[j];
+      g_half.x() -= pair.image_y * image_velocity;
+      const Angular<D> w_half = arm_i * p.spin[i] + arm_j * p.spin[j];
+      for (int a = 0; a < D; ++a) {
+        lanes.nrm[a][lane] = nrm[a];
+        lanes.g[a][lane] = g[a];
+        lanes.g_half[a][lane] = g_half[a];
+        lanes.spring[a][lane] = spring[a];
+      }
+      if constexpr (D == 2) {
+        lanes.w[0][lane] = w;
+        lanes.w_half[0][lane] = w_half;
+      } else {
+        for (int a = 0; a < A; ++a) {
+          lanes.w[a][lane] = w[a];
+          lanes.w_half[a][lane] = w_half[a];
+        }
+      }
+      lanes.overlap[lane] = overlap;
+      // Equal particles share one reduced mass and radius: skip two divisions per contact.
+      lanes.m_eff[lane] = monodisperse_ ? pair_mass_ : p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+      lanes.r_eff[lane] = monodisperse_ ? pair_radius_ : p.radius[i] * p.radius[j] / reach;
+      ++lane;
+    }
+    const std::size_t touching_lanes = lane;
+    // The contact law, lane by lane (component-wise, the same operations in the same order as the
+    // vector expressions in the comments).
+    for (std::size_t l = 0; l < touching_lanes; ++l) {
+      double n[D], vc[D];
+      for (int a = 0; a < D; ++a) n[a] = lanes.nrm[a][l];
+      // vc = g - w x n
+      cross_into<D, block>(lanes.w, l, n, lanes.g, vc);
+      double vn = vc[0] * n[0];
+      for (int a = 1; a < D; ++a) vn += vc[a] * n[a];
+      const NormalResponse response = law.normal(lanes.overlap[l], lanes.m_eff[l], lanes.r_eff[l]);
+      const double fn_raw = response.force(-vn);
+      const double fn = clamp ? std::max(fn_raw, 0.0) : fn_raw;
+      double vt[D], spring[D], vch[D];
+      for (int a = 0; a < D; ++a) vt[a] = vc[a] - vn * n[a];
+      const double ks = response.tangential_stiffness;
+      double spring2 = 0.0;
+      for (int a = 0; a < D; ++a) spring[a] = lanes.spring[a][l];
+      spring2 = spring[0] * spring[0];
+      for (int a = 1; a < D; ++a) spring2 += spring[a] * spring[a];
+      const double spring_energy_before = 0.5 * ks * spring2;
+      // vc_half = g_half - w_half x n; spring += dt (vc_half - (vc_half . n) n)
+      cross_into<D, block>(lanes.w_half, l, n, lanes.g_half, vch);
+      double vch_n = vch[0] * n[0];
+      for (int a = 1; a < D; ++a) vch_n += vch[a] * n[a];
+      for (int a = 0; a < D; ++a) spring[a] = spring[a] + dt * (vch[a] - vch_n * n[a]);
+      const double cs = tangential_damping * response.damping;
+      double ft[D];
+      for (int a = 0; a < D; ++a) ft[a] = -ks * spring[a] - cs * vt[a];
+      const double cap = friction * std::abs(fn);
+      double ft_norm2 = ft[0] * ft[0];
+      for (int a = 1; a < D; ++a) ft_norm2 += ft[a] * ft[a];
+      // Sliding: the force sits on the Coulomb cap and the spring is reset to give exactly that.
+      const bool sliding = ft_norm2 > cap * cap;
+      const double scale = cap / std::sqrt(ft_norm2);
+      for (int a = 0; a < D; ++a) {
+        const double capped = ft[a] * scale;
+        const double divided = -(capped + cs * vt[a]) / ks; // computed always: no branch in the loop
+        const double reset = ks > 0.0 ? divided : 0.0;
+        ft[a] = sliding ? capped : ft[a];
+        spring[a] = sliding ? reset : spring[a];
+      }
+      double spring2_after = spring[0] * spring[0];
+      for (int a = 1; a < D; ++a) spring2_after += spring[a] * spring[a];
+      const double spring_energy = 0.5 * ks * spring2_after;
+      double ft_vt = ft[0] * vt[0];
+      for (int a = 1; a < D; ++a) ft_vt += ft[a] * vt[a];
+      for (int a = 0; a < D; ++a) {
+        lanes.spring[a][l] = spring[a];
+        lanes.f[a][l] = fn * n[a] + ft[a];
+      }
+      // tau = -n x ft
+      if constexpr (D == 2) {
+        lanes.tau[0][l] = -(n[0] * ft[1] - n[1] * ft[0]);
+      } else {
+        lanes.tau[0][l] = -(n[1] * ft[2] - n[2] * ft[1]);
+        lanes.tau[1][l] = -(n[2] * ft[0] - n[0] * ft[2]);
+        lanes.tau[2][l] = -(n[0] * ft[1] - n[1] * ft[0]);
+      }
+      lanes.vn[l] = vn;
+      lanes.fn[l] = fn;
+      lanes.energy[l] = response.energy;
+      lanes.spring_energy[l] = spring_energy;
+      lanes.normal_dissipation[l] = (fn - response.elastic) * (-vn) * dt;
+      lanes.tangential_dissipation[l] = -ft_vt * dt - (spring_energy - spring_energy_before);
+    }
+    std::size_t pushes = 0;
+    lane = 0;
+    for (std::size_t q = 0; q < count; ++q) {
+      const std::size_t k = ks_of[q];
+      const auto& pair = pairs[k];
+      const std::size_t i = pair.i, j = pair.j;
+      const Geometry& geo = geometry[q];
+      Contact& c = contacts_[k];
+      if (!geo.touching) {
+        // The contact ended during this step: interpolate the instant of release.
+        const double reach = monodisperse_ ? pair_reach_ : p.radius[i] + p.radius[j];
+        const double dist = geo.dist;
         Vec<D> g = p.velocity[i] - p.velocity[j];
         g.x() -= pair.image_y * box_.image_velocity();
-        const double separating = g.dot(r) / dist;
+        const double separating = g.dot(geo.r) / dist;
         const double end = time_ - (separating > 0.0 ? std::min(dt, (dist - reach) / separating) : half);
         const double duration = end - c.start;
         ++tallies_.ended_contacts;
@@ -252,95 +469,58 @@ void SoftEngine<D>::contact_loop(const Law& law) {
         tallies_.tangential_dissipation += c.spring_energy;
         c = Contact{};
         touching_flag_[k] = 0;
+        continue;
       }
-      continue;
-    }
-    const double dist = std::sqrt(dist2);
-    const Vec<D> nrm = r * (1.0 / dist);
-    const double overlap = reach - dist;
-    // Predicted velocities at the end of the drift, with the acceleration extrapolated linearly
-    // from the last two steps (see the header).
-    const Vec<D> vi = p.velocity[i] + half * (2.0 * acceleration_[i] - previous_acceleration_[i]);
-    Vec<D> vj = p.velocity[j] + half * (2.0 * acceleration_[j] - previous_acceleration_[j]);
-    vj.x() += pair.image_y * image_velocity;
-    const Angular<D> wi =
-        p.spin[i] + half * (2.0 * angular_acceleration_[i] - previous_angular_acceleration_[i]);
-    const Angular<D> wj =
-        p.spin[j] + half * (2.0 * angular_acceleration_[j] - previous_angular_acceleration_[j]);
-    const Vec<D> g = vi - vj;
-    // Lever arms to the contact point in the middle of the overlap: with these the torques balance
-    // the moment of the tangential force pair exactly, so angular momentum is conserved.
-    const double arm_i = p.radius[i] - 0.5 * overlap, arm_j = p.radius[j] - 0.5 * overlap;
-    const Vec<D> vc = g - cross(arm_i * wi + arm_j * wj, nrm);
-    const double vn = vc.dot(nrm);
-    // Equal particles share one reduced mass and radius: skip two divisions per contact.
-    const double m_eff = monodisperse_ ? pair_mass_ : p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-    const double r_eff = monodisperse_ ? pair_radius_ : p.radius[i] * p.radius[j] / reach;
-    const NormalResponse response = law.normal(overlap, m_eff, r_eff);
-    const double fn_raw = response.force(-vn);
-    const double fn = clamp_ ? std::max(fn_raw, 0.0) : fn_raw;
-
-    if (c.start < 0.0) {
-      // First touch: back-extrapolate to the instant of zero overlap (accurate to O(dt^2)).
-      c.start = time_ - (vn < 0.0 ? std::min(dt, overlap / -vn) : half);
-      touching_flag_[k] = 1;
-      ++tallies_.new_contacts;
-    }
-    // Tangential spring: rotate into the current tangent plane keeping its length, then stretch.
-    const Vec<D> vt = vc - vn * nrm;
-    const double old_length2 = c.spring.squaredNorm();
-    Vec<D> spring = c.spring - c.spring.dot(nrm) * nrm;
-    const double in_plane2 = spring.squaredNorm();
-    if (in_plane2 > 0.0) spring *= std::sqrt(old_length2 / in_plane2);
-    const double ks = response.tangential_stiffness;
-    const double spring_energy_before = 0.5 * ks * spring.squaredNorm();
-    // The spring stretches by the contact point's actual displacement over the step, which the
-    // half-step velocities made (second order); the dashpots use the predicted velocities.
-    Vec<D> g_half = p.velocity[i] - p.velocity[j];
-    g_half.x() -= pair.image_y * image_velocity;
-    const Vec<D> vc_half = g_half - cross(arm_i * p.spin[i] + arm_j * p.spin[j], nrm);
-    spring += dt * (vc_half - vc_half.dot(nrm) * nrm);
-    const double cs = settings_.tangential_damping * response.damping;
-    Vec<D> ft = -ks * spring - cs * vt;
-    const double cap = friction_ * std::abs(fn);
-    const double ft_norm2 = ft.squaredNorm();
-    if (ft_norm2 > cap * cap) {
-      // Sliding: the force sits on the Coulomb cap and the spring is reset to give exactly that.
-      ft *= cap / std::sqrt(ft_norm2);
-      spring = ks > 0.0 ? Vec<D>(-(ft + cs * vt) / ks) : Vec<D>(Vec<D>::Zero());
-    }
-    c.spring = spring;
-    const double spring_energy = 0.5 * ks * spring.squaredNorm();
-    c.spring_energy = spring_energy;
-
-    const Vec<D> f = fn * nrm + ft;
-    force[i] += f;
-    force[j] -= f;
-    const Angular<D> tau = -cross(nrm, ft);
-    torque[i] += arm_i * tau;
-    torque[j] += arm_j * tau;
-
-    // Observables. The contact virial is summed over every evaluation: collisions are brief, and an
-    // instantaneous virial would be a poor, spiky estimate of the stress.
-    // Component by component: an Eigen temporary for r f^T stalls store forwarding here.
-    const bool enduring = time_ - c.start > settings_.enduring_contact_time;
-    double* virial = contact_virial_.data();
-    double* enduring_virial = enduring_virial_.data();
-    for (int b = 0; b < D; ++b)
+      const std::size_t l = lane++;
+      if (c.start < 0.0) {
+        // First touch: back-extrapolate to the instant of zero overlap (accurate to O(dt^2)).
+        const double vn = lanes.vn[l], overlap = lanes.overlap[l];
+        c.start = time_ - (vn < 0.0 ? std::min(dt, overlap / -vn) : half);
+        touching_flag_[k] = 1;
+        ++tallies_.new_contacts;
+      }
+      Vec<D> f;
       for (int a = 0; a < D; ++a) {
-        const double rf = r[a] * f[b]; // column-major: (a, b) at a + D b
-        virial[a + D * b] += rf;
-        if (enduring) enduring_virial[a + D * b] += rf;
+        c.spring[a] = lanes.spring[a][l];
+        f[a] = lanes.f[a][l];
       }
-    if (observe) {
-      ++contacts_per_particle_[i];
-      ++contacts_per_particle_[j];
+      c.spring_energy = lanes.spring_energy[l];
+      Push& out = push[pushes++];
+      out.i = static_cast<std::uint32_t>(i);
+      out.j = static_cast<std::uint32_t>(j);
+      out.f = f;
+      if constexpr (D == 2) out.tau = lanes.tau[0][l];
+      else
+        for (int a = 0; a < A; ++a) out.tau[a] = lanes.tau[a][l];
+      out.arm_i = geo.arm_i;
+      out.arm_j = geo.arm_j;
+
+      // Observables. The contact virial is summed over every evaluation: collisions are brief, and an
+      // instantaneous virial would be a poor, spiky estimate of the stress.
+      const bool enduring = time_ - c.start > enduring_time;
+      for (int b = 0; b < D; ++b)
+        for (int a = 0; a < D; ++a) {
+          const double rf = geo.r[a] * f[b]; // column-major: (a, b) at a + D b
+          virial[a + D * b] += rf;
+          if (enduring) enduring_virial[a + D * b] += rf;
+        }
+      if (observe) {
+        ++contacts_per_particle_[i];
+        ++contacts_per_particle_[j];
+      }
+      ++touching_;
+      normal_elastic_energy_ += lanes.energy[l];
+      tangential_elastic_energy_ += lanes.spring_energy[l];
+      tallies_.normal_dissipation += lanes.normal_dissipation[l];
+      tallies_.tangential_dissipation += lanes.tangential_dissipation[l];
     }
-    ++touching_;
-    normal_elastic_energy_ += response.energy;
-    tangential_elastic_energy_ += spring_energy;
-    tallies_.normal_dissipation += (fn - response.elastic) * (-vn) * dt;
-    tallies_.tangential_dissipation += -ft.dot(vt) * dt - (spring_energy - spring_energy_before);
+    for (std::size_t q = 0; q < pushes; ++q) {
+      const Push& in = push[q];
+      force[in.i] += in.f;
+      force[in.j] -= in.f;
+      torque[in.i] += in.arm_i * in.tau;
+      torque[in.j] += in.arm_j * in.tau;
+    }
   }
   for (std::size_t i = 0; i < n; ++i) {
     previous_acceleration_[i] = acceleration_[i];
