@@ -42,6 +42,11 @@ target_compile_definitions(test_cli PRIVATE BAGNOLD_EXECUTABLE="$<TARGET_FILE:ba
                                             BAGNOLD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_cli bagnold)
 
+# Kills and stop signals against the real executable.
+bagnold_unit_test(faults)
+target_compile_definitions(test_faults PRIVATE BAGNOLD_EXECUTABLE="$<TARGET_FILE:bagnold>")
+add_dependencies(test_faults bagnold)
+
 # The bad-input catalogue (tests/bad_inputs/) through the real executable.
 bagnold_unit_test(bad_inputs)
 target_compile_definitions(test_bad_inputs PRIVATE BAGNOLD_EXECUTABLE="$<TARGET_FILE:bagnold>"

@@ -16,13 +16,14 @@
 #include "common/io/atomic_file.hpp"
 #include "common/io/csv.hpp"
 #include "studies/study_runner.hpp"
+#include "tests/support/process.hpp"
 #include "tests/support/scratch_dir.hpp"
-
-extern char** environ;
 
 using namespace bagnold;
 using namespace bagnold::studies;
 using Catch::Matchers::Contains;
+using bagnold::test::spawn_bagnold;
+using bagnold::test::wait_for;
 namespace fs = std::filesystem;
 
 namespace {
@@ -71,30 +72,6 @@ std::string without_timing(const fs::path& table) {
     out.add_row(row);
   }
   return out.str();
-}
-
-// Starts `bagnold args...` with its output in `log`; returns the pid.
-pid_t spawn_bagnold(const std::vector<std::string>& args, const fs::path& log) {
-  std::vector<std::string> all{BAGNOLD_EXECUTABLE};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  REQUIRE(rc == 0);
-  return pid;
-}
-
-int wait_for(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
 }
 
 std::size_t rows_in(const fs::path& table) {

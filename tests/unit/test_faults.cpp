@@ -1,0 +1,121 @@
+// Faults a long run meets on a cluster: the job killed outright (SIGKILL) or asked to stop
+// (SIGINT, SIGTERM). A restarted run must finish with the results of an uninterrupted one, and no
+// file may ever be truncated or half-written.
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <string>
+#include <thread>
+
+#include "common/errors.hpp"
+#include "common/io/atomic_file.hpp"
+#include "common/io/csv.hpp"
+#include "tests/support/process.hpp"
+#include "tests/support/scratch_dir.hpp"
+
+using namespace bagnold;
+using bagnold::test::spawn_bagnold;
+using bagnold::test::wait_for;
+using Catch::Matchers::Contains;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Long enough (a few seconds) to be killed in the middle, checkpointing often.
+std::string sheared_case(const char* engine) {
+  return fmt::format("[state]\nN = 400\nnu = 0.4\nseed = 9\n[material]\ne = 0.8\nmu = 0.3\n[flow]\nkstar = 1e4\n"
+                     "[engine]\ntype = {}\n[run]\nwarmup_strain = 0.5\nmeasure_strain = {}\nsample_interval = 0.02\n"
+                     "checkpoint_interval = 0.1\n",
+                     engine, std::string(engine) == "soft" ? "3" : "30");
+}
+
+// summary.csv without the columns that time this machine.
+std::string summary_without_timing(const fs::path& file) {
+  const CsvTable t = read_csv(file);
+  std::string out;
+  for (std::size_t j = 0; j < t.column_count(); ++j) {
+    const auto& name = t.header()[j];
+    if (name == "wall_seconds" || name == "particle_steps_per_second" || name == "collisions_per_second") continue;
+    out += name + "=" + t.rows()[0][j].text() + "\n";
+  }
+  return out;
+}
+
+void wait_for_file(const fs::path& file) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  std::error_code ec;
+  while (!fs::exists(file, ec) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  REQUIRE(fs::exists(file, ec));
+}
+
+// Every file in the folder parses: CSV tables as tables, the case file as a case.
+void check_whole(const fs::path& folder) {
+  for (const auto& e : fs::directory_iterator(folder)) {
+    const auto name = e.path().filename().string();
+    INFO(name);
+    CHECK(name.find(".tmp") == std::string::npos); // no temporary of an atomic write left
+    if (e.path().extension() == ".csv") CHECK_NOTHROW(read_csv(e.path()));
+  }
+}
+
+} // namespace
+
+TEST_CASE("bagnold run killed with SIGKILL and restarted gives the uninterrupted results", "[faults][kill]") {
+  for (const char* engine : {"soft", "hard"}) {
+    DYNAMIC_SECTION(engine) {
+      test::ScratchDir dir("faults");
+      write_file_atomically(dir / "case.ini", sheared_case(engine));
+      const auto whole = dir / "whole";
+      REQUIRE(wait_for(spawn_bagnold({"run", (dir / "case.ini").string(), "--out", whole.string()}, dir / "w.log")) == 0);
+
+      const auto killed = dir / "killed";
+      const std::vector<std::string> args{"run", (dir / "case.ini").string(), "--out", killed.string()};
+      const pid_t pid = spawn_bagnold(args, dir / "k.log");
+      wait_for_file(killed / "checkpoint.bin");
+      std::this_thread::sleep_for(std::chrono::milliseconds(150)); // a few more checkpoints, mid-write perhaps
+      ::kill(pid, SIGKILL);
+      const int status = wait_for(pid);
+      if (status == 0) {
+        WARN("the run finished before it was killed");
+      } else {
+        CHECK(status == -SIGKILL);
+        CHECK_FALSE(fs::exists(killed / "summary.csv"));
+        check_whole(killed);
+      }
+      REQUIRE(wait_for(spawn_bagnold(args, dir / "r.log")) == 0);
+      CHECK(summary_without_timing(killed / "summary.csv") == summary_without_timing(whole / "summary.csv"));
+      CHECK(read_file(killed / "timeseries.csv") == read_file(whole / "timeseries.csv"));
+      CHECK_FALSE(fs::exists(killed / "checkpoint.bin")); // a finished run removes it
+      check_whole(killed);
+    }
+  }
+}
+
+TEST_CASE("SIGINT and SIGTERM stop bagnold run after writing a checkpoint", "[faults][kill]") {
+  for (const int signal : {SIGINT, SIGTERM}) {
+    DYNAMIC_SECTION("signal " << signal) {
+      test::ScratchDir dir("faults");
+      write_file_atomically(dir / "case.ini", sheared_case("soft"));
+      const auto out = dir / "out";
+      const std::vector<std::string> args{"run", (dir / "case.ini").string(), "--out", out.string()};
+      const pid_t pid = spawn_bagnold(args, dir / "s.log");
+      wait_for_file(out / "timeseries.csv");
+      ::kill(pid, signal);
+      const int status = wait_for(pid);
+      if (status == 0) {
+        WARN("the run finished before the signal arrived");
+        return;
+      }
+      CHECK(status == 1);
+      CHECK_THAT(read_file(dir / "s.log"), Contains("stopped by signal") && Contains("run the same command again"));
+      CHECK(fs::exists(out / "checkpoint.bin"));
+      CHECK_FALSE(fs::exists(out / "summary.csv"));
+      check_whole(out);
+      REQUIRE(wait_for(spawn_bagnold(args, dir / "c.log")) == 0);
+      CHECK(fs::exists(out / "summary.csv"));
+    }
+  }
+}
