@@ -31,6 +31,9 @@ HardBenchResult run_bench(const HardBenchSpec& spec) {
   HardBenchResult r;
   r.collisions = engine.counts().collisions - before.collisions;
   r.events = engine.counts().events() - before.events();
+  r.stale = engine.counts().stale - before.stale;
+  r.list_rebuilds = engine.counts().list_rebuilds - before.list_rebuilds;
+  r.cell_crossings = engine.counts().cell_crossings - before.cell_crossings;
   r.seconds = seconds;
   r.collisions_per_second = static_cast<double>(r.collisions) / seconds;
   r.events_per_second = static_cast<double>(r.events) / seconds;

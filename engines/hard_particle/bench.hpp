@@ -24,6 +24,7 @@ struct HardBenchSpec {
 struct HardBenchResult {
   std::uint64_t collisions = 0;
   std::uint64_t events = 0; // collisions, cell crossings, stale predictions, stencil shifts, samples
+  std::uint64_t stale = 0, list_rebuilds = 0, cell_crossings = 0; // of the events
   double seconds = 0.0;
   double collisions_per_second = 0.0;
   double events_per_second = 0.0;

@@ -522,7 +522,7 @@ template <int D>
 double HardEngine<D>::memory_bytes() const {
   const double n = static_cast<double>(body_.size());
   // Per particle: body, mass/inertia/last collision, spin, count and cell, two predictions, the
-  // calendar's heap node and handle (estimated: entry + index + handle pointer), and the output copy.
+  // calendar entry and its heap position, and the output copy; the neighbour lists are counted below.
   const double per_particle = sizeof(Body) + 3 * sizeof(double) + sizeof(Angular<D>) + 2 * sizeof(std::uint32_t) +
                               sizeof(CollisionPrediction) + sizeof(CrossingPrediction) +
                               (sizeof(CalendarEntry) + sizeof(std::uint32_t)) +
