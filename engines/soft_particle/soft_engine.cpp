@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
+#include <utility>
 
 #include "common/errors.hpp"
 #include "common/observables/temperature.hpp"
@@ -66,7 +68,7 @@ SoftEngine<D>::SoftEngine(ParticleSet<D> particles, Box<D> box, const Material& 
   }
   rebuild();
   observe_ = true;
-  compute_forces();
+  compute_forces(false);
   // The state starts at rest in time: no acceleration history to extrapolate from.
   previous_acceleration_ = acceleration_;
   previous_angular_acceleration_ = angular_acceleration_;
@@ -192,11 +194,7 @@ void SoftEngine<D>::step(bool observe) {
   ++steps_;
   box_.advance_offset(dt);
   if (list_.needs_rebuild(shear_rate, time_)) rebuild();
-  compute_forces();
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    p.velocity[i] += half * acceleration_[i];
-    p.spin[i] += half * angular_acceleration_[i];
-  }
+  compute_forces(true); // with the closing half kick
 }
 
 template <int D>
@@ -205,13 +203,13 @@ void SoftEngine<D>::advance_to(double t) {
 }
 
 template <int D>
-void SoftEngine<D>::compute_forces() {
-  std::visit([this](const auto& law) { contact_loop(law); }, law_);
+void SoftEngine<D>::compute_forces(bool kick) {
+  std::visit([this, kick](const auto& law) { contact_loop(law, kick); }, law_);
 }
 
 template <int D>
 template <class Law>
-void SoftEngine<D>::contact_loop(const Law& law) {
+void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   auto& p = particles_;
   const std::size_t n = p.size();
   const double dt = settings_.dt;
@@ -220,8 +218,9 @@ void SoftEngine<D>::contact_loop(const Law& law) {
   // previous accelerations, which are still in acceleration_ until then.
   auto& force = force_;
   auto& torque = torque_;
-  force.assign(n, Vec<D>::Zero());
-  torque.assign(n, angular_zero<D>());
+  // Zero between evaluations: the closing loop clears them as it reads them.
+  if (force.size() != n) force.assign(n, Vec<D>::Zero());
+  if (torque.size() != n) torque.assign(n, angular_zero<D>());
   const bool observe = observe_;
   if (observe) std::fill(contacts_per_particle_.begin(), contacts_per_particle_.end(), 0u);
   ++virial_evaluations_;
@@ -240,12 +239,11 @@ void SoftEngine<D>::contact_loop(const Law& law) {
   candidates_.resize(listed + 1);
   std::uint32_t* candidate = candidates_.data();
   std::size_t candidates = 0;
-  {
+  const auto screen = [&](auto mono) {
     const Vec<D>* position = p.position.data();
     const NeighbourPair<D>* pair = pairs.data();
     const std::uint8_t* flag = touching_flag_.data();
     const double* radius = p.radius.data();
-    const bool mono = monodisperse_;
     const double mono_reach = pair_reach_;
     for (std::size_t k = 0; k < listed; ++k) {
       const std::size_t i = pair[k].i, j = pair[k].j;
@@ -258,11 +256,15 @@ void SoftEngine<D>::contact_loop(const Law& law) {
         const double ra = xi[a] - xj[a] - shift[a];
         dist2 += ra * ra;
       }
-      const double reach = mono ? mono_reach : radius[i] + radius[j];
+      double reach;
+      if constexpr (decltype(mono)::value) reach = mono_reach;
+      else reach = radius[i] + radius[j];
       candidate[candidates] = static_cast<std::uint32_t>(k);
       candidates += static_cast<std::size_t>(!(dist2 >= reach * reach) | (flag[k] != 0));
     }
-  }
+  };
+  if (monodisperse_) screen(std::true_type{});
+  else screen(std::false_type{});
   // Pass 2, in blocks of candidates, in list order (every sum is added in the same order as by one
   // loop over the pairs, so the result does not depend on the blocking).
   //   gather (per candidate): r, |r|, n, the spring rotated into the tangent plane (keeping its
@@ -522,11 +524,19 @@ void SoftEngine<D>::contact_loop(const Law& law) {
       torque[in.j] += in.arm_j * in.tau;
     }
   }
+  // The accelerations become the previous ones (a swap, no copy), the new ones are written over the
+  // old previous ones, and (in a step) the closing half kick follows in the same pass.
+  std::swap(previous_acceleration_, acceleration_);
+  std::swap(previous_angular_acceleration_, angular_acceleration_);
   for (std::size_t i = 0; i < n; ++i) {
-    previous_acceleration_[i] = acceleration_[i];
-    previous_angular_acceleration_[i] = angular_acceleration_[i];
     acceleration_[i] = force[i] / p.mass[i];
     angular_acceleration_[i] = torque[i] / p.inertia[i];
+    force[i] = Vec<D>::Zero();
+    torque[i] = angular_zero<D>();
+    if (kick) {
+      p.velocity[i] += half * acceleration_[i];
+      p.spin[i] += half * angular_acceleration_[i];
+    }
   }
 }
 

@@ -112,9 +112,9 @@ private:
   void rebuild();
   void sort_particles();
   void sync_touching_flags();
-  void compute_forces();
+  void compute_forces(bool kick); // kick: finish the step's velocity Verlet with the half kick
   template <class Law>
-  void contact_loop(const Law& law);
+  void contact_loop(const Law& law, bool kick);
 
   ParticleSet<D> particles_;
   Box<D> box_;
