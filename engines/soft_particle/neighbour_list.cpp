@@ -22,7 +22,26 @@ void NeighbourList<D>::build(Box<D>& box, std::vector<Vec<D>>& positions, std::v
   grid.build(box, positions);
   pairs_.clear();
   const double range2 = range * range;
+  // Pairs well inside the box (|x_i - x_j| < 0.49 L in every direction) are their own minimum image:
+  // separation() would return x_i - x_j itself, with no shift. Those (most) skip its divisions and
+  // roundings; the list is the same, bit for bit.
+  Vec<D> inside;
+  for (int a = 0; a < D; ++a) inside[a] = 0.49 * box.length(a);
   grid.for_each_pair([&](std::size_t i, std::size_t j) {
+    const double* xi = positions[i].data();
+    const double* xj = positions[j].data();
+    bool direct = true;
+    double r2 = 0.0;
+    for (int a = 0; a < D; ++a) {
+      const double ra = xi[a] - xj[a];
+      direct = direct && std::abs(ra) < inside[a];
+      r2 += ra * ra;
+    }
+    if (direct) {
+      if (r2 >= range2) return;
+      pairs_.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), 0, Vec<D>::Zero()});
+      return;
+    }
     const auto sep = box.separation(positions[i], positions[j]);
     if (sep.r.squaredNorm() >= range2) return;
     // r = x_i - x_j - base_shift: the shift is what separation() subtracted beyond x_i - x_j.
