@@ -236,16 +236,18 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   // now or touched at the last evaluation (whose contact may just have ended); only those go on to
   // the force law. The branch on "touching" mispredicted often when it sat in the force loop.
   const std::size_t listed = pairs.size();
-  candidates_.resize(listed + 1);
-  std::uint32_t* candidate = candidates_.data();
+  // Screened a chunk of pairs at a time: the candidate list stays small and the positions the
+  // screen read are still in cache when the forces need them.
+  constexpr std::size_t chunk = 2048;
+  std::uint32_t candidate[chunk];
   std::size_t candidates = 0;
-  const auto screen = [&](auto mono) {
+  const auto screen = [&](auto mono, std::size_t begin, std::size_t end) {
     const Vec<D>* position = p.position.data();
     const NeighbourPair<D>* pair = pairs.data();
     const std::uint8_t* flag = touching_flag_.data();
     const double* radius = p.radius.data();
     const double mono_reach = pair_reach_;
-    for (std::size_t k = 0; k < listed; ++k) {
+    for (std::size_t k = begin; k < end; ++k) {
       const std::size_t i = pair[k].i, j = pair[k].j;
       const double* xi = position[i].data();
       const double* xj = position[j].data();
@@ -263,8 +265,6 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
       candidates += static_cast<std::size_t>(!(dist2 >= reach * reach) | (flag[k] != 0));
     }
   };
-  if (monodisperse_) screen(std::true_type{});
-  else screen(std::false_type{});
   // Pass 2, in blocks of candidates, in list order (every sum is added in the same order as by one
   // loop over the pairs, so the result does not depend on the blocking).
   //   gather (per candidate): r, |r|, n, the spring rotated into the tangent plane (keeping its
@@ -307,221 +307,227 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   const bool clamp = clamp_;
   double* virial = contact_virial_.data();
   double* enduring_virial = enduring_virial_.data();
-  for (std::size_t q0 = 0; q0 < candidates; q0 += block) {
-    const std::size_t count = std::min(block, candidates - q0);
-    const std::uint32_t* ks_of = candidate + q0;
-    std::size_t lane = 0;
-    for (std::size_t q = 0; q < count; ++q) {
-      const std::size_t k = ks_of[q];
-      const auto& pair = pairs[k];
-      const std::size_t i = pair.i, j = pair.j;
-      const double* xi = p.position[i].data();
-      const double* xj = p.position[j].data();
-      const double* shift = pair.base_shift.data();
-      Geometry& geo = geometry[q];
-      double* r_c = geo.r.data();
-      r_c[0] = xi[0] - xj[0] - shift[0] - pair.image_y * growth;
-      double dist2 = r_c[0] * r_c[0];
-      for (int a = 1; a < D; ++a) {
-        r_c[a] = xi[a] - xj[a] - shift[a];
-        dist2 += r_c[a] * r_c[a];
-      }
-      const double dist = std::sqrt(dist2);
-      geo.dist = dist;
-      const double reach = monodisperse_ ? pair_reach_ : p.radius[i] + p.radius[j];
-      geo.touching = !(dist2 >= reach * reach);
-      if (!geo.touching) continue; // ended: handled in the tally loop
-      const Vec<D> nrm = geo.r * (1.0 / dist);
-      const double overlap = reach - dist;
-      // Tangential spring: rotate into the current tangent plane keeping its length.
-      const Contact& c = contacts_[k];
-      const double old_length2 = c.spring.squaredNorm();
-      Vec<D> spring = c.spring - c.spring.dot(nrm) * nrm;
-      const double in_plane2 = spring.squaredNorm();
-      if (in_plane2 > 0.0) spring *= std::sqrt(old_length2 / in_plane2);
-      // Predicted velocities at the end of the drift, with the acceleration extrapolated linearly
-      // from the last two steps (see the header).
-      const Vec<D> vi = p.velocity[i] + half * (2.0 * acceleration_[i] - previous_acceleration_[i]);
-      Vec<D> vj = p.velocity[j] + half * (2.0 * acceleration_[j] - previous_acceleration_[j]);
-      vj.x() += pair.image_y * image_velocity;
-      const Angular<D> wi =
-          p.spin[i] + half * (2.0 * angular_acceleration_[i] - previous_angular_acceleration_[i]);
-      const Angular<D> wj =
-          p.spin[j] + half * (2.0 * angular_acceleration_[j] - previous_angular_acceleration_[j]);
-      const Vec<D> g = vi - vj;
-      // Lever arms to the contact point in the middle of the overlap: with these the torques balance
-      // the moment of the tangential force pair exactly, so angular momentum is conserved.
-      const double arm_i = p.radius[i] - 0.5 * overlap, arm_j = p.radius[j] - 0.5 * overlap;
-      geo.arm_i = arm_i;
-      geo.arm_j = arm_j;
-      const Angular<D> w = arm_i * wi + arm_j * wj;
-      // The spring stretches by the contact point's actual displacement over the step, which the
-      // half-step velocities made (second order); the dashpots use the predicted velocities.
-      Vec<D> g_half = p.velocity[i] - p.velocity[j];
-      g_half.x() -= pair.image_y * image_velocity;
-      const Angular<D> w_half = arm_i * p.spin[i] + arm_j * p.spin[j];
-      for (int a = 0; a < D; ++a) {
-        lanes.nrm[a][lane] = nrm[a];
-        lanes.g[a][lane] = g[a];
-        lanes.g_half[a][lane] = g_half[a];
-        lanes.spring[a][lane] = spring[a];
-      }
-      if constexpr (D == 2) {
-        lanes.w[0][lane] = w;
-        lanes.w_half[0][lane] = w_half;
-      } else {
-        for (int a = 0; a < A; ++a) {
-          lanes.w[a][lane] = w[a];
-          lanes.w_half[a][lane] = w_half[a];
+  for (std::size_t k0 = 0; k0 < listed; k0 += chunk) {
+    const std::size_t k1 = std::min(listed, k0 + chunk);
+    candidates = 0;
+    if (monodisperse_) screen(std::true_type{}, k0, k1);
+    else screen(std::false_type{}, k0, k1);
+    for (std::size_t q0 = 0; q0 < candidates; q0 += block) {
+      const std::size_t count = std::min(block, candidates - q0);
+      const std::uint32_t* ks_of = candidate + q0;
+      std::size_t lane = 0;
+      for (std::size_t q = 0; q < count; ++q) {
+        const std::size_t k = ks_of[q];
+        const auto& pair = pairs[k];
+        const std::size_t i = pair.i, j = pair.j;
+        const double* xi = p.position[i].data();
+        const double* xj = p.position[j].data();
+        const double* shift = pair.base_shift.data();
+        Geometry& geo = geometry[q];
+        double* r_c = geo.r.data();
+        r_c[0] = xi[0] - xj[0] - shift[0] - pair.image_y * growth;
+        double dist2 = r_c[0] * r_c[0];
+        for (int a = 1; a < D; ++a) {
+          r_c[a] = xi[a] - xj[a] - shift[a];
+          dist2 += r_c[a] * r_c[a];
         }
-      }
-      lanes.overlap[lane] = overlap;
-      // Equal particles share one reduced mass and radius: skip two divisions per contact.
-      lanes.m_eff[lane] = monodisperse_ ? pair_mass_ : p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-      lanes.r_eff[lane] = monodisperse_ ? pair_radius_ : p.radius[i] * p.radius[j] / reach;
-      ++lane;
-    }
-    const std::size_t touching_lanes = lane;
-    // The contact law, lane by lane (component-wise, the same operations in the same order as the
-    // vector expressions in the comments).
-    for (std::size_t l = 0; l < touching_lanes; ++l) {
-      double n[D], vc[D];
-      for (int a = 0; a < D; ++a) n[a] = lanes.nrm[a][l];
-      // vc = g - w x n
-      cross_into<D, block>(lanes.w, l, n, lanes.g, vc);
-      double vn = vc[0] * n[0];
-      for (int a = 1; a < D; ++a) vn += vc[a] * n[a];
-      const NormalResponse response = law.normal(lanes.overlap[l], lanes.m_eff[l], lanes.r_eff[l]);
-      const double fn_raw = response.force(-vn);
-      const double fn = clamp ? std::max(fn_raw, 0.0) : fn_raw;
-      double vt[D], spring[D], vch[D];
-      for (int a = 0; a < D; ++a) vt[a] = vc[a] - vn * n[a];
-      const double ks = response.tangential_stiffness;
-      double spring2 = 0.0;
-      for (int a = 0; a < D; ++a) spring[a] = lanes.spring[a][l];
-      spring2 = spring[0] * spring[0];
-      for (int a = 1; a < D; ++a) spring2 += spring[a] * spring[a];
-      const double spring_energy_before = 0.5 * ks * spring2;
-      // vc_half = g_half - w_half x n; spring += dt (vc_half - (vc_half . n) n)
-      cross_into<D, block>(lanes.w_half, l, n, lanes.g_half, vch);
-      double vch_n = vch[0] * n[0];
-      for (int a = 1; a < D; ++a) vch_n += vch[a] * n[a];
-      for (int a = 0; a < D; ++a) spring[a] = spring[a] + dt * (vch[a] - vch_n * n[a]);
-      const double cs = tangential_damping * response.damping;
-      double ft[D];
-      for (int a = 0; a < D; ++a) ft[a] = -ks * spring[a] - cs * vt[a];
-      const double cap = friction * std::abs(fn);
-      double ft_norm2 = ft[0] * ft[0];
-      for (int a = 1; a < D; ++a) ft_norm2 += ft[a] * ft[a];
-      // Sliding: the force sits on the Coulomb cap and the spring is reset to give exactly that.
-      const bool sliding = ft_norm2 > cap * cap;
-      const double scale = cap / std::sqrt(ft_norm2);
-      for (int a = 0; a < D; ++a) {
-        const double capped = ft[a] * scale;
-        const double divided = -(capped + cs * vt[a]) / ks; // computed always: no branch in the loop
-        const double reset = ks > 0.0 ? divided : 0.0;
-        ft[a] = sliding ? capped : ft[a];
-        spring[a] = sliding ? reset : spring[a];
-      }
-      double spring2_after = spring[0] * spring[0];
-      for (int a = 1; a < D; ++a) spring2_after += spring[a] * spring[a];
-      const double spring_energy = 0.5 * ks * spring2_after;
-      double ft_vt = ft[0] * vt[0];
-      for (int a = 1; a < D; ++a) ft_vt += ft[a] * vt[a];
-      for (int a = 0; a < D; ++a) {
-        lanes.spring[a][l] = spring[a];
-        lanes.f[a][l] = fn * n[a] + ft[a];
-      }
-      // tau = -n x ft
-      if constexpr (D == 2) {
-        lanes.tau[0][l] = -(n[0] * ft[1] - n[1] * ft[0]);
-      } else {
-        lanes.tau[0][l] = -(n[1] * ft[2] - n[2] * ft[1]);
-        lanes.tau[1][l] = -(n[2] * ft[0] - n[0] * ft[2]);
-        lanes.tau[2][l] = -(n[0] * ft[1] - n[1] * ft[0]);
-      }
-      lanes.vn[l] = vn;
-      lanes.fn[l] = fn;
-      lanes.energy[l] = response.energy;
-      lanes.spring_energy[l] = spring_energy;
-      lanes.normal_dissipation[l] = (fn - response.elastic) * (-vn) * dt;
-      lanes.tangential_dissipation[l] = -ft_vt * dt - (spring_energy - spring_energy_before);
-    }
-    std::size_t pushes = 0;
-    lane = 0;
-    for (std::size_t q = 0; q < count; ++q) {
-      const std::size_t k = ks_of[q];
-      const auto& pair = pairs[k];
-      const std::size_t i = pair.i, j = pair.j;
-      const Geometry& geo = geometry[q];
-      Contact& c = contacts_[k];
-      if (!geo.touching) {
-        // The contact ended during this step: interpolate the instant of release.
+        const double dist = std::sqrt(dist2);
+        geo.dist = dist;
         const double reach = monodisperse_ ? pair_reach_ : p.radius[i] + p.radius[j];
-        const double dist = geo.dist;
-        Vec<D> g = p.velocity[i] - p.velocity[j];
-        g.x() -= pair.image_y * box_.image_velocity();
-        const double separating = g.dot(geo.r) / dist;
-        const double end = time_ - (separating > 0.0 ? std::min(dt, (dist - reach) / separating) : half);
-        const double duration = end - c.start;
-        ++tallies_.ended_contacts;
-        tallies_.duration_sum += duration;
-        tallies_.duration_sum2 += duration * duration;
-        // The energy left in the tangential spring is lost with the contact: friction dissipated it.
-        tallies_.tangential_dissipation += c.spring_energy;
-        c = Contact{};
-        touching_flag_[k] = 0;
-        continue;
-      }
-      const std::size_t l = lane++;
-      if (c.start < 0.0) {
-        // First touch: back-extrapolate to the instant of zero overlap (accurate to O(dt^2)).
-        const double vn = lanes.vn[l], overlap = lanes.overlap[l];
-        c.start = time_ - (vn < 0.0 ? std::min(dt, overlap / -vn) : half);
-        touching_flag_[k] = 1;
-        ++tallies_.new_contacts;
-      }
-      Vec<D> f;
-      for (int a = 0; a < D; ++a) {
-        c.spring[a] = lanes.spring[a][l];
-        f[a] = lanes.f[a][l];
-      }
-      c.spring_energy = lanes.spring_energy[l];
-      Push& out = push[pushes++];
-      out.i = static_cast<std::uint32_t>(i);
-      out.j = static_cast<std::uint32_t>(j);
-      out.f = f;
-      if constexpr (D == 2) out.tau = lanes.tau[0][l];
-      else
-        for (int a = 0; a < A; ++a) out.tau[a] = lanes.tau[a][l];
-      out.arm_i = geo.arm_i;
-      out.arm_j = geo.arm_j;
-
-      // Observables. The contact virial is summed over every evaluation: collisions are brief, and an
-      // instantaneous virial would be a poor, spiky estimate of the stress.
-      const bool enduring = time_ - c.start > enduring_time;
-      for (int b = 0; b < D; ++b)
+        geo.touching = !(dist2 >= reach * reach);
+        if (!geo.touching) continue; // ended: handled in the tally loop
+        const Vec<D> nrm = geo.r * (1.0 / dist);
+        const double overlap = reach - dist;
+        // Tangential spring: rotate into the current tangent plane keeping its length.
+        const Contact& c = contacts_[k];
+        const double old_length2 = c.spring.squaredNorm();
+        Vec<D> spring = c.spring - c.spring.dot(nrm) * nrm;
+        const double in_plane2 = spring.squaredNorm();
+        if (in_plane2 > 0.0) spring *= std::sqrt(old_length2 / in_plane2);
+        // Predicted velocities at the end of the drift, with the acceleration extrapolated linearly
+        // from the last two steps (see the header).
+        const Vec<D> vi = p.velocity[i] + half * (2.0 * acceleration_[i] - previous_acceleration_[i]);
+        Vec<D> vj = p.velocity[j] + half * (2.0 * acceleration_[j] - previous_acceleration_[j]);
+        vj.x() += pair.image_y * image_velocity;
+        const Angular<D> wi =
+            p.spin[i] + half * (2.0 * angular_acceleration_[i] - previous_angular_acceleration_[i]);
+        const Angular<D> wj =
+            p.spin[j] + half * (2.0 * angular_acceleration_[j] - previous_angular_acceleration_[j]);
+        const Vec<D> g = vi - vj;
+        // Lever arms to the contact point in the middle of the overlap: with these the torques balance
+        // the moment of the tangential force pair exactly, so angular momentum is conserved.
+        const double arm_i = p.radius[i] - 0.5 * overlap, arm_j = p.radius[j] - 0.5 * overlap;
+        geo.arm_i = arm_i;
+        geo.arm_j = arm_j;
+        const Angular<D> w = arm_i * wi + arm_j * wj;
+        // The spring stretches by the contact point's actual displacement over the step, which the
+        // half-step velocities made (second order); the dashpots use the predicted velocities.
+        Vec<D> g_half = p.velocity[i] - p.velocity[j];
+        g_half.x() -= pair.image_y * image_velocity;
+        const Angular<D> w_half = arm_i * p.spin[i] + arm_j * p.spin[j];
         for (int a = 0; a < D; ++a) {
-          const double rf = geo.r[a] * f[b]; // column-major: (a, b) at a + D b
-          virial[a + D * b] += rf;
-          if (enduring) enduring_virial[a + D * b] += rf;
+          lanes.nrm[a][lane] = nrm[a];
+          lanes.g[a][lane] = g[a];
+          lanes.g_half[a][lane] = g_half[a];
+          lanes.spring[a][lane] = spring[a];
         }
-      if (observe) {
-        ++contacts_per_particle_[i];
-        ++contacts_per_particle_[j];
+        if constexpr (D == 2) {
+          lanes.w[0][lane] = w;
+          lanes.w_half[0][lane] = w_half;
+        } else {
+          for (int a = 0; a < A; ++a) {
+            lanes.w[a][lane] = w[a];
+            lanes.w_half[a][lane] = w_half[a];
+          }
+        }
+        lanes.overlap[lane] = overlap;
+        // Equal particles share one reduced mass and radius: skip two divisions per contact.
+        lanes.m_eff[lane] = monodisperse_ ? pair_mass_ : p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+        lanes.r_eff[lane] = monodisperse_ ? pair_radius_ : p.radius[i] * p.radius[j] / reach;
+        ++lane;
       }
-      ++touching_;
-      normal_elastic_energy_ += lanes.energy[l];
-      tangential_elastic_energy_ += lanes.spring_energy[l];
-      tallies_.normal_dissipation += lanes.normal_dissipation[l];
-      tallies_.tangential_dissipation += lanes.tangential_dissipation[l];
-    }
-    for (std::size_t q = 0; q < pushes; ++q) {
-      const Push& in = push[q];
-      force[in.i] += in.f;
-      force[in.j] -= in.f;
-      torque[in.i] += in.arm_i * in.tau;
-      torque[in.j] += in.arm_j * in.tau;
+      const std::size_t touching_lanes = lane;
+      // The contact law, lane by lane (component-wise, the same operations in the same order as the
+      // vector expressions in the comments).
+      for (std::size_t l = 0; l < touching_lanes; ++l) {
+        double n[D], vc[D];
+        for (int a = 0; a < D; ++a) n[a] = lanes.nrm[a][l];
+        // vc = g - w x n
+        cross_into<D, block>(lanes.w, l, n, lanes.g, vc);
+        double vn = vc[0] * n[0];
+        for (int a = 1; a < D; ++a) vn += vc[a] * n[a];
+        const NormalResponse response = law.normal(lanes.overlap[l], lanes.m_eff[l], lanes.r_eff[l]);
+        const double fn_raw = response.force(-vn);
+        const double fn = clamp ? std::max(fn_raw, 0.0) : fn_raw;
+        double vt[D], spring[D], vch[D];
+        for (int a = 0; a < D; ++a) vt[a] = vc[a] - vn * n[a];
+        const double ks = response.tangential_stiffness;
+        double spring2 = 0.0;
+        for (int a = 0; a < D; ++a) spring[a] = lanes.spring[a][l];
+        spring2 = spring[0] * spring[0];
+        for (int a = 1; a < D; ++a) spring2 += spring[a] * spring[a];
+        const double spring_energy_before = 0.5 * ks * spring2;
+        // vc_half = g_half - w_half x n; spring += dt (vc_half - (vc_half . n) n)
+        cross_into<D, block>(lanes.w_half, l, n, lanes.g_half, vch);
+        double vch_n = vch[0] * n[0];
+        for (int a = 1; a < D; ++a) vch_n += vch[a] * n[a];
+        for (int a = 0; a < D; ++a) spring[a] = spring[a] + dt * (vch[a] - vch_n * n[a]);
+        const double cs = tangential_damping * response.damping;
+        double ft[D];
+        for (int a = 0; a < D; ++a) ft[a] = -ks * spring[a] - cs * vt[a];
+        const double cap = friction * std::abs(fn);
+        double ft_norm2 = ft[0] * ft[0];
+        for (int a = 1; a < D; ++a) ft_norm2 += ft[a] * ft[a];
+        // Sliding: the force sits on the Coulomb cap and the spring is reset to give exactly that.
+        const bool sliding = ft_norm2 > cap * cap;
+        const double scale = cap / std::sqrt(ft_norm2);
+        for (int a = 0; a < D; ++a) {
+          const double capped = ft[a] * scale;
+          const double divided = -(capped + cs * vt[a]) / ks; // computed always: no branch in the loop
+          const double reset = ks > 0.0 ? divided : 0.0;
+          ft[a] = sliding ? capped : ft[a];
+          spring[a] = sliding ? reset : spring[a];
+        }
+        double spring2_after = spring[0] * spring[0];
+        for (int a = 1; a < D; ++a) spring2_after += spring[a] * spring[a];
+        const double spring_energy = 0.5 * ks * spring2_after;
+        double ft_vt = ft[0] * vt[0];
+        for (int a = 1; a < D; ++a) ft_vt += ft[a] * vt[a];
+        for (int a = 0; a < D; ++a) {
+          lanes.spring[a][l] = spring[a];
+          lanes.f[a][l] = fn * n[a] + ft[a];
+        }
+        // tau = -n x ft
+        if constexpr (D == 2) {
+          lanes.tau[0][l] = -(n[0] * ft[1] - n[1] * ft[0]);
+        } else {
+          lanes.tau[0][l] = -(n[1] * ft[2] - n[2] * ft[1]);
+          lanes.tau[1][l] = -(n[2] * ft[0] - n[0] * ft[2]);
+          lanes.tau[2][l] = -(n[0] * ft[1] - n[1] * ft[0]);
+        }
+        lanes.vn[l] = vn;
+        lanes.fn[l] = fn;
+        lanes.energy[l] = response.energy;
+        lanes.spring_energy[l] = spring_energy;
+        lanes.normal_dissipation[l] = (fn - response.elastic) * (-vn) * dt;
+        lanes.tangential_dissipation[l] = -ft_vt * dt - (spring_energy - spring_energy_before);
+      }
+      std::size_t pushes = 0;
+      lane = 0;
+      for (std::size_t q = 0; q < count; ++q) {
+        const std::size_t k = ks_of[q];
+        const auto& pair = pairs[k];
+        const std::size_t i = pair.i, j = pair.j;
+        const Geometry& geo = geometry[q];
+        Contact& c = contacts_[k];
+        if (!geo.touching) {
+          // The contact ended during this step: interpolate the instant of release.
+          const double reach = monodisperse_ ? pair_reach_ : p.radius[i] + p.radius[j];
+          const double dist = geo.dist;
+          Vec<D> g = p.velocity[i] - p.velocity[j];
+          g.x() -= pair.image_y * box_.image_velocity();
+          const double separating = g.dot(geo.r) / dist;
+          const double end = time_ - (separating > 0.0 ? std::min(dt, (dist - reach) / separating) : half);
+          const double duration = end - c.start;
+          ++tallies_.ended_contacts;
+          tallies_.duration_sum += duration;
+          tallies_.duration_sum2 += duration * duration;
+          // The energy left in the tangential spring is lost with the contact: friction dissipated it.
+          tallies_.tangential_dissipation += c.spring_energy;
+          c = Contact{};
+          touching_flag_[k] = 0;
+          continue;
+        }
+        const std::size_t l = lane++;
+        if (c.start < 0.0) {
+          // First touch: back-extrapolate to the instant of zero overlap (accurate to O(dt^2)).
+          const double vn = lanes.vn[l], overlap = lanes.overlap[l];
+          c.start = time_ - (vn < 0.0 ? std::min(dt, overlap / -vn) : half);
+          touching_flag_[k] = 1;
+          ++tallies_.new_contacts;
+        }
+        Vec<D> f;
+        for (int a = 0; a < D; ++a) {
+          c.spring[a] = lanes.spring[a][l];
+          f[a] = lanes.f[a][l];
+        }
+        c.spring_energy = lanes.spring_energy[l];
+        Push& out = push[pushes++];
+        out.i = static_cast<std::uint32_t>(i);
+        out.j = static_cast<std::uint32_t>(j);
+        out.f = f;
+        if constexpr (D == 2) out.tau = lanes.tau[0][l];
+        else
+          for (int a = 0; a < A; ++a) out.tau[a] = lanes.tau[a][l];
+        out.arm_i = geo.arm_i;
+        out.arm_j = geo.arm_j;
+
+        // Observables. The contact virial is summed over every evaluation: collisions are brief, and an
+        // instantaneous virial would be a poor, spiky estimate of the stress.
+        const bool enduring = time_ - c.start > enduring_time;
+        for (int b = 0; b < D; ++b)
+          for (int a = 0; a < D; ++a) {
+            const double rf = geo.r[a] * f[b]; // column-major: (a, b) at a + D b
+            virial[a + D * b] += rf;
+            if (enduring) enduring_virial[a + D * b] += rf;
+          }
+        if (observe) {
+          ++contacts_per_particle_[i];
+          ++contacts_per_particle_[j];
+        }
+        ++touching_;
+        normal_elastic_energy_ += lanes.energy[l];
+        tangential_elastic_energy_ += lanes.spring_energy[l];
+        tallies_.normal_dissipation += lanes.normal_dissipation[l];
+        tallies_.tangential_dissipation += lanes.tangential_dissipation[l];
+      }
+      for (std::size_t q = 0; q < pushes; ++q) {
+        const Push& in = push[q];
+        force[in.i] += in.f;
+        force[in.j] -= in.f;
+        torque[in.i] += in.arm_i * in.tau;
+        torque[in.j] += in.arm_j * in.tau;
+      }
     }
   }
   // The accelerations become the previous ones (a swap, no copy), the new ones are written over the

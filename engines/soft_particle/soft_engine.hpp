@@ -125,7 +125,6 @@ private:
   NeighbourList<D> list_;
   std::vector<Contact> contacts_; // parallel to list_.pairs()
   std::vector<std::uint8_t> touching_flag_; // contacts_[k].start >= 0, compact for the force loop
-  std::vector<std::uint32_t> candidates_;   // scratch: pairs that touch or touched, from the distance pass
   std::vector<Vec<D>> acceleration_;
   std::vector<Vec<D>> force_; // scratch of the force loop, kept to avoid reallocating every step
   std::vector<Angular<D>> torque_;
