@@ -23,6 +23,26 @@ add_library(bagnold_warnings INTERFACE)
 target_compile_options(bagnold_warnings INTERFACE -Wall -Wextra -Wpedantic
                        $<$<BOOL:${BAGNOLD_WARNINGS_AS_ERRORS}>:-Werror>)
 
+# A checking build (CI runs the unit tests in one): AddressSanitizer, UndefinedBehaviorSanitizer
+# (every report fatal) and libstdc++'s assertions, for every target in the tree.
+option(BAGNOLD_SANITIZE "Build with AddressSanitizer, UBSan and -D_GLIBCXX_ASSERTIONS" OFF)
+if(BAGNOLD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+                      -D_GLIBCXX_ASSERTIONS)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Fuzzing (tests/fuzz, tools/fuzz.sh): libFuzzer needs clang; the library is instrumented for
+# coverage and checked by ASan and UBSan.
+option(BAGNOLD_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+if(BAGNOLD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "BAGNOLD_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(common)
 add_subdirectory(engines)
 add_subdirectory(studies)
@@ -31,6 +51,9 @@ add_subdirectory(tools)
 if(BAGNOLD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(BAGNOLD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Installation: the libraries, their headers (under include/bagnold, as the source tree lays them

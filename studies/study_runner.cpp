@@ -219,6 +219,7 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
   // Every rank has read the same table before rank 0 writes anything: they agree on what is left.
   if (net.barrier) net.barrier();
   ensure_directory(options.out / "cases");
+  if (root) remove_stale_temporaries(options.out); // cases.csv written by a killed study
   if (root) write_file_atomically(options.out / "study.ini", study_ini(spec, cases));
 
   StudyResult result;

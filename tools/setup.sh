@@ -9,6 +9,8 @@ BAGNOLD_PACKAGES=(g++ make cmake libeigen3-dev libboost-dev libboost-program-opt
 if [[ ${BAGNOLD_WITH_MPI:-OFF} == ON ]]; then BAGNOLD_PACKAGES+=(libopenmpi-dev openmpi-bin); fi
 # Optional: the regime-map figures (Debian's /usr/bin/python3 with matplotlib).
 if [[ ${BAGNOLD_WITH_FIGURES:-OFF} == ON ]]; then BAGNOLD_PACKAGES+=(python3-matplotlib); fi
+# Optional: clang for the libFuzzer targets (tools/fuzz.sh).
+if [[ ${BAGNOLD_WITH_CLANG:-OFF} == ON ]]; then BAGNOLD_PACKAGES+=(clang); fi
 
 bagnold_missing_packages() {
   local p

@@ -1,6 +1,7 @@
 #include "common/io/atomic_file.hpp"
 
 #include <atomic>
+#include <csignal>
 #include <cerrno>
 #include <cstring>
 #include <random>
@@ -83,6 +84,21 @@ std::filesystem::path temporary_name(const std::filesystem::path& path) {
   return folder_of(path) / name;
 }
 
+// The writer's pid in a temporary's name, or 0 if the name is not one of ours.
+long pid_in_temporary(const std::string& name) {
+  if (name.size() < 6 || name.front() != '.' || !name.ends_with(".tmp")) return 0;
+  const auto dash = name.rfind('-', name.size() - 5);
+  if (dash == std::string::npos) return 0;
+  const auto dash2 = name.rfind('-', dash - 1);
+  const auto dot = dash2 == std::string::npos ? std::string::npos : name.rfind('.', dash2);
+  if (dot == std::string::npos) return 0;
+  try {
+    return std::stol(name.substr(dot + 1, dash2 - dot - 1));
+  } catch (const std::exception&) {
+    return 0;
+  }
+}
+
 // Opens a fresh temporary next to `path` (O_EXCL: never reuses an existing file).
 int open_temporary(const std::filesystem::path& path, std::filesystem::path& tmp) {
   for (int attempt = 0; attempt < 16; ++attempt) {
@@ -150,6 +166,19 @@ void append_to_file(const std::filesystem::path& path, std::string_view bytes) {
   const char* step = "";
   if (const int err = write_sync_close(fd, bytes, step))
     fail_path("append to", path, fmt::format("{} failed: {}", step, os_reason(err)));
+}
+
+std::size_t remove_stale_temporaries(const std::filesystem::path& dir) {
+  std::size_t removed = 0;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const long pid = pid_in_temporary(e.path().filename().string());
+    if (pid <= 0) continue;
+    // kill(pid, 0) probes without signalling: ESRCH means no such process.
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    if (std::filesystem::remove(e.path(), ec)) ++removed;
+  }
+  return removed;
 }
 
 std::string read_file(const std::filesystem::path& path) {

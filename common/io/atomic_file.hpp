@@ -3,6 +3,7 @@
 // complete new content, even if the process is killed or the machine loses power mid-write:
 // bytes go to a temporary file in the same folder, are flushed to disk, and the temporary is
 // renamed over the target (rename within one file system is atomic on POSIX).
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -20,6 +21,11 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view b
 // Only for append-only logs such as trajectories, where losing the last frame is acceptable and
 // rewriting the whole file for every frame would be too expensive.
 void append_to_file(const std::filesystem::path& path, std::string_view bytes);
+
+// Removes the temporaries that killed writers left in `dir` (names ".<file>.<pid>-<n>-<hex>.tmp" of
+// write_file_atomically whose process no longer runs); a live writer's temporaries stay. Returns how
+// many it removed. The targets themselves were never touched by a killed write.
+std::size_t remove_stale_temporaries(const std::filesystem::path& dir);
 
 // The whole content of a file; InputError naming the path and the OS reason if it cannot be read.
 [[nodiscard]] std::string read_file(const std::filesystem::path& path);

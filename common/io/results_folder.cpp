@@ -9,7 +9,11 @@
 
 namespace bagnold {
 
-ResultsFolder::ResultsFolder(std::filesystem::path dir) : dir_(std::move(dir)) { ensure_directory(dir_); }
+ResultsFolder::ResultsFolder(std::filesystem::path dir) : dir_(std::move(dir)) {
+  ensure_directory(dir_);
+  // A run killed mid-write left a temporary beside an intact file: tidy it away.
+  remove_stale_temporaries(dir_);
+}
 
 std::filesystem::path ResultsFolder::snapshot_path(std::size_t index, std::string_view extension) const {
   const auto folder = dir_ / "snapshots";

@@ -51,12 +51,16 @@ void wait_for_file(const fs::path& file) {
   REQUIRE(fs::exists(file, ec));
 }
 
-// Every file in the folder parses: CSV tables as tables, the case file as a case.
-void check_whole(const fs::path& folder) {
+// Every file in the folder is whole: CSV tables parse. A kill may leave the temporary of an atomic
+// write (never the target half-written); `tidy` also asks that none is left (after a restart).
+void check_whole(const fs::path& folder, bool tidy) {
   for (const auto& e : fs::directory_iterator(folder)) {
     const auto name = e.path().filename().string();
     INFO(name);
-    CHECK(name.find(".tmp") == std::string::npos); // no temporary of an atomic write left
+    if (name.ends_with(".tmp")) {
+      CHECK_FALSE(tidy);
+      continue;
+    }
     if (e.path().extension() == ".csv") CHECK_NOTHROW(read_csv(e.path()));
   }
 }
@@ -83,13 +87,13 @@ TEST_CASE("bagnold run killed with SIGKILL and restarted gives the uninterrupted
       } else {
         CHECK(status == -SIGKILL);
         CHECK_FALSE(fs::exists(killed / "summary.csv"));
-        check_whole(killed);
+        check_whole(killed, false);
       }
       REQUIRE(wait_for(spawn_bagnold(args, dir / "r.log")) == 0);
       CHECK(summary_without_timing(killed / "summary.csv") == summary_without_timing(whole / "summary.csv"));
       CHECK(read_file(killed / "timeseries.csv") == read_file(whole / "timeseries.csv"));
       CHECK_FALSE(fs::exists(killed / "checkpoint.bin")); // a finished run removes it
-      check_whole(killed);
+      check_whole(killed, true);
     }
   }
 }
@@ -113,7 +117,7 @@ TEST_CASE("SIGINT and SIGTERM stop bagnold run after writing a checkpoint", "[fa
       CHECK_THAT(read_file(dir / "s.log"), Contains("stopped by signal") && Contains("run the same command again"));
       CHECK(fs::exists(out / "checkpoint.bin"));
       CHECK_FALSE(fs::exists(out / "summary.csv"));
-      check_whole(out);
+      check_whole(out, true); // a clean stop finishes its writes
       REQUIRE(wait_for(spawn_bagnold(args, dir / "c.log")) == 0);
       CHECK(fs::exists(out / "summary.csv"));
     }

@@ -290,3 +290,13 @@ TEST_CASE("TimeSeriesWriter flushes unflushed rows when destroyed and reports ba
   REQUIRE_THROWS_WITH(bad.flush(), Catch::Contains("missing"));
   bad.append({1}); // the destructor's flush fails silently; it must not throw
 }
+
+TEST_CASE("temporaries of killed writers are removed and a live writer's are kept", "[io][atomic]") {
+  bagnold::test::ScratchDir dir("stale");
+  const std::string dead = ".summary.csv.999999999-3-ab12.tmp"; // beyond any pid_max: no such process
+  const std::string live = fmt::format(".summary.csv.{}-0-cd34.tmp", ::getpid());
+  for (const auto& name : {dead, live, std::string("notes.tmp"), std::string("summary.csv")})
+    bagnold::write_file_atomically(dir / name, "x");
+  CHECK(bagnold::remove_stale_temporaries(dir.path()) == 1);
+  CHECK(dir.entries() == std::vector<std::string>{live, "notes.tmp", "summary.csv"});
+}
