@@ -14,13 +14,6 @@ namespace bagnold::studies {
 
 namespace {
 
-// "state.nu" -> "state_nu": input columns are the case keys, snake_case.
-std::string column_of_key(const std::string& key) {
-  std::string out;
-  for (const char ch : key) out += ch == '.' ? '_' : static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  return out;
-}
-
 double number_or_nan(const std::string& text) {
   if (text.empty() || text == "nan") return NAN;
   if (text == "inf") return INFINITY;
@@ -58,6 +51,12 @@ struct Series {
 };
 
 } // namespace
+
+std::string column_of_key(const std::string& key) {
+  std::string out;
+  for (const char ch : key) out += ch == '.' ? '_' : static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return out;
+}
 
 CaseRecord case_record(const StudyCase& c, const CsvTable* summary, const std::string& status,
                        const std::string& error) {

@@ -16,6 +16,9 @@
 
 namespace bagnold::studies {
 
+// The cases.csv column of a case key: "state.nu" -> "state_nu", lower case.
+std::string column_of_key(const std::string& key);
+
 // One cases.csv row as (column, text) pairs in column order.
 using CaseRecord = std::vector<std::pair<std::string, std::string>>;
 

@@ -37,9 +37,7 @@ std::string value_in(const CaseRecord& r, const std::string& column) {
 std::string differences(const CaseRecord& stored, const StudyCase& now) {
   std::string out;
   for (const auto& [key, value] : case_fields(now.resolved)) {
-    std::string column;
-    for (const char ch : key) column += ch == '.' ? '_' : static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    const std::string before = value_in(stored, column);
+    const std::string before = value_in(stored, column_of_key(key));
     if (before != value)
       out += fmt::format("{}{} was '{}', now '{}'", out.empty() ? "" : "; ", key, before, value);
   }
@@ -78,11 +76,8 @@ std::map<std::string, CaseRecord> reusable_records(const fs::path& out, const st
     if (before == c.text) continue;
     CaseRecord stored;
     try {
-      for (const auto& [key, value] : case_fields(parse_case(before, {}, (folder / "case.ini").string()))) {
-        std::string column;
-        for (const char ch : key) column += ch == '.' ? '_' : static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-        stored.emplace_back(column, value);
-      }
+      for (const auto& [key, value] : case_fields(parse_case(before, {}, (folder / "case.ini").string())))
+        stored.emplace_back(column_of_key(key), value);
     } catch (const InputError&) {
       // Unreadable: say only that it differs.
     }

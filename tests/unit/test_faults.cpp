@@ -14,6 +14,7 @@
 #include "common/io/csv.hpp"
 #include "tests/support/process.hpp"
 #include "tests/support/scratch_dir.hpp"
+#include "tests/support/tables.hpp"
 
 using namespace bagnold;
 using bagnold::test::spawn_bagnold;
@@ -31,17 +32,6 @@ std::string sheared_case(const char* engine) {
                      engine, std::string(engine) == "soft" ? "3" : "30");
 }
 
-// summary.csv without the columns that time this machine.
-std::string summary_without_timing(const fs::path& file) {
-  const CsvTable t = read_csv(file);
-  std::string out;
-  for (std::size_t j = 0; j < t.column_count(); ++j) {
-    const auto& name = t.header()[j];
-    if (name == "wall_seconds" || name == "particle_steps_per_second" || name == "collisions_per_second") continue;
-    out += name + "=" + t.rows()[0][j].text() + "\n";
-  }
-  return out;
-}
 
 void wait_for_file(const fs::path& file) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
@@ -90,7 +80,7 @@ TEST_CASE("bagnold run killed with SIGKILL and restarted gives the uninterrupted
         check_whole(killed, false);
       }
       REQUIRE(wait_for(spawn_bagnold(args, dir / "r.log")) == 0);
-      CHECK(summary_without_timing(killed / "summary.csv") == summary_without_timing(whole / "summary.csv"));
+      CHECK(bagnold::test::csv_without_timing(killed / "summary.csv") == bagnold::test::csv_without_timing(whole / "summary.csv"));
       CHECK(read_file(killed / "timeseries.csv") == read_file(whole / "timeseries.csv"));
       CHECK_FALSE(fs::exists(killed / "checkpoint.bin")); // a finished run removes it
       check_whole(killed, true);

@@ -10,6 +10,7 @@
 #include "common/io/atomic_file.hpp"
 #include "common/io/csv.hpp"
 #include "tests/support/scratch_dir.hpp"
+#include "tests/support/tables.hpp"
 
 using namespace bagnold;
 
@@ -31,21 +32,6 @@ state.nu = 0.3, 0.4
 flow.kstar = 1e3, 1e4, 1e5
 )";
 
-// cases.csv without the columns that time this machine.
-std::string without_timing(const std::filesystem::path& table) {
-  const CsvTable t = read_csv(table);
-  std::vector<std::string> keep;
-  for (const auto& name : t.header())
-    if (name != "wall_seconds" && name != "particle_steps_per_second" && name != "collisions_per_second")
-      keep.push_back(name);
-  CsvTable out(keep);
-  for (std::size_t i = 0; i < t.row_count(); ++i) {
-    CsvRow row;
-    for (const auto& name : keep) row.push_back(t.at(i, name));
-    out.add_row(row);
-  }
-  return out.str();
-}
 
 } // namespace
 
@@ -70,7 +56,7 @@ TEST_CASE("mpirun -np 2 spreads a study over both ranks into one folder with the
                                   (dir / "study.ini").string(), alone.string())
                           .c_str()) == 0);
   CHECK(read_csv(spread / "cases.csv").row_count() == 8);
-  CHECK(without_timing(spread / "cases.csv") == without_timing(alone / "cases.csv"));
+  CHECK(bagnold::test::csv_without_timing(spread / "cases.csv") == bagnold::test::csv_without_timing(alone / "cases.csv"));
   CHECK(read_file(spread / "regime_map.csv") == read_file(alone / "regime_map.csv"));
   CHECK(read_file(spread / "boundary.csv") == read_file(alone / "boundary.csv"));
 }

@@ -18,6 +18,7 @@
 #include "studies/study_runner.hpp"
 #include "tests/support/process.hpp"
 #include "tests/support/scratch_dir.hpp"
+#include "tests/support/tables.hpp"
 
 using namespace bagnold;
 using namespace bagnold::studies;
@@ -58,21 +59,6 @@ StudyOptions options_for(const fs::path& out, unsigned jobs = 2) {
   return o;
 }
 
-// The table without the columns that measure this machine's speed: they differ from run to run.
-std::string without_timing(const fs::path& table) {
-  const CsvTable t = read_csv(table);
-  std::vector<std::string> keep;
-  for (const auto& name : t.header())
-    if (name != "wall_seconds" && name != "particle_steps_per_second" && name != "collisions_per_second")
-      keep.push_back(name);
-  CsvTable out(keep);
-  for (std::size_t i = 0; i < t.row_count(); ++i) {
-    CsvRow row;
-    for (const auto& name : keep) row.push_back(t.at(i, name));
-    out.add_row(row);
-  }
-  return out.str();
-}
 
 std::size_t rows_in(const fs::path& table) {
   std::error_code ec;
@@ -193,7 +179,7 @@ TEST_CASE("a study killed midway and rerun gives the tables of an uninterrupted 
 
   REQUIRE(wait_for(spawn_bagnold(args_for(killed, "2"), dir / "resumed.log")) == 0);
   CHECK_THAT(read_file(dir / "resumed.log"), Contains(fmt::format("{} of 4 cases are already in", done_before)));
-  CHECK(without_timing(killed / "cases.csv") == without_timing(whole / "cases.csv"));
+  CHECK(bagnold::test::csv_without_timing(killed / "cases.csv") == bagnold::test::csv_without_timing(whole / "cases.csv"));
   CHECK(read_file(killed / "regime_map.csv") == read_file(whole / "regime_map.csv"));
   CHECK(read_file(killed / "boundary.csv") == read_file(whole / "boundary.csv"));
 }
