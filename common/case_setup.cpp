@@ -14,7 +14,8 @@ InitialState<D> initial_state(const Case& c) {
   Random packing_rng(c.state.seed, 0);
   InitialState<D> init = make_packing<D>(packing_spec(c), packing_rng, shear_rate);
   Random velocity_rng(c.state.seed, 1);
-  const double temperature = c.state.temperature.value_or(shear_rate > 0.0 ? 0.1 * shear_rate * shear_rate * d * d : 1.0);
+  const double temperature =
+      c.state.temperature.value_or(shear_rate > 0.0 ? 0.1 * shear_rate * shear_rate * d * d : 1.0);
   set_maxwellian_velocities(init.particles, velocity_rng, temperature);
   add_shear_profile(init.particles, init.box);
   return init;

@@ -102,9 +102,8 @@ double HertzLaw::stiffness(double effective_radius) const {
 
 double HertzLaw::max_overlap(PairMass m, double effective_radius, double impact_speed) const {
   // Energy balance m_eff v^2 / 2 = (2/5) k_H delta_max^(5/2).
-  return std::pow(15.0 * m.reduced * impact_speed * impact_speed /
-                      (16.0 * effective_modulus * std::sqrt(effective_radius)),
-                  0.4);
+  return std::pow(
+      15.0 * m.reduced * impact_speed * impact_speed / (16.0 * effective_modulus * std::sqrt(effective_radius)), 0.4);
 }
 
 double HertzLaw::elastic_contact_time(PairMass m, double effective_radius, double impact_speed) const {
@@ -174,8 +173,7 @@ CollisionLaw CollisionLaw::rough(double e, double mu, double beta0) {
   return {e, mu, beta0};
 }
 
-double CollisionLaw::tangential_restitution(double normal_speed, double tangential_speed,
-                                            double inertia_factor) const {
+double CollisionLaw::tangential_restitution(double normal_speed, double tangential_speed, double inertia_factor) const {
   if (tangential_speed == 0.0) return beta0;
   const double sliding =
       -1.0 + mu * (1.0 + e) * (1.0 + 1.0 / inertia_factor) * std::abs(normal_speed) / std::abs(tangential_speed);

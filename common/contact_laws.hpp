@@ -107,8 +107,8 @@ ScaledHertzImpact integrate_scaled_hertz_impact(double damping, bool clamp_attra
 
 // Instantaneous collision law of the hard-particle engine (Walton 1993).
 struct CollisionLaw {
-  double e = 1.0;     // normal restitution, (0, 1]
-  double mu = 0.0;    // Coulomb friction, >= 0
+  double e = 1.0;      // normal restitution, (0, 1]
+  double mu = 0.0;     // Coulomb friction, >= 0
   double beta0 = -1.0; // tangential restitution when sticking, [-1, 1]; -1 = smooth
 
   static CollisionLaw smooth(double e);

@@ -57,8 +57,8 @@ Material::Material(const MaterialInput& input) : input_(input) {
     const double R = 0.25 * d; // R* of two spheres of radius d/2
     const double v = input_.shear_rate > 0.0 ? input_.shear_rate * d : 1.0;
     const double delta = hertz_->max_overlap(pair, R, v);
-    normal_ = SpringDashpot::from_stiffness_and_restitution(hertz_->stiffness(R) * std::sqrt(delta),
-                                                           input_.restitution, pair);
+    normal_ = SpringDashpot::from_stiffness_and_restitution(hertz_->stiffness(R) * std::sqrt(delta), input_.restitution,
+                                                            pair);
     contact_time_ = hertz_->elastic_contact_time(pair, R, v);
     realised_restitution_ = input_.clamp_attraction ? hertz_->restitution(true) : input_.restitution;
   } else if (input_.kstar || input_.stiffness) {
@@ -67,8 +67,7 @@ Material::Material(const MaterialInput& input) : input_(input) {
                                             input_.shear_rate * input_.shear_rate;
     normal_ = SpringDashpot::from_stiffness_and_restitution(K, input_.restitution, pair);
     contact_time_ = input_.clamp_attraction ? normal_->clamped_contact_time(pair) : normal_->contact_time(pair);
-    realised_restitution_ =
-        input_.clamp_attraction ? normal_->clamped_restitution(pair) : normal_->restitution(pair);
+    realised_restitution_ = input_.clamp_attraction ? normal_->clamped_restitution(pair) : normal_->restitution(pair);
   } else {
     // Rigid: the clamped realisation depends on e alone (beta / omega is fixed by e), so any spring
     // gives it.
@@ -99,7 +98,9 @@ double Material::contact_time() const {
   return contact_time_;
 }
 
-double Material::inertia_factor() const { return input_.dimension == 2 ? bagnold::inertia_factor<2> : bagnold::inertia_factor<3>; }
+double Material::inertia_factor() const {
+  return input_.dimension == 2 ? bagnold::inertia_factor<2> : bagnold::inertia_factor<3>;
+}
 
 std::optional<double> Material::kstar() const {
   if (input_.shear_rate == 0.0 || !normal_) return std::nullopt;
@@ -125,6 +126,8 @@ double Material::bagnold_stress_scale() const {
   return input_.density * d * d * input_.shear_rate * input_.shear_rate;
 }
 
-double Material::elastic_stress_scale() const { return normal_law().K / std::pow(input_.diameter, input_.dimension - 2); }
+double Material::elastic_stress_scale() const {
+  return normal_law().K / std::pow(input_.diameter, input_.dimension - 2);
+}
 
 } // namespace bagnold

@@ -18,7 +18,7 @@ struct RunProgress {
 };
 
 struct RunOptions {
-  std::filesystem::path out;                         // results folder; empty: write nothing
+  std::filesystem::path out;                        // results folder; empty: write nothing
   std::function<void(const RunProgress&)> progress; // called about once per second; may be empty
   std::function<void(const std::string&)> warn;     // warnings (e.g. a large dt_fraction)
   // Asked after every sample: true stops the run after writing a checkpoint into `out` (SIGTERM,

@@ -82,7 +82,8 @@ std::map<std::string, MapMaterial> soft_materials(const fs::path& path) {
     MapMaterial m;
     const double D = r.number(i, "state_d");
     if (D != 2 && D != 3)
-      throw InputError(fmt::format("{}, column state_d: '{}' is not a dimension (2 or 3)", where, r.text_at(i, "state_d")));
+      throw InputError(
+          fmt::format("{}, column state_d: '{}' is not a dimension (2 or 3)", where, r.text_at(i, "state_d")));
     m.dimension = static_cast<int>(D);
     m.restitution = r.number(i, "material_e");
     m.friction = r.number(i, "material_mu");
@@ -271,10 +272,14 @@ Material user_material(const AdviceQuery& q, const MapMaterial& m) {
 
 std::string to_string(Bound bound) {
   switch (bound) {
-  case Bound::estimate: return "estimate";
-  case Bound::at_most: return "at-most";
-  case Bound::at_least: return "at-least";
-  case Bound::unknown: break;
+  case Bound::estimate:
+    return "estimate";
+  case Bound::at_most:
+    return "at-most";
+  case Bound::at_least:
+    return "at-least";
+  case Bound::unknown:
+    break;
   }
   return "unknown";
 }
@@ -638,22 +643,28 @@ std::string with_error(double mean, double error) {
 // A delta in words: an estimate with its error, or a bound on its magnitude.
 std::string delta_text(const Estimate& e) {
   switch (e.bound) {
-  case Bound::estimate: return with_error(e.value, e.error);
+  case Bound::estimate:
+    return with_error(e.value, e.error);
   case Bound::at_most:
     return fmt::format("|.| at most {:.3g} (the stiffest case: {})", std::abs(e.value), with_error(e.value, e.error));
   case Bound::at_least:
     return fmt::format("|.| at least {:.3g} (the softest case: {})", std::abs(e.value), with_error(e.value, e.error));
-  case Bound::unknown: break;
+  case Bound::unknown:
+    break;
   }
   return "unknown";
 }
 
 std::string tc_omega_text(const Estimate& e) {
   switch (e.bound) {
-  case Bound::estimate: return fmt::format("{:.3g} (interpolated)", e.value);
-  case Bound::at_most: return fmt::format("below {:.3g} (the stiffest case's)", e.value);
-  case Bound::at_least: return fmt::format("above {:.3g} (the softest case's)", e.value);
-  case Bound::unknown: break;
+  case Bound::estimate:
+    return fmt::format("{:.3g} (interpolated)", e.value);
+  case Bound::at_most:
+    return fmt::format("below {:.3g} (the stiffest case's)", e.value);
+  case Bound::at_least:
+    return fmt::format("above {:.3g} (the softest case's)", e.value);
+  case Bound::unknown:
+    break;
   }
   return "unknown";
 }
@@ -681,7 +692,9 @@ std::string verdict(const Interpolation& m) {
   if (m.regime == "inertial")
     return m.near_boundary() ? "a hard-particle model is close to its limit here: check with a soft run"
                              : "a hard-particle (Bagnold) model describes this flow";
-  if (m.regime == "hard-model-fails") return "the hard-particle model itself fails here (its run collapsed, or its answer depended on the TC regulariser)";
+  if (m.regime == "hard-model-fails")
+    return "the hard-particle model itself fails here (its run collapsed, or its answer depended on the TC "
+           "regulariser)";
   if (m.regime == "unknown") return "the map cannot tell: extend the sweep";
   return "use soft particles: the stresses depend on the contact stiffness";
 }

@@ -92,9 +92,9 @@ void label(ClassifiedPoint& out, const SoftPoint& point, const HardReference& ha
                              num(out.delta.error), num(rules.tolerance));
   } else {
     out.regime = Regime::elastic_inertial;
-    out.reason = fmt::format("|{}| = {} +- {} outside tolerance {} (slope {} +- {})", delta_name,
-                             num(std::abs(out.delta.mean)), num(out.delta.error), num(rules.tolerance),
-                             num(out.slope.mean), num(out.slope.error));
+    out.reason =
+        fmt::format("|{}| = {} +- {} outside tolerance {} (slope {} +- {})", delta_name, num(std::abs(out.delta.mean)),
+                    num(out.delta.error), num(rules.tolerance), num(out.slope.mean), num(out.slope.error));
   }
 }
 
@@ -109,7 +109,7 @@ Crossing crossing(std::span<const double> kstar, std::span<const double> w, doub
   if (std::all_of(w.begin(), w.end(), within)) return {Boundary::Kind::inertial_everywhere};
   if (std::none_of(w.begin(), w.end(), within)) return {Boundary::Kind::never_inertial};
   std::size_t i = w.size() - 1;
-  while (within(w[i])) --i; // stops: some w is outside
+  while (within(w[i])) --i;                                       // stops: some w is outside
   if (i + 1 == w.size()) return {Boundary::Kind::never_inertial}; // the top of the sweep is outside
   // w[i] > tolerance >= w[i + 1], so the fraction is in (0, 1].
   const double fraction = (w[i] - tolerance) / (w[i] - w[i + 1]);
@@ -121,21 +121,30 @@ Crossing crossing(std::span<const double> kstar, std::span<const double> w, doub
 
 std::string_view to_string(Regime regime) {
   switch (regime) {
-  case Regime::inertial: return "inertial";
-  case Regime::elastic_inertial: return "elastic-inertial";
-  case Regime::elastic_quasistatic: return "elastic-quasistatic";
-  case Regime::hard_model_fails: return "hard-model-fails";
-  case Regime::no_data: return "no-data";
+  case Regime::inertial:
+    return "inertial";
+  case Regime::elastic_inertial:
+    return "elastic-inertial";
+  case Regime::elastic_quasistatic:
+    return "elastic-quasistatic";
+  case Regime::hard_model_fails:
+    return "hard-model-fails";
+  case Regime::no_data:
+    return "no-data";
   }
   return "unknown";
 }
 
 std::string_view to_string(Boundary::Kind kind) {
   switch (kind) {
-  case Boundary::Kind::crossed: return "crossed";
-  case Boundary::Kind::inertial_everywhere: return "inertial-everywhere";
-  case Boundary::Kind::never_inertial: return "never-inertial";
-  case Boundary::Kind::undefined: return "undefined";
+  case Boundary::Kind::crossed:
+    return "crossed";
+  case Boundary::Kind::inertial_everywhere:
+    return "inertial-everywhere";
+  case Boundary::Kind::never_inertial:
+    return "never-inertial";
+  case Boundary::Kind::undefined:
+    return "undefined";
   }
   return "unknown";
 }

@@ -48,14 +48,14 @@ std::string short_name(const std::string& key, const std::vector<SweepAxis>& swe
 // Folder names stay portable: letters, digits and ". + - _" only.
 std::string slug_value(const std::string& value) {
   std::string out;
-  for (const char ch : value) out += (std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '+' || ch == '-') ? ch : '_';
+  for (const char ch : value)
+    out += (std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '+' || ch == '-') ? ch : '_';
   return out;
 }
 
 std::string slug(const Choice& choice, const std::vector<SweepAxis>& sweep) {
   std::string out;
-  for (const auto& [axis, value] : choice)
-    out += fmt::format("-{}{}", short_name(axis->key, sweep), slug_value(value));
+  for (const auto& [axis, value] : choice) out += fmt::format("-{}{}", short_name(axis->key, sweep), slug_value(value));
   return out;
 }
 
@@ -76,7 +76,8 @@ double estimate_cost(const Case& c, double contact_time) {
   const double nu = c.state.nu.value_or(0.3);
   if (c.engine.type == EngineType::soft)
     return n * run_time / (c.engine.dt_fraction * contact_time) / (5e7 * std::exp(-10.2 * (nu - 0.35)));
-  const double g0 = (1 - nu / 2) / std::pow(1 - nu, 3) * (nu > 0.5 ? std::pow(0.14 / std::max(0.645 - nu, 0.01), 1.5) : 1.0);
+  const double g0 =
+      (1 - nu / 2) / std::pow(1 - nu, 3) * (nu > 0.5 ? std::pow(0.14 / std::max(0.645 - nu, 0.01), 1.5) : 1.0);
   return n * run_time * c.flow.shear_rate * 10 * nu * g0 / 4e5;
 }
 
@@ -88,7 +89,8 @@ StudyCase make_case(const StudySpec& spec, std::vector<std::string> overrides, s
   std::vector<std::string> all;
   std::map<std::string, std::size_t> position;
   const auto key_of = [](const std::string& o) { return o.substr(0, o.find('=')); };
-  for (const std::vector<std::string>* list : {&spec.base_overrides, static_cast<const std::vector<std::string>*>(&overrides)})
+  for (const std::vector<std::string>* list :
+       {&spec.base_overrides, static_cast<const std::vector<std::string>*>(&overrides)})
     for (const auto& o : *list) {
       const auto [it, fresh] = position.emplace(key_of(o), all.size());
       if (fresh) all.push_back(o);
@@ -110,9 +112,12 @@ StudyCase make_case(const StudySpec& spec, std::vector<std::string> overrides, s
 
 std::string_view to_string(CaseRole role) {
   switch (role) {
-  case CaseRole::soft: return "soft";
-  case CaseRole::hard_limit: return "hard_limit";
-  case CaseRole::hard_bridge: return "hard_bridge";
+  case CaseRole::soft:
+    return "soft";
+  case CaseRole::hard_limit:
+    return "hard_limit";
+  case CaseRole::hard_bridge:
+    return "hard_bridge";
   }
   return "?";
 }
@@ -160,7 +165,8 @@ std::vector<StudyCase> expand_study(const StudySpec& spec) {
       sc.contact_time = material.contact_time();
       soft.push_back(std::move(sc));
     }
-    std::sort(soft.begin(), soft.end(), [](const StudyCase& a, const StudyCase& b) { return a.map_kstar < b.map_kstar; });
+    std::sort(soft.begin(), soft.end(),
+              [](const StudyCase& a, const StudyCase& b) { return a.map_kstar < b.map_kstar; });
     for (std::size_t i = 1; i < soft.size(); ++i)
       if (soft[i].map_kstar == soft[i - 1].map_kstar)
         throw InputError(fmt::format("cases {} and {} have the same k* = {}: a series needs distinct stiffnesses",
@@ -202,7 +208,8 @@ std::vector<StudyCase> expand_study(const StudySpec& spec) {
             hard_from(s, CaseRole::hard_bridge, s.contact_time, "bridge" + s.id.substr(std::string("soft").size())));
     for (const auto& c : cases)
       if (c.series == label)
-        throw InputError(fmt::format("two series of the study are both labelled '{}': give distinct sweep values", label));
+        throw InputError(
+            fmt::format("two series of the study are both labelled '{}': give distinct sweep values", label));
     for (auto& sc : series_cases) {
       sc.series = label;
       sc.cost = estimate_cost(sc.resolved, sc.contact_time);

@@ -27,17 +27,17 @@ enum class CaseRole { soft, hard_limit, hard_bridge };
 std::string_view to_string(CaseRole role); // "soft", "hard_limit", "hard_bridge"
 
 struct StudyCase {
-  std::size_t index = 0;  // position in the study's list (tables are sorted by it)
-  std::string id;         // readable and unique: the case's folder name and table key
+  std::size_t index = 0; // position in the study's list (tables are sorted by it)
+  std::string id;        // readable and unique: the case's folder name and table key
   CaseRole role = CaseRole::soft;
-  std::string series;     // the map line it belongs to, e.g. "nu=0.3"
+  std::string series; // the map line it belongs to, e.g. "nu=0.3"
   double nu = 0.0;
-  double map_kstar = 0.0; // the k* it stands for; +inf for the hard limit
+  double map_kstar = 0.0;    // the k* it stands for; +inf for the hard limit
   double contact_time = 0.0; // t_c of the soft law at this stiffness (the TC time for hard cases)
   Case resolved;
-  std::string text;       // to_ini(resolved): what the case folder's case.ini holds
-  std::string hash;       // 16 hex digits of FNV-1a 64 over text: identity for resuming
-  double cost = 0.0;      // estimated seconds on one core, for ordering and time-left estimates
+  std::string text;               // to_ini(resolved): what the case folder's case.ini holds
+  std::string hash;               // 16 hex digits of FNV-1a 64 over text: identity for resuming
+  double cost = 0.0;              // estimated seconds on one core, for ordering and time-left estimates
   double beta0_closed_form = NAN; // hard cases: the closed-form beta0 beside the one they use
 };
 

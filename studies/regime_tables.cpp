@@ -34,9 +34,7 @@ public:
     return it == cells_.end() ? std::string{} : it->second;
   }
   [[nodiscard]] double number(const std::string& column) const { return number_or_nan(text(column)); }
-  [[nodiscard]] Measured measured(const std::string& column) const {
-    return {number(column), number(column + "_err")};
-  }
+  [[nodiscard]] Measured measured(const std::string& column) const { return {number(column), number(column + "_err")}; }
 
 private:
   std::map<std::string, std::string> cells_;
@@ -259,8 +257,8 @@ RegimeTables regime_tables(const CsvTable& cases, const ClassificationRules& rul
                    point.reason});
     }
     const Boundary b = find_boundary(classified, rules);
-    boundary.add_row({s.label, s.nu, std::string(to_string(b.kind)), b.kstar_c, b.kstar_c_low, b.kstar_c_high,
-                      rules.tolerance});
+    boundary.add_row(
+        {s.label, s.nu, std::string(to_string(b.kind)), b.kstar_c, b.kstar_c_low, b.kstar_c_high, rules.tolerance});
   }
   return {std::move(map), std::move(boundary)};
 }

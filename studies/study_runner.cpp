@@ -38,8 +38,7 @@ std::string differences(const CaseRecord& stored, const StudyCase& now) {
   std::string out;
   for (const auto& [key, value] : case_fields(now.resolved)) {
     const std::string before = value_in(stored, column_of_key(key));
-    if (before != value)
-      out += fmt::format("{}{} was '{}', now '{}'", out.empty() ? "" : "; ", key, before, value);
+    if (before != value) out += fmt::format("{}{} was '{}', now '{}'", out.empty() ? "" : "; ", key, before, value);
   }
   return out.empty() ? std::string("the case text differs") : out;
 }
@@ -81,8 +80,8 @@ std::map<std::string, CaseRecord> reusable_records(const fs::path& out, const st
     } catch (const InputError&) {
       // Unreadable: say only that it differs.
     }
-    throw InputError(fmt::format("{} holds an interrupted run of case {} with other inputs ({}): {}", out.string(), c.id,
-                                 differences(stored, c), hint));
+    throw InputError(fmt::format("{} holds an interrupted run of case {} with other inputs ({}): {}", out.string(),
+                                 c.id, differences(stored, c), hint));
   }
   return reusable;
 }
@@ -92,8 +91,7 @@ std::map<std::string, CaseRecord> reusable_records(const fs::path& out, const st
 void check_folder(const fs::path& out) {
   std::error_code ec;
   if (!fs::exists(out, ec)) return;
-  if (!fs::is_directory(out, ec))
-    throw InputError(fmt::format("--out {} exists and is not a folder", out.string()));
+  if (!fs::is_directory(out, ec)) throw InputError(fmt::format("--out {} exists and is not a folder", out.string()));
   if (fs::exists(out / "study.ini", ec) || fs::is_empty(out, ec)) return;
   throw InputError(fmt::format("--out {} is a folder that holds no study (no study.ini) and is not empty: give a new "
                                "or empty folder",
@@ -148,7 +146,7 @@ struct Shared {
   double cost_done = 0.0;    // estimated cost of the cases finished in this run
   double seconds_done = 0.0; // and the wall time they took
   bool stopped = false;
-  std::exception_ptr fatal;  // a failure to write the table: ends the study
+  std::exception_ptr fatal; // a failure to write the table: ends the study
 };
 
 CaseRecord run_one(const StudyCase& c, const fs::path& folder, const StudyOptions& options, Shared& shared,
@@ -167,7 +165,7 @@ CaseRecord run_one(const StudyCase& c, const fs::path& folder, const StudyOption
   finished = true;
   try {
     const RunResult r = c.resolved.engine.type == EngineType::hard ? hard::run_hard_case(c.resolved, run)
-                                                                    : soft::run_soft_case(c.resolved, run);
+                                                                   : soft::run_soft_case(c.resolved, run);
     if (!r.finished) {
       finished = false;
       return {};
@@ -197,8 +195,7 @@ std::string write_map(const StudySpec& spec, const fs::path& out, const StudyOpt
   const std::string command = fmt::format("'{}' '{}' '{}' > '{}' 2>&1", options.python, options.plot_script.string(),
                                           out.string(), log.string());
   if (std::system(command.c_str()) != 0)
-    return fmt::format("figures: the plotting script failed (is python3-matplotlib installed?); see {}",
-                       log.string());
+    return fmt::format("figures: the plotting script failed (is python3-matplotlib installed?); see {}", log.string());
   return fmt::format("figures: {}", (out / "figures").string());
 }
 
@@ -246,13 +243,13 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
     fs::remove_all(options.out / "figures", ec);
   }
   if (options.log && root && result.cases_reused > 0)
-    options.log(fmt::format("{} of {} cases are already in {}; running the other {}", result.cases_reused,
-                            cases.size(), options.out.string(), pending_everywhere));
+    options.log(fmt::format("{} of {} cases are already in {}; running the other {}", result.cases_reused, cases.size(),
+                            options.out.string(), pending_everywhere));
 
   double cost_pending = 0.0;
   for (const auto* c : pending) cost_pending += c->cost;
   const auto started = Clock::now();
-  std::vector<CaseRecord> outbox; // ranks > 0: finished records for rank 0, sent from this thread
+  std::vector<CaseRecord> outbox;             // ranks > 0: finished records for rank 0, sent from this thread
   const auto store = [&](CaseRecord record) { // with the mutex held
     if (!root) {
       outbox.push_back(std::move(record));

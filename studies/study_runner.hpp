@@ -27,7 +27,7 @@ namespace bagnold::studies {
 
 struct StudyProgress {
   std::size_t cases_total = 0;
-  std::size_t cases_done = 0; // finished, in this run or before
+  std::size_t cases_done = 0;                               // finished, in this run or before
   std::vector<std::pair<std::string, RunProgress>> running; // case id and its progress
   double seconds_elapsed = 0.0;
   double seconds_left = 0.0; // estimate
@@ -40,9 +40,9 @@ struct StudyProgress {
 struct StudyTransport {
   std::size_t rank = 0;
   std::size_t size = 1;
-  std::function<void()> barrier;                           // all ranks
-  std::function<void(const std::string&)> send_to_root;    // ranks > 0
-  std::function<std::vector<std::string>()> receive;       // rank 0: the messages that have arrived
+  std::function<void()> barrier;                        // all ranks
+  std::function<void(const std::string&)> send_to_root; // ranks > 0
+  std::function<std::vector<std::string>()> receive;    // rank 0: the messages that have arrived
 };
 
 struct StudyOptions {

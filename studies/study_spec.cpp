@@ -57,26 +57,18 @@ constexpr std::array<StudyKey, 9> study_keys{{
        if (trim(text).empty()) fail_input(field, text, "a non-empty name");
        s.name = std::string(trim(text));
      }},
-    {"tolerance",
-     [](StudySettings& s, std::string_view field, std::string_view text) {
-       s.rules.tolerance = parse_number(field, text);
-     }},
-    {"error_multiplier",
-     [](StudySettings& s, std::string_view field, std::string_view text) {
-       s.rules.error_multiplier = parse_number(field, text);
-     }},
-    {"quasistatic_slope",
-     [](StudySettings& s, std::string_view field, std::string_view text) {
-       s.rules.quasistatic_slope = parse_number(field, text);
-     }},
+    {"tolerance", [](StudySettings& s, std::string_view field,
+                     std::string_view text) { s.rules.tolerance = parse_number(field, text); }},
+    {"error_multiplier", [](StudySettings& s, std::string_view field,
+                            std::string_view text) { s.rules.error_multiplier = parse_number(field, text); }},
+    {"quasistatic_slope", [](StudySettings& s, std::string_view field,
+                             std::string_view text) { s.rules.quasistatic_slope = parse_number(field, text); }},
     {"persistent_stress_fraction",
      [](StudySettings& s, std::string_view field, std::string_view text) {
        s.rules.persistent_stress_fraction = parse_number(field, text);
      }},
-    {"hard_bridge",
-     [](StudySettings& s, std::string_view field, std::string_view text) {
-       s.hard_bridge = parse_on_off(field, text);
-     }},
+    {"hard_bridge", [](StudySettings& s, std::string_view field,
+                       std::string_view text) { s.hard_bridge = parse_on_off(field, text); }},
     {"hard_tc_fraction",
      [](StudySettings& s, std::string_view field, std::string_view text) {
        s.hard_tc_fraction = require_in_range(field, parse_number(field, text), Range::open_closed(0.0, 1.0));
@@ -120,8 +112,7 @@ void check_sweepable(std::string_view key) {
   if (const auto why = study_owned(key); !why.empty())
     throw InputError(fmt::format("sweep.{} cannot be swept: {}", key, why));
   if (key.find('.') == std::string_view::npos || key.front() == '.')
-    throw InputError(fmt::format("sweep key '{}' does not name a case key: expected section.key, e.g. state.nu",
-                                 key));
+    throw InputError(fmt::format("sweep key '{}' does not name a case key: expected section.key, e.g. state.nu", key));
 }
 
 void set_sweep(StudySpec& spec, std::string_view key, std::string_view text) {
@@ -142,8 +133,8 @@ std::vector<std::string> parse_sweep_values(std::string_view field, std::string_
   const bool log = t.starts_with("logspace(");
   if (log || t.starts_with("linspace(")) {
     if (t.back() != ')')
-      throw InputError(fmt::format("{} = '{}' does not close its parenthesis: expected {}(first, last, n)", field,
-                                   text, log ? "logspace" : "linspace"));
+      throw InputError(fmt::format("{} = '{}' does not close its parenthesis: expected {}(first, last, n)", field, text,
+                                   log ? "logspace" : "linspace"));
     const auto inner = t.substr(9, t.size() - 10);
     const auto c1 = inner.find(',');
     const auto c2 = c1 == std::string_view::npos ? c1 : inner.find(',', c1 + 1);
@@ -193,10 +184,9 @@ std::vector<std::string> parse_sweep_values(std::string_view field, std::string_
 }
 
 bool is_stiffness_key(std::string_view key) {
-  constexpr std::array<std::string_view, 7> stiffness{"flow.kstar",          "flow.K",
-                                                      "flow.shear_rate",     "material.youngs_modulus",
-                                                      "material.poisson_ratio", "material.d",
-                                                      "material.rho_p"};
+  constexpr std::array<std::string_view, 7> stiffness{
+      "flow.kstar", "flow.K",        "flow.shear_rate", "material.youngs_modulus", "material.poisson_ratio",
+      "material.d", "material.rho_p"};
   for (const auto k : stiffness)
     if (k == key) return true;
   return false;
@@ -221,8 +211,7 @@ StudySpec parse_study(std::string_view ini_text, const std::vector<std::string>&
     } else if (section == "study" || section == "sweep") {
       if (line.empty()) continue;
       const auto eq = line.find('=');
-      if (eq == std::string_view::npos)
-        throw InputError(fmt::format("{}: '{}' is not 'key = value'", where(), line));
+      if (eq == std::string_view::npos) throw InputError(fmt::format("{}: '{}' is not 'key = value'", where(), line));
       const auto key = trim(line.substr(0, eq));
       const auto value = trim(line.substr(eq + 1));
       try {
@@ -251,8 +240,10 @@ StudySpec parse_study(std::string_view ini_text, const std::vector<std::string>&
   }
   for (const auto& o : overrides) {
     const auto eq = o.find('=');
-    const std::string_view key = eq == std::string::npos ? std::string_view(o) : trim(std::string_view(o).substr(0, eq));
-    const std::string_view value = eq == std::string::npos ? std::string_view{} : trim(std::string_view(o).substr(eq + 1));
+    const std::string_view key =
+        eq == std::string::npos ? std::string_view(o) : trim(std::string_view(o).substr(0, eq));
+    const std::string_view value =
+        eq == std::string::npos ? std::string_view{} : trim(std::string_view(o).substr(eq + 1));
     if (key.starts_with("study.")) {
       set_study_key(spec.settings, key.substr(6), value);
     } else if (key.starts_with("sweep.")) {
@@ -288,8 +279,8 @@ std::string settings_ini(const StudySpec& spec) {
   out += fmt::format("hard_bridge = {}\n", s.hard_bridge ? "on" : "off");
   out += fmt::format("hard_tc_fraction = {}\n", s.hard_tc_fraction);
   out += fmt::format("hard_beta0 = {}\n", s.calibrate_beta0 ? "calibrated" : "closed-form");
-  out += fmt::format("tc_elastic_limit = {}          # hard limit: tc-dominated above this share\n",
-                     s.tc_elastic_limit);
+  out +=
+      fmt::format("tc_elastic_limit = {}          # hard limit: tc-dominated above this share\n", s.tc_elastic_limit);
   out += "\n[sweep]\n";
   for (const auto& axis : spec.sweep) {
     std::string list;
@@ -311,9 +302,18 @@ std::string default_study_text(bool quick) {
     const char* kstar;
   };
   const Size size = quick ? Size{"The quick regime map: two solid fractions, three stiffnesses, small short runs",
-                                 "regime-map-quick", 250, 3, 10, "0.35, 0.60", "logspace(1e2, 1e6, 3)"}
+                                 "regime-map-quick",
+                                 250,
+                                 3,
+                                 10,
+                                 "0.35, 0.60",
+                                 "logspace(1e2, 1e6, 3)"}
                           : Size{"The default regime map (bagnold study regime-map): 3D, e = 0.7, mu = 0.5, Ks/K = 2/7",
-                                 "regime-map", 500, 5, 20, "0.30, 0.40, 0.50, 0.55, 0.58, 0.60",
+                                 "regime-map",
+                                 500,
+                                 5,
+                                 20,
+                                 "0.30, 0.40, 0.50, 0.55, 0.58, 0.60",
                                  "logspace(1e2, 1e6, 5)"};
   return fmt::format(R"(# {}
 [study]

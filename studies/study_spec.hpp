@@ -50,9 +50,9 @@ struct StudySettings {
 
 struct StudySpec {
   StudySettings settings;
-  std::string base_case;          // the case sections as INI text (swept keys may be missing)
+  std::string base_case;                   // the case sections as INI text (swept keys may be missing)
   std::vector<std::string> base_overrides; // "section.key=value", applied after the text
-  std::vector<SweepAxis> sweep;   // in file order
+  std::vector<SweepAxis> sweep;            // in file order
 };
 
 // Parses a study; `source` names the text in messages. Throws InputError naming the field, the value

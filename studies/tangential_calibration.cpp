@@ -10,12 +10,10 @@ namespace bagnold::studies {
 
 namespace {
 
-constexpr int angles = 64;                                        // midpoints of (0, pi/2)
+constexpr int angles = 64;                                          // midpoints of (0, pi/2)
 constexpr std::array<double, 4> phases{0.125, 0.375, 0.625, 0.875}; // contact start within a step
 
-double weight(double psi, int dimension) {
-  return dimension == 3 ? std::sin(psi) * std::cos(psi) : std::cos(psi);
-}
+double weight(double psi, int dimension) { return dimension == 3 ? std::sin(psi) * std::cos(psi) : std::cos(psi); }
 
 // <(1 - beta^2) sin^2 psi>_w for a beta(psi) given at the sample angles.
 template <class Beta>
@@ -63,9 +61,8 @@ TangentialCalibration calibrate_tangential_restitution(const Material& material,
   // Walton's loss as a function of beta0 on the closed form's side of 0 (where 1 - beta^2 is monotone).
   const auto walton_loss = [&](double beta0) {
     const CollisionLaw law = CollisionLaw::rough(closed.e, closed.mu, beta0);
-    return weighted_loss(psi, D, [&](std::size_t i) {
-      return law.tangential_restitution(std::cos(psi[i]), std::sin(psi[i]), q);
-    });
+    return weighted_loss(
+        psi, D, [&](std::size_t i) { return law.tangential_restitution(std::cos(psi[i]), std::sin(psi[i]), q); });
   };
   const double sign = out.beta0_closed_form >= 0 ? 1.0 : -1.0;
   double lo = 0.0, hi = sign; // loss(lo) is the largest Walton's model can lose on this side

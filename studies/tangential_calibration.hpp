@@ -15,8 +15,8 @@
 namespace bagnold::studies {
 
 struct ObliqueSample {
-  double angle;     // impact angle psi in radians (0 = head-on)
-  double beta_soft; // -g_t'/g_t of the contact point, mean over contact phases
+  double angle;                   // impact angle psi in radians (0 = head-on)
+  double beta_soft;               // -g_t'/g_t of the contact point, mean over contact phases
   double beta_walton_closed_form; // Walton's model with the closed-form beta0
 };
 

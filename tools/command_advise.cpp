@@ -26,7 +26,8 @@ double required(const po::variables_map& vm, const char* name, const char* meani
   return vm[name].as<double>();
 }
 
-template <class T> std::optional<T> optional(const po::variables_map& vm, const char* name) {
+template <class T>
+std::optional<T> optional(const po::variables_map& vm, const char* name) {
   if (!vm.count(name)) return std::nullopt;
   return vm[name].as<T>();
 }

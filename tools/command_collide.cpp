@@ -25,10 +25,9 @@ namespace {
 const std::vector<double> default_restitutions{0.1, 0.3, 0.5, 0.7, 0.9, 0.99};
 
 std::vector<std::string> header() {
-  return {"engine",      "law",          "dimension",   "stiffness",          "damping",       "mass",
-          "vn",          "angle",        "dt_fraction", "phase",              "e_predicted",   "e_measured",
-          "e_error",     "tc_predicted", "tc_measured", "tc_error",           "beta_measured", "beta_walton",
-          "spin_after",  "energy_loss"};
+  return {"engine",      "law",         "dimension",     "stiffness",   "damping",    "mass",       "vn",
+          "angle",       "dt_fraction", "phase",         "e_predicted", "e_measured", "e_error",    "tc_predicted",
+          "tc_measured", "tc_error",    "beta_measured", "beta_walton", "spin_after", "energy_loss"};
 }
 
 template <int D>
@@ -71,15 +70,17 @@ int collide_hard_in(const po::variables_map& vm) {
     const hard::CollisionBody<D> j2{j.velocity + out.dv_j, j.spin + out.dw_j, mass, inertia, radius};
     const Vec<D> before = hard::contact_velocity<D>(n, i, j), after = hard::contact_velocity<D>(n, i2, j2);
     const double gt_before = (before - before.dot(n) * n).y(), gt_after = (after - after.dot(n) * n).y();
-    const double loss = hard::kinetic_energy(i) + hard::kinetic_energy(j) - hard::kinetic_energy(i2) - hard::kinetic_energy(j2);
+    const double loss =
+        hard::kinetic_energy(i) + hard::kinetic_energy(j) - hard::kinetic_energy(i2) - hard::kinetic_energy(j2);
     const double walton = gt_before != 0.0 ? law.tangential_restitution(before.dot(n), gt_before, q) : NAN;
     const double spin = [&] {
       if constexpr (D == 2) return std::abs(i2.spin);
       else return i2.spin.norm();
     }();
     table.add_row({"hard", static_cast<long long>(D), e, mu, law.beta0, speed, degrees, before.dot(n), gt_before,
-                   after.dot(n), gt_after, -after.dot(n) / before.dot(n), gt_before != 0.0 ? -gt_after / gt_before : NAN,
-                   walton, out.sliding ? "yes" : "no", spin, loss, out.energy_loss});
+                   after.dot(n), gt_after, -after.dot(n) / before.dot(n),
+                   gt_before != 0.0 ? -gt_after / gt_before : NAN, walton, out.sliding ? "yes" : "no", spin, loss,
+                   out.energy_loss});
   }
   std::fputs(table.str().c_str(), stdout);
   return exit_ok;
@@ -94,17 +95,17 @@ po::options_description describe() {
       "predicted, tc_error = measured/predicted - 1; for oblique impacts (--angle) the tangential\n"
       "restitution beta = -g_t'/g_t of the contact point against Walton's model, and the spin after.\n"
       "Without --e, one row for each e in 0.1 0.3 0.5 0.7 0.9 0.99. Columns: docs/collide.md.\n\noptions");
-  options.add_options()("help,h", "show this help")(
-      "engine", po::value<std::string>()->default_value("soft"), "soft (integrated) | hard (the collision operator)")(
+  options.add_options()("help,h", "show this help")("engine", po::value<std::string>()->default_value("soft"),
+                                                    "soft (integrated) | hard (the collision operator)")(
       "K", po::value<double>(), "normal spring stiffness (default 1e5; or give --tc)")(
-      "tc", po::value<double>(), "contact time (Npb2) instead of K")(
-      "e", po::value<double>(), "normal restitution, (0, 1]")(
-      "mass", po::value<double>()->default_value(1.0), "mass m_p of each sphere")(
-      "radius", po::value<double>()->default_value(0.5), "radius of each sphere")(
-      "vn", po::value<double>()->default_value(1.0), "approach speed |g|")(
-      "angle", po::value<double>()->default_value(0.0), "impact angle in degrees, [0, 90)")(
-      "mu", po::value<double>()->default_value(0.0), "Coulomb friction")(
-      "ks-over-k", po::value<double>()->default_value(2.0 / 7.0), "tangential / normal spring")(
+      "tc", po::value<double>(), "contact time (Npb2) instead of K")("e", po::value<double>(),
+                                                                     "normal restitution, (0, 1]")(
+      "mass", po::value<double>()->default_value(1.0),
+      "mass m_p of each sphere")("radius", po::value<double>()->default_value(0.5), "radius of each sphere")(
+      "vn", po::value<double>()->default_value(1.0),
+      "approach speed |g|")("angle", po::value<double>()->default_value(0.0), "impact angle in degrees, [0, 90)")(
+      "mu", po::value<double>()->default_value(0.0),
+      "Coulomb friction")("ks-over-k", po::value<double>()->default_value(2.0 / 7.0), "tangential / normal spring")(
       "beta0", po::value<double>(), "hard: Walton's sticking restitution (default: from --ks-over-k)")(
       "dt-fraction", po::value<double>()->default_value(0.02), "time step as a fraction of t_c, (0, 0.5]")(
       "phase", po::value<double>()->default_value(0.0), "contact begins this fraction into a step, [0, 1)")(
@@ -170,13 +171,28 @@ int collide(const Arguments& args) {
     const Material material(in);
     const auto r = soft::simulate_pair_collision(material, setup);
     const double gn = std::cos(setup.angle), gt = std::sin(setup.angle);
-    const double walton = gt > 0.0 ? material.hard_law().tangential_restitution(gn, gt, material.inertia_factor()) : NAN;
-    table.add_row({"soft", in.clamp_attraction ? "linear-clamped" : "linear", static_cast<long long>(dimension),
-                   material.normal_law().K, material.normal_law().C, mass, setup.approach_speed, degrees,
-                   setup.dt_fraction, setup.phase, r.restitution_predicted, r.restitution_measured,
-                   r.restitution_measured - r.restitution_predicted, r.contact_time_predicted,
-                   r.contact_time_measured, r.contact_time_measured / r.contact_time_predicted - 1.0,
-                   r.tangential_restitution, walton, r.spin_after, r.energy_loss_fraction});
+    const double walton =
+        gt > 0.0 ? material.hard_law().tangential_restitution(gn, gt, material.inertia_factor()) : NAN;
+    table.add_row({"soft",
+                   in.clamp_attraction ? "linear-clamped" : "linear",
+                   static_cast<long long>(dimension),
+                   material.normal_law().K,
+                   material.normal_law().C,
+                   mass,
+                   setup.approach_speed,
+                   degrees,
+                   setup.dt_fraction,
+                   setup.phase,
+                   r.restitution_predicted,
+                   r.restitution_measured,
+                   r.restitution_measured - r.restitution_predicted,
+                   r.contact_time_predicted,
+                   r.contact_time_measured,
+                   r.contact_time_measured / r.contact_time_predicted - 1.0,
+                   r.tangential_restitution,
+                   walton,
+                   r.spin_after,
+                   r.energy_loss_fraction});
   }
   std::fputs(table.str().c_str(), stdout);
   return exit_ok;

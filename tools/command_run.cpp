@@ -33,8 +33,8 @@ int run(const Arguments& args) {
                                   "Runs one case through the engine named by engine.type and writes its results\n"
                                   "folder (case.ini, summary.csv, timeseries.csv). Keys: docs/case-files.md.\n\n"
                                   "options");
-  options.add_options()("help,h", "show this help")(
-      "set", po::value<std::vector<std::string>>()->composing(), "override a case key: section.key=value")(
+  options.add_options()("help,h", "show this help")("set", po::value<std::vector<std::string>>()->composing(),
+                                                    "override a case key: section.key=value")(
       "out", po::value<std::string>(), "results folder")("case", po::value<std::string>(), "the case file");
   po::positional_options_description positional;
   positional.add("case", 1);
@@ -64,8 +64,9 @@ int run(const Arguments& args) {
   const bool hard = c.engine.type == EngineType::hard;
   const auto result = hard ? hard::run_hard_case(c, run_options) : soft::run_soft_case(c, run_options);
   if (!result.finished) {
-    fmt::print(stderr, "\rbagnold run: stopped by signal {} after {} steps; the checkpoint is in {}: run the same "
-                       "command again to continue\n",
+    fmt::print(stderr,
+               "\rbagnold run: stopped by signal {} after {} steps; the checkpoint is in {}: run the same "
+               "command again to continue\n",
                stop_signal.load(), result.steps, out.string());
     return exit_failure;
   }

@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <atomic>
 #include <csignal>
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <thread>
-#include <cstdint>
-#include <cstdio>
 
 #include <fmt/format.h>
 
@@ -78,12 +78,13 @@ int study(const Arguments& args) {
       "under 10 minutes on 2 cores); --quick runs a small sweep (under 2 minutes). Rerunning the same\n"
       "command on the same folder skips finished cases. Tables and figures: docs/regime-map.md.\n\noptions");
   options.add_options()("help,h", "show this help")("quick", "the small embedded sweep")(
-      "jobs", po::value<int>(), "cases run at once (default: all cores; under mpirun, per rank: the cores over the ranks on the machine)")(
+      "jobs", po::value<int>(),
+      "cases run at once (default: all cores; under mpirun, per rank: the cores over the ranks on the machine)")(
       "out", po::value<std::string>(), "output folder (default: regime-map, or regime-map-quick)")(
       "set", po::value<std::vector<std::string>>()->composing(),
       "override: section.key=value (base case), study.key=value, sweep.section.key=a,b,c")(
-      "no-figures", "do not run the plotting script")(
-      "what", po::value<std::vector<std::string>>(), "study name and study file");
+      "no-figures", "do not run the plotting script")("what", po::value<std::vector<std::string>>(),
+                                                      "study name and study file");
   po::positional_options_description positional;
   positional.add("what", -1);
   const auto vm = parse_options(args, options, positional);
@@ -94,7 +95,8 @@ int study(const Arguments& args) {
   const auto what = vm.count("what") ? vm["what"].as<std::vector<std::string>>() : std::vector<std::string>{};
   if (what.empty() || what.front() != "regime-map")
     fail_input("study", what.empty() ? "" : what.front(), "regime-map (bagnold study regime-map [STUDY.ini])");
-  if (what.size() > 2) throw InputError(fmt::format("bagnold study regime-map takes one study file, got {}", what.size() - 1));
+  if (what.size() > 2)
+    throw InputError(fmt::format("bagnold study regime-map takes one study file, got {}", what.size() - 1));
   const bool quick = vm.count("quick") > 0;
   if (quick && what.size() == 2)
     throw InputError("--quick picks the embedded quick study; with a study file, size the study in the file");
@@ -132,8 +134,9 @@ int study(const Arguments& args) {
   const auto r = studies::run_study(spec, run);
   if (!root) return r.finished ? exit_ok : exit_failure;
   if (!r.finished) {
-    fmt::print(stderr, "\r\033[Kbagnold study: stopped by signal {} with {} of {} cases done; run the same command "
-                       "again to continue\n",
+    fmt::print(stderr,
+               "\r\033[Kbagnold study: stopped by signal {} with {} of {} cases done; run the same command "
+               "again to continue\n",
                stop_signal.load(), r.cases_reused + r.cases_run, r.cases_total);
     return exit_failure;
   }
@@ -163,8 +166,7 @@ int bench_hard(const po::variables_map& vm) {
                   "events_per_second", "bytes_per_particle", "state"});
   table.add_row({"hard", static_cast<long long>(spec.dimension), static_cast<unsigned long long>(spec.N), spec.nu,
                  spec.e, spec.shear_rate, static_cast<unsigned long long>(r.collisions), r.seconds,
-                 r.collisions_per_second, r.events_per_second, r.bytes_per_particle,
-                 r.collapsed ? "collapsed" : "ok"});
+                 r.collisions_per_second, r.events_per_second, r.bytes_per_particle, r.collapsed ? "collapsed" : "ok"});
   std::fputs(table.str().c_str(), stdout);
   return exit_ok;
 }
@@ -177,17 +179,17 @@ int bench(const Arguments& args) {
       "mu = 0.5, Ks/K = 2/7, dt = t_c/50, skin 0.2 d unless set. hard: collisions and events per second\n"
       "(defaults N = 4000, nu = 0.45, e = 1, no shear; 10 collisions per particle of warm-up).\n\noptions");
   options.add_options()("help,h", "show this help")("engine", po::value<std::string>(), "soft | hard")(
-      "N", po::value<long>()->default_value(2000), "particles")(
-      "nu", po::value<double>()->default_value(0.55), "solid fraction")(
-      "kstar", po::value<double>()->default_value(1e5), "stiffness k*")(
-      "steps", po::value<long>()->default_value(2000), "timed steps")(
-      "warmup-steps", po::value<long>()->default_value(500), "untimed steps first")(
-      "e", po::value<double>()->default_value(0.7), "restitution")(
-      "mu", po::value<double>()->default_value(0.5), "friction")(
-      "dimension", po::value<int>()->default_value(3), "2 or 3")(
-      "seed", po::value<std::uint64_t>()->default_value(1), "seed of the packing")(
-      "collisions", po::value<double>()->default_value(250.0), "hard: timed collisions per particle")(
-      "shear", "hard: impose Lees-Edwards shear (e < 1 then uses the TC model)");
+      "N", po::value<long>()->default_value(2000),
+      "particles")("nu", po::value<double>()->default_value(0.55),
+                   "solid fraction")("kstar", po::value<double>()->default_value(1e5),
+                                     "stiffness k*")("steps", po::value<long>()->default_value(2000), "timed steps")(
+      "warmup-steps", po::value<long>()->default_value(500),
+      "untimed steps first")("e", po::value<double>()->default_value(0.7),
+                             "restitution")("mu", po::value<double>()->default_value(0.5), "friction")(
+      "dimension", po::value<int>()->default_value(3), "2 or 3")("seed", po::value<std::uint64_t>()->default_value(1),
+                                                                 "seed of the packing")(
+      "collisions", po::value<double>()->default_value(250.0),
+      "hard: timed collisions per particle")("shear", "hard: impose Lees-Edwards shear (e < 1 then uses the TC model)");
   po::positional_options_description positional;
   positional.add("engine", 1);
   const auto vm = parse_options(args, options, positional);

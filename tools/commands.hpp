@@ -10,8 +10,8 @@ using Arguments = std::vector<std::string>;
 
 // Exit statuses shared by all subcommands.
 inline constexpr int exit_ok = 0;
-inline constexpr int exit_failure = 1;    // a run that could not finish
-inline constexpr int exit_bad_input = 2;  // the user's input was rejected
+inline constexpr int exit_failure = 1;   // a run that could not finish
+inline constexpr int exit_bad_input = 2; // the user's input was rejected
 
 int collide(const Arguments& args);
 int run(const Arguments& args);

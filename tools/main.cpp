@@ -30,11 +30,8 @@ struct Command {
 };
 
 constexpr Command commands[] = {
-    {"collide", bagnold::cli::collide},
-    {"run", bagnold::cli::run},
-    {"study", bagnold::cli::study},
-    {"bench", bagnold::cli::bench},
-    {"advise", bagnold::cli::advise},
+    {"collide", bagnold::cli::collide}, {"run", bagnold::cli::run},       {"study", bagnold::cli::study},
+    {"bench", bagnold::cli::bench},     {"advise", bagnold::cli::advise},
 };
 
 } // namespace

@@ -1,8 +1,8 @@
 #include "common/io/atomic_file.hpp"
 
 #include <atomic>
-#include <csignal>
 #include <cerrno>
+#include <csignal>
 #include <cstring>
 #include <random>
 #include <system_error>
@@ -79,8 +79,8 @@ std::filesystem::path folder_of(const std::filesystem::path& path) {
 std::filesystem::path temporary_name(const std::filesystem::path& path) {
   static std::atomic<unsigned long> counter{0};
   thread_local std::mt19937_64 bits{std::random_device{}()};
-  const std::string name = fmt::format(".{}.{}-{}-{:x}.tmp", path.filename().string(), ::getpid(), counter++,
-                                       bits() & 0xffffffu);
+  const std::string name =
+      fmt::format(".{}.{}-{}-{:x}.tmp", path.filename().string(), ::getpid(), counter++, bits() & 0xffffffu);
   return folder_of(path) / name;
 }
 
@@ -138,8 +138,8 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view b
   const int raw = open_temporary(path, tmp);
   if (raw < 0) {
     const int err = errno;
-    fail_path("write", path, fmt::format("cannot create a file in folder '{}': {}", folder_of(path).string(),
-                                         os_reason(err)));
+    fail_path("write", path,
+              fmt::format("cannot create a file in folder '{}': {}", folder_of(path).string(), os_reason(err)));
   }
   FileDescriptor fd(raw);
   const char* step = "";

@@ -53,8 +53,8 @@ struct Word {
   E value;
 };
 
-constexpr std::array<Word<ContactLawKind>, 2> law_words{{{"linear", ContactLawKind::linear},
-                                                         {"hertz", ContactLawKind::hertz}}};
+constexpr std::array<Word<ContactLawKind>, 2> law_words{
+    {{"linear", ContactLawKind::linear}, {"hertz", ContactLawKind::hertz}}};
 constexpr std::array<Word<EngineType>, 2> engine_words{{{"soft", EngineType::soft}, {"hard", EngineType::hard}}};
 constexpr std::array<Word<bool>, 2> on_off_words{{{"on", true}, {"off", false}}};
 constexpr std::array<Word<bool>, 2> bool_words{{{"true", true}, {"false", false}}};
@@ -118,18 +118,18 @@ E parse_word(std::string_view field, std::string_view text, const std::array<Wor
 
 struct Key;
 using Setter = void (*)(Case&, const Key&, std::string_view text);
-using Getter = std::optional<std::string> (*)(const Case&);      // text for to_ini; empty: not set
-using NumberGetter = std::optional<double> (*)(const Case&);     // for range checks; empty: not set
+using Getter = std::optional<std::string> (*)(const Case&);  // text for to_ini; empty: not set
+using NumberGetter = std::optional<double> (*)(const Case&); // for range checks; empty: not set
 
 struct Key {
   std::string_view section;
   std::string_view name;
-  std::string_view help;   // what the key means, for the comments in to_ini
-  std::string allowed;     // what may be written, the phrase after "expected" in messages
+  std::string_view help; // what the key means, for the comments in to_ini
+  std::string allowed;   // what may be written, the phrase after "expected" in messages
   std::optional<Range> range;
   Setter set;
   Getter text;
-  NumberGetter number;     // nullptr for keys that are not numbers with a range
+  NumberGetter number; // nullptr for keys that are not numbers with a range
 
   [[nodiscard]] std::string field() const { return fmt::format("{}.{}", section, name); }
 };
@@ -193,14 +193,26 @@ std::optional<double> number_of(const Case& c) {
 
 template <auto section, auto member>
 Key real_key(std::string_view sec, std::string_view name, std::string_view help, Range range) {
-  return Key{sec,   name, help, fmt::format("a number in {}", range.str()), range, &set_real<section, member>,
-             &text_of<section, member>, &number_of<section, member>};
+  return Key{sec,
+             name,
+             help,
+             fmt::format("a number in {}", range.str()),
+             range,
+             &set_real<section, member>,
+             &text_of<section, member>,
+             &number_of<section, member>};
 }
 
 template <auto section, auto member, const auto& words>
 Key word_key(std::string_view sec, std::string_view name, std::string_view help) {
-  return Key{sec, name, help, allowed_words(words), std::nullopt, &set_word<section, member, words>,
-             &word_text<section, member, words>, nullptr};
+  return Key{sec,
+             name,
+             help,
+             allowed_words(words),
+             std::nullopt,
+             &set_word<section, member, words>,
+             &word_text<section, member, words>,
+             nullptr};
 }
 
 const std::vector<Key>& keys() {
@@ -217,8 +229,8 @@ const std::vector<Key>& keys() {
   const Range positive = Range::positive();
   const Range non_negative = Range::non_negative();
   static const std::vector<Key> table{
-      Key{"state", "D", "dimension", "2 (disks) or 3 (spheres)", std::nullopt, &set_dimension,
-          &text_of<state, &S::D>, nullptr},
+      Key{"state", "D", "dimension", "2 (disks) or 3 (spheres)", std::nullopt, &set_dimension, &text_of<state, &S::D>,
+          nullptr},
       Key{"state", "N", "number of particles", "an integer >= 2", Range{2.0, INFINITY, false, true},
           &set_integer<state, &S::N>, &text_of<state, &S::N>, &number_of<state, &S::N>},
       real_key<state, &S::nu>("state", "nu", "solid fraction (required)", Range::open(0.0, 1.0)),
@@ -236,8 +248,7 @@ const std::vector<Key>& keys() {
       real_key<material, &M::mu>("material", "mu", "Coulomb friction", non_negative),
       real_key<material, &M::ks_over_k>("material", "ks_over_k", "tangential / normal stiffness", non_negative),
       word_key<material, &M::law, law_words>("material", "law", "soft contact law"),
-      real_key<material, &M::youngs_modulus>("material", "youngs_modulus", "Young's modulus (hertz only)",
-                                             positive),
+      real_key<material, &M::youngs_modulus>("material", "youngs_modulus", "Young's modulus (hertz only)", positive),
       real_key<material, &M::poisson_ratio>("material", "poisson_ratio", "Poisson's ratio (hertz only)",
                                             Range::open(-1.0, 0.5)),
       real_key<material, &M::tangential_damping>("material", "tangential_damping",
@@ -263,13 +274,11 @@ const std::vector<Key>& keys() {
                                            "than this share of collisions elastic",
                                            Range::open_closed(0.0, 1.0)),
 
-      real_key<run, &R::warmup_strain>("run", "warmup_strain", "strain before measuring (with shear)",
-                                       non_negative),
+      real_key<run, &R::warmup_strain>("run", "warmup_strain", "strain before measuring (with shear)", non_negative),
       real_key<run, &R::measure_strain>("run", "measure_strain", "strain measured (with shear)", positive),
       real_key<run, &R::warmup_time>("run", "warmup_time", "time before measuring (without shear)", non_negative),
       real_key<run, &R::measure_time>("run", "measure_time", "time measured (without shear)", positive),
-      real_key<run, &R::sample_interval>("run", "sample_interval", "between samples (default: the engine's)",
-                                         positive),
+      real_key<run, &R::sample_interval>("run", "sample_interval", "between samples (default: the engine's)", positive),
       real_key<run, &R::snapshot_interval>("run", "snapshot_interval", "between snapshots; 0 = none", non_negative),
       real_key<run, &R::checkpoint_interval>("run", "checkpoint_interval", "between checkpoints; 0 = none",
                                              non_negative),
@@ -313,8 +322,8 @@ const Key& find_key(std::string_view dotted, std::string_view value) {
                                  allowed_sections()));
   for (const Key& k : keys())
     if (k.section == section && k.name == name) return k;
-  throw InputError(fmt::format("unknown key {} = '{}': [{}] has {}{}", dotted, value, section,
-                               keys_of_section(section), did_you_mean(name)));
+  throw InputError(fmt::format("unknown key {} = '{}': [{}] has {}{}", dotted, value, section, keys_of_section(section),
+                               did_you_mean(name)));
 }
 
 void check_range(const Case& c, const Key& key) {
@@ -354,15 +363,15 @@ void check_lines(std::string_view text) {
         throw InputError(fmt::format("line {}: '{}' opens a section but does not close it with ']'", number, line));
       const auto name = line.substr(1, line.size() - 2);
       if (!is_section(name))
-        throw InputError(fmt::format("line {}: unknown section [{}]: expected one of {}", number, name,
-                                     allowed_sections()));
+        throw InputError(
+            fmt::format("line {}: unknown section [{}]: expected one of {}", number, name, allowed_sections()));
       in_section = true;
     } else if (line.find('=') == std::string_view::npos) {
       throw InputError(fmt::format("line {}: '{}' is not 'key = value', a [section] or a # comment", number, line));
     } else if (!in_section) {
       const auto name = trim(line.substr(0, line.find('=')));
-      throw InputError(fmt::format("line {}: key '{}' comes before any [section]: expected one of {}{}", number,
-                                   name, allowed_sections(), did_you_mean(name)));
+      throw InputError(fmt::format("line {}: key '{}' comes before any [section]: expected one of {}{}", number, name,
+                                   allowed_sections(), did_you_mean(name)));
     }
   }
 }
@@ -573,9 +582,8 @@ Case read_case(const std::filesystem::path& file, const std::vector<std::string>
 }
 
 std::string to_ini(const Case& c) {
-  std::string out =
-      "# bagnold case, fully resolved: every key with the value used, defaults written out.\n"
-      "# Keys without a value are commented out. Run it as is: bagnold run <this file>\n";
+  std::string out = "# bagnold case, fully resolved: every key with the value used, defaults written out.\n"
+                    "# Keys without a value are commented out. Run it as is: bagnold run <this file>\n";
   std::string_view section;
   for (const Key& key : keys()) {
     if (key.section != section) {
@@ -583,8 +591,7 @@ std::string to_ini(const Case& c) {
       out += fmt::format("\n[{}]\n", section);
     }
     const auto value = key.text(c);
-    const std::string assignment =
-        value ? fmt::format("{} = {}", key.name, *value) : fmt::format("# {} =", key.name);
+    const std::string assignment = value ? fmt::format("{} = {}", key.name, *value) : fmt::format("# {} =", key.name);
     out += fmt::format("{:<32} # {}: {}{}\n", assignment, key.help, key.allowed, value ? "" : " (not set)");
   }
   return out;
@@ -635,9 +642,10 @@ void check_case_can_run(const Case& c) {
     const double dt = c.engine.dt_fraction * material.contact_time();
     const double kick = material.normal_law().C * dt / material.reference_pair().reduced;
     if (kick >= 1.0)
-      throw InputError(fmt::format("engine.dt_fraction = {} makes the dashpot unstable at material.e = {} (C dt / m_eff "
-                                   "= {:.3g} >= 1): use engine.dt_fraction below {:.3g}",
-                                   c.engine.dt_fraction, *c.material.e, kick, c.engine.dt_fraction / kick));
+      throw InputError(
+          fmt::format("engine.dt_fraction = {} makes the dashpot unstable at material.e = {} (C dt / m_eff "
+                      "= {:.3g} >= 1): use engine.dt_fraction below {:.3g}",
+                      c.engine.dt_fraction, *c.material.e, kick, c.engine.dt_fraction / kick));
   }
   if (c.state.D == 2) check_packing_spec<2>(packing_spec(c));
   else check_packing_spec<3>(packing_spec(c));

@@ -30,12 +30,12 @@
 namespace bagnold {
 
 struct StateSection {
-  int D = 3;                             // 2 (disks) or 3 (spheres)
-  std::size_t N = 1000;                  // number of particles, >= 2
-  std::optional<double> nu;              // solid fraction in (0, 1); required
-  std::uint64_t seed = 1;                // seeds the packing and initial velocities
-  double polydispersity = 0.0;           // relative spread of diameters, [0, 0.5]
-  std::optional<double> temperature;     // initial granular temperature per unit mass, >= 0
+  int D = 3;                         // 2 (disks) or 3 (spheres)
+  std::size_t N = 1000;              // number of particles, >= 2
+  std::optional<double> nu;          // solid fraction in (0, 1); required
+  std::uint64_t seed = 1;            // seeds the packing and initial velocities
+  double polydispersity = 0.0;       // relative spread of diameters, [0, 0.5]
+  std::optional<double> temperature; // initial granular temperature per unit mass, >= 0
 
   bool operator==(const StateSection&) const = default;
 };
@@ -47,18 +47,18 @@ struct MaterialSection {
   double mu = 0.0;                       // Coulomb friction, >= 0
   double ks_over_k = 0.2857142857142857; // tangential / normal stiffness (2/7), >= 0
   ContactLawKind law = ContactLawKind::linear;
-  std::optional<double> youngs_modulus;  // hertz only, > 0
-  std::optional<double> poisson_ratio;   // hertz only, in (-1, 0.5)
-  bool clamp_attraction = false;         // drop the dashpot's pull at the end of a contact
-  double tangential_damping = 0.0;       // tangential dashpot / normal dashpot coefficient, >= 0
+  std::optional<double> youngs_modulus; // hertz only, > 0
+  std::optional<double> poisson_ratio;  // hertz only, in (-1, 0.5)
+  bool clamp_attraction = false;        // drop the dashpot's pull at the end of a contact
+  double tangential_damping = 0.0;      // tangential dashpot / normal dashpot coefficient, >= 0
 
   bool operator==(const MaterialSection&) const = default;
 };
 
 struct FlowSection {
-  double shear_rate = 1.0;               // >= 0; 0 means no shear
-  std::optional<double> kstar;           // K / (rho_p d^D shear_rate^2), > 0; needs shear
-  std::optional<double> K;               // normal stiffness, > 0; exactly one of kstar and K
+  double shear_rate = 1.0;     // >= 0; 0 means no shear
+  std::optional<double> kstar; // K / (rho_p d^D shear_rate^2), > 0; needs shear
+  std::optional<double> K;     // normal stiffness, > 0; exactly one of kstar and K
 
   bool operator==(const FlowSection&) const = default;
 };
@@ -67,12 +67,12 @@ enum class EngineType { soft, hard };
 
 struct EngineSection {
   EngineType type = EngineType::soft;
-  double dt_fraction = 0.02;             // soft: time step / contact time, (0, 0.2]
-  double skin = 0.2;                     // soft: Verlet-list skin in diameters, > 0
-  bool tc_model = true;                  // hard: TC model against inelastic collapse ("on"/"off")
-  std::optional<double> tc;              // hard: the TC model's contact time, > 0 (else from K)
-  std::optional<double> beta0;           // hard: Walton's sticking restitution in [-1, 1] (else the material's)
-  std::optional<double> tc_share_limit;  // hard: end as tc-dominated above this share of TC-elastic collisions
+  double dt_fraction = 0.02;            // soft: time step / contact time, (0, 0.2]
+  double skin = 0.2;                    // soft: Verlet-list skin in diameters, > 0
+  bool tc_model = true;                 // hard: TC model against inelastic collapse ("on"/"off")
+  std::optional<double> tc;             // hard: the TC model's contact time, > 0 (else from K)
+  std::optional<double> beta0;          // hard: Walton's sticking restitution in [-1, 1] (else the material's)
+  std::optional<double> tc_share_limit; // hard: end as tc-dominated above this share of TC-elastic collisions
 
   bool operator==(const EngineSection&) const = default;
 };

@@ -56,20 +56,24 @@ std::string length_problem(CheckpointType type, std::uint64_t length) {
   return "has an unknown type";
 }
 
-std::string section_key(std::string_view prefix, std::string_view field) {
-  return fmt::format("{}.{}", prefix, field);
-}
+std::string section_key(std::string_view prefix, std::string_view field) { return fmt::format("{}.{}", prefix, field); }
 
 } // namespace
 
 std::string_view checkpoint_type_name(CheckpointType type) {
   switch (type) {
-  case CheckpointType::u64: return "u64";
-  case CheckpointType::f64: return "f64";
-  case CheckpointType::u64s: return "u64[]";
-  case CheckpointType::f64s: return "f64[]";
-  case CheckpointType::bytes: return "bytes";
-  case CheckpointType::string: return "string";
+  case CheckpointType::u64:
+    return "u64";
+  case CheckpointType::f64:
+    return "f64";
+  case CheckpointType::u64s:
+    return "u64[]";
+  case CheckpointType::f64s:
+    return "f64[]";
+  case CheckpointType::bytes:
+    return "bytes";
+  case CheckpointType::string:
+    return "string";
   }
   return "unknown";
 }
@@ -79,8 +83,7 @@ std::string_view checkpoint_type_name(CheckpointType type) {
 void CheckpointWriter::put_section(std::string_view name, CheckpointType type, std::string_view payload) {
   if (name.empty() || name.size() > max_name_length)
     throw std::logic_error(fmt::format("checkpoint section name '{}' must be 1..{} bytes", name, max_name_length));
-  if (!names_.emplace(name).second)
-    throw std::logic_error(fmt::format("checkpoint section '{}' written twice", name));
+  if (!names_.emplace(name).second) throw std::logic_error(fmt::format("checkpoint section '{}' written twice", name));
   put_le(sections_, name.size(), 4);
   sections_ += name;
   put_le(sections_, static_cast<std::uint8_t>(type), 1);
@@ -115,8 +118,7 @@ void CheckpointWriter::put_f64s(std::string_view name, std::span<const double> v
 }
 
 void CheckpointWriter::put_bytes(std::string_view name, std::span<const std::byte> bytes) {
-  put_section(name, CheckpointType::bytes,
-              std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  put_section(name, CheckpointType::bytes, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 void CheckpointWriter::put_string(std::string_view name, std::string_view text) {
@@ -148,9 +150,7 @@ CheckpointReader CheckpointReader::read(const std::filesystem::path& path) {
   return from_bytes(read_file(path), path.string());
 }
 
-void CheckpointReader::fail(std::string_view reason) const {
-  throw InputError(fmt::format("{}: {}", source_, reason));
-}
+void CheckpointReader::fail(std::string_view reason) const { throw InputError(fmt::format("{}: {}", source_, reason)); }
 
 // Order matters for the messages: a file cut short must say "truncated", not "checksum mismatch",
 // so the header (magic, version, declared length) is checked before the checksum.
@@ -294,8 +294,8 @@ std::vector<double> particle_array(const CheckpointReader& in, const std::string
                                    std::size_t per) {
   std::vector<double> values = in.get_f64s(name);
   if (values.size() % per != 0 || values.size() / per != count)
-    in.fail(fmt::format("section {} has length {} values, expected {} particles x {}", name, values.size(), count,
-                        per));
+    in.fail(
+        fmt::format("section {} has length {} values, expected {} particles x {}", name, values.size(), count, per));
   return values;
 }
 
@@ -383,7 +383,8 @@ void load_random(const CheckpointReader& in, Random& rng, std::string_view prefi
     in.fail(fmt::format("section {} has length {} values, expected {}", name, words.size(), st.s.size()));
   std::copy(words.begin(), words.end(), st.s.begin());
   const std::uint64_t cached = in.get_u64(section_key(prefix, "has_cached_normal"));
-  if (cached > 1) in.fail(fmt::format("section {} is {}, expected 0 or 1", section_key(prefix, "has_cached_normal"), cached));
+  if (cached > 1)
+    in.fail(fmt::format("section {} is {}, expected 0 or 1", section_key(prefix, "has_cached_normal"), cached));
   st.has_cached_normal = cached == 1;
   st.cached_normal = in.get_f64(section_key(prefix, "cached_normal"));
   try {

@@ -25,11 +25,10 @@ public:
   template <std::signed_integral I>
   CsvCell(I x) : value_(static_cast<std::int64_t>(x)) {} // NOLINT
   template <std::unsigned_integral I>
-    requires(!std::same_as<I, bool>)
-  CsvCell(I x) : value_(static_cast<std::uint64_t>(x)) {} // NOLINT
-  CsvCell(std::string s) : value_(std::move(s)) {}       // NOLINT
-  CsvCell(std::string_view s) : value_(std::string(s)) {} // NOLINT
-  CsvCell(const char* s) : value_(std::string(s)) {}     // NOLINT
+  requires(!std::same_as<I, bool>) CsvCell(I x) : value_(static_cast<std::uint64_t>(x)) {} // NOLINT
+  CsvCell(std::string s) : value_(std::move(s)) {}                                         // NOLINT
+  CsvCell(std::string_view s) : value_(std::string(s)) {}                                  // NOLINT
+  CsvCell(const char* s) : value_(std::string(s)) {}                                       // NOLINT
   // A bool would otherwise silently become 0/1 (and a stray pointer a bool): say what you mean.
   CsvCell(bool) = delete;
 

@@ -31,8 +31,7 @@ void append_extxyz(const std::filesystem::path& path, std::string_view frame);
 
 // Writes a file holding this single frame, atomically.
 template <int D>
-void write_extxyz(const std::filesystem::path& path, const ParticleSet<D>& particles, const Box<D>& box,
-                  double time);
+void write_extxyz(const std::filesystem::path& path, const ParticleSet<D>& particles, const Box<D>& box, double time);
 
 // Legacy ASCII VTK polydata: POINTS (x, y, z), one VERTICES cell per particle, and POINT_DATA with
 // SCALARS radius, SCALARS mass, VECTORS velocity, VECTORS omega. Time, Lees-Edwards offset and

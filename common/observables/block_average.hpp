@@ -12,7 +12,7 @@ namespace bagnold {
 
 struct MeanAndError {
   double mean = 0.0;
-  double error = 0.0;    // NaN with fewer than two blocks
+  double error = 0.0; // NaN with fewer than two blocks
   std::size_t blocks = 0;
   std::size_t samples = 0;
 };

@@ -64,8 +64,8 @@ private:
 // Exact integral of m C(t) (x) C(t) over a free flight of length dt under shear: with the particle at
 // wrapped height y moving at v_y, C_x drifts as C_x(t) = C_x(0) - gammadot v_y t while v is constant.
 template <int D>
-Mat<D> free_flight_kinetic_integral(double mass, const Vec<D>& peculiar_velocity, double velocity_y,
-                                    double shear_rate, double dt);
+Mat<D> free_flight_kinetic_integral(double mass, const Vec<D>& peculiar_velocity, double velocity_y, double shear_rate,
+                                    double dt);
 
 extern template class StressAccumulator<2>;
 extern template class StressAccumulator<3>;

@@ -14,8 +14,8 @@ struct HardBenchSpec {
   std::size_t N = 4000;
   double nu = 0.45;
   double e = 1.0;
-  double shear_rate = 0.0;          // > 0: Lees-Edwards shear (then e < 1 uses the TC model)
-  double tc_duration = 1e-6;        // the TC model's t_c when e < 1 (far below the mean free time)
+  double shear_rate = 0.0;   // > 0: Lees-Edwards shear (then e < 1 uses the TC model)
+  double tc_duration = 1e-6; // the TC model's t_c when e < 1 (far below the mean free time)
   double collisions_per_particle = 250.0;
   double shell = HardEngineConfig{}.shell; // neighbour-list shell (no shear)
   std::uint64_t seed = 1;

@@ -18,7 +18,6 @@
 #include <limits>
 #include <vector>
 
-
 namespace bagnold::hard {
 
 inline constexpr double never = std::numeric_limits<double>::infinity();

@@ -63,8 +63,10 @@ CollisionOutcome<D> rough_collision(const Vec<D>& n, const CollisionBody<D>& i, 
 
 template Vec<2> contact_velocity<2>(const Vec<2>&, const CollisionBody<2>&, const CollisionBody<2>&);
 template Vec<3> contact_velocity<3>(const Vec<3>&, const CollisionBody<3>&, const CollisionBody<3>&);
-template CollisionOutcome<2> smooth_collision<2>(const Vec<2>&, const CollisionBody<2>&, const CollisionBody<2>&, double);
-template CollisionOutcome<3> smooth_collision<3>(const Vec<3>&, const CollisionBody<3>&, const CollisionBody<3>&, double);
+template CollisionOutcome<2> smooth_collision<2>(const Vec<2>&, const CollisionBody<2>&, const CollisionBody<2>&,
+                                                 double);
+template CollisionOutcome<3> smooth_collision<3>(const Vec<3>&, const CollisionBody<3>&, const CollisionBody<3>&,
+                                                 double);
 template CollisionOutcome<2> rough_collision<2>(const Vec<2>&, const CollisionBody<2>&, const CollisionBody<2>&,
                                                 const CollisionLaw&);
 template CollisionOutcome<3> rough_collision<3>(const Vec<3>&, const CollisionBody<3>&, const CollisionBody<3>&,

@@ -34,9 +34,9 @@ struct CollisionBody {
 // What one collision does.
 template <int D>
 struct CollisionOutcome {
-  Vec<D> impulse;       // J: momentum change of i (j receives -J)
-  Vec<D> dv_i, dv_j;    // velocity changes J / m_i and -J / m_j
-  Angular<D> dw_i, dw_j; // spin changes (zero for smooth spheres)
+  Vec<D> impulse;                // J: momentum change of i (j receives -J)
+  Vec<D> dv_i, dv_j;             // velocity changes J / m_i and -J / m_j
+  Angular<D> dw_i, dw_j;         // spin changes (zero for smooth spheres)
   double normal_speed = 0.0;     // g.n before (negative when approaching)
   double tangential_speed = 0.0; // |g_t| before
   double beta = -1.0;            // tangential restitution used

@@ -74,8 +74,7 @@ HardEngine<D>::HardEngine(const ParticleSet<D>& particles, const Box<D>& box, co
     const std::array<int, D> c = lattice_.coordinates(input_cell[i]);
     std::uint64_t k = 0;
     for (int bit = 0; bit < 21; ++bit)
-      for (int a = 0; a < D; ++a)
-        k |= ((static_cast<std::uint64_t>(c[a]) >> bit) & 1u) << (D * bit + a);
+      for (int a = 0; a < D; ++a) k |= ((static_cast<std::uint64_t>(c[a]) >> bit) & 1u) << (D * bit + a);
     key[i] = k;
   }
   std::stable_sort(order_.begin(), order_.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
@@ -450,8 +449,8 @@ void HardEngine<D>::watchdog() {
     sum_m += mass_[i];
   }
   const double T = sum_mc2 / (D * sum_m);
-  const double bound = config_.watchdog_factor *
-                       enskog_collision_rate<D>(n / box_.volume(), mean_diameter_, solid_fraction_, T);
+  const double bound =
+      config_.watchdog_factor * enskog_collision_rate<D>(n / box_.volume(), mean_diameter_, solid_fraction_, T);
   if (!(dt > 0.0) || (bound > 0.0 && rate > bound)) state_ = RunState::collapsed;
   time_at_check_ = now_;
   collisions_at_check_ = counts_.collisions;
@@ -531,7 +530,7 @@ double HardEngine<D>::memory_bytes() const {
                        (sizeof(std::uint32_t) * (1.0 + lattice_.capacity()) + 30 * sizeof(std::uint32_t) + 24);
   const double lists = lists_ ? static_cast<double>(neighbours_.bytes() + centre_.size() * sizeof(Vec<D>) +
                                                     mark_.size() * sizeof(std::uint32_t))
-                             : 0.0;
+                              : 0.0;
   return n * per_particle + cells + lists;
 }
 
@@ -550,8 +549,8 @@ HardSummary HardEngine<D>::summary(std::size_t skip) const {
     Tr.push_back(s.rotational_temperature);
     w.push_back(s.collision_rate);
   }
-  return {block_average(p), block_average(pk), block_average(pc), block_average(tau), block_average(n1),
-          block_average(n2), block_average(T), block_average(Tr), block_average(w)};
+  return {block_average(p),  block_average(pk), block_average(pc), block_average(tau), block_average(n1),
+          block_average(n2), block_average(T),  block_average(Tr), block_average(w)};
 }
 
 template class HardEngine<2>;

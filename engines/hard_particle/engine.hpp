@@ -43,10 +43,10 @@ template <int D>
 struct HardSample {
   double time = 0.0;
   double duration = 0.0;
-  StressSample<D> stress;            // pressure tensor P over the window
-  double temperature = 0.0;          // translational, per unit mass, at `time`
+  StressSample<D> stress;   // pressure tensor P over the window
+  double temperature = 0.0; // translational, per unit mass, at `time`
   double rotational_temperature = 0.0;
-  double collision_rate = 0.0;       // collisions per particle per unit time (2 N_coll / (N duration))
+  double collision_rate = 0.0; // collisions per particle per unit time (2 N_coll / (N duration))
 };
 
 struct EventCounts {
@@ -56,7 +56,7 @@ struct EventCounts {
   std::uint64_t lees_edwards_crossings = 0;
   std::uint64_t stencil_shifts = 0;
   std::uint64_t list_rebuilds = 0; // neighbour-list shell exits
-  std::uint64_t stale = 0; // popped predictions whose partner had changed
+  std::uint64_t stale = 0;         // popped predictions whose partner had changed
   std::uint64_t samples = 0;
   [[nodiscard]] std::uint64_t events() const {
     return collisions + cell_crossings + stale + stencil_shifts + samples + list_rebuilds;
@@ -164,9 +164,9 @@ private:
   HeapCalendar calendar_;
   std::vector<std::uint32_t> scratch_cells_;
   std::vector<std::uint32_t> candidates_;
-  std::vector<Vec<D>> centre_;                       // shell centres (list mode)
-  NeighbourTable neighbours_;                        // symmetric lists (list mode)
-  std::vector<std::uint32_t> mark_, fresh_;          // old-neighbour stamps, new neighbours of a rebuild
+  std::vector<Vec<D>> centre_;              // shell centres (list mode)
+  NeighbourTable neighbours_;               // symmetric lists (list mode)
+  std::vector<std::uint32_t> mark_, fresh_; // old-neighbour stamps, new neighbours of a rebuild
   std::uint32_t epoch_ = 0;
   static constexpr std::uint32_t none_ = CellLattice<D>::none;
 

@@ -236,10 +236,9 @@ void HardEngine<D>::save(CheckpointWriter& out) const {
   out.put_f64("hard.watchdog.time_at_check", time_at_check_);
   out.put_f64("hard.watchdog.mean_diameter", mean_diameter_);
   out.put_f64("hard.watchdog.solid_fraction", solid_fraction_);
-  out.put_u64s("hard.counts",
-               std::vector<std::uint64_t>{counts_.collisions, counts_.tc_elastic, counts_.cell_crossings,
-                                          counts_.lees_edwards_crossings, counts_.stencil_shifts,
-                                          counts_.list_rebuilds, counts_.stale, counts_.samples});
+  out.put_u64s("hard.counts", std::vector<std::uint64_t>{counts_.collisions, counts_.tc_elastic, counts_.cell_crossings,
+                                                         counts_.lees_edwards_crossings, counts_.stencil_shifts,
+                                                         counts_.list_rebuilds, counts_.stale, counts_.samples});
 }
 
 template <int D>
@@ -247,8 +246,8 @@ void HardEngine<D>::restore(const CheckpointReader& in) {
   // Read and check everything first; the engine is changed only once nothing can fail.
   if (!in.has("hard.dimension")) in.fail("not a hard-particle engine checkpoint (no section hard.dimension)");
   const std::uint64_t dimension = in.get_u64("hard.dimension");
-  if (dimension != D) in.fail(fmt::format("dimension differs: the checkpoint holds a {}D state, this run is {}D",
-                                          dimension, D));
+  if (dimension != D)
+    in.fail(fmt::format("dimension differs: the checkpoint holds a {}D state, this run is {}D", dimension, D));
   const std::size_t n = body_.size();
   same(in, "particle count", in.get_u64("hard.count"), n);
   same(in, "material.e (normal restitution)", in.get_f64("hard.config.e"), config_.law.e);
@@ -336,7 +335,8 @@ void HardEngine<D>::restore(const CheckpointReader& in) {
         if (k >= n) in.fail("section hard.lattice.occupancy counts more particles than there are");
         const std::uint64_t i = members[k];
         if (seen[i] || cell[i] != c)
-          in.fail(fmt::format("section hard.lattice.members puts particle {} in cell {} (hard.cell: {})", i, c, cell[i]));
+          in.fail(
+              fmt::format("section hard.lattice.members puts particle {} in cell {} (hard.cell: {})", i, c, cell[i]));
         seen[i] = 1;
       }
     if (k != n) in.fail("section hard.lattice.occupancy counts fewer particles than there are");
@@ -358,7 +358,8 @@ void HardEngine<D>::restore(const CheckpointReader& in) {
     std::uint64_t total = 0;
     for (std::uint64_t l : length) total += l;
     if (total != listed.size())
-      in.fail(fmt::format("section hard.lists.members has {} values, hard.lists.length counts {}", listed.size(), total));
+      in.fail(
+          fmt::format("section hard.lists.members has {} values, hard.lists.length counts {}", listed.size(), total));
     std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs, mirrored;
     std::size_t k = 0;
     for (std::size_t i = 0; i < listed_particles; ++i)
@@ -449,8 +450,7 @@ void HardEngine<D>::restore(const CheckpointReader& in) {
   stress_ = StressAccumulator<D>();
   stress_.add_kinetic_integral(matrix_at<D>(window_kinetic, 0));
   const Mat<D> contact = matrix_at<D>(window_contact, 0);
-  for (int k = 0; k < D; ++k)
-    stress_.add_collision_impulse(Vec<D>::Unit(k), Vec<D>(contact.row(k).transpose()));
+  for (int k = 0; k < D; ++k) stress_.add_collision_impulse(Vec<D>::Unit(k), Vec<D>(contact.row(k).transpose()));
   samples_.resize(m);
   for (std::size_t k = 0; k < m; ++k) {
     HardSample<D>& s = samples_[k];

@@ -162,8 +162,9 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const double bagnold = sheared ? material.bagnold_stress_scale() : NAN;
   const double elastic = material.has_stiffness() ? material.elastic_stress_scale() : NAN;
   const double temperature_scale = sheared ? shear_rate * shear_rate * d * d : NAN;
-  const double tc = config.uses_tc_model() && config.tc_duration ? *config.tc_duration
-                                                                  : (material.has_stiffness() ? material.contact_time() : NAN);
+  const double tc = config.uses_tc_model() && config.tc_duration
+                        ? *config.tc_duration
+                        : (material.has_stiffness() ? material.contact_time() : NAN);
   const HardSummary sum = collapsed ? HardSummary{} : engine.summary(skip);
   if (!collapsed && engine.samples().size() - skip < 20 && opt.warn)
     opt.warn(fmt::format("only {} samples in the measurement: block errors need at least 20",
@@ -217,12 +218,13 @@ RunResult run(const Case& c, const RunOptions& opt) {
   double total_mass = 0.0;
   for (double m : init.particles.mass) total_mass += m;
   const double volume = init.box.volume();
-  b.add("compressibility", sheared || collapsed ? NAN : sum.pressure.mean * volume / (total_mass * sum.temperature.mean));
+  b.add("compressibility",
+        sheared || collapsed ? NAN : sum.pressure.mean * volume / (total_mass * sum.temperature.mean));
   b.add("compressibility_err",
-        sheared || collapsed ? NAN
-                             : std::abs(sum.pressure.mean * volume / (total_mass * sum.temperature.mean)) *
-                                   std::hypot(sum.pressure.error / sum.pressure.mean,
-                                              sum.temperature.error / sum.temperature.mean));
+        sheared || collapsed
+            ? NAN
+            : std::abs(sum.pressure.mean * volume / (total_mass * sum.temperature.mean)) *
+                  std::hypot(sum.pressure.error / sum.pressure.mean, sum.temperature.error / sum.temperature.mean));
   b.add("temperature", collapsed ? NAN : sum.temperature.mean);
   b.add("wall_seconds", wall);
   b.add("collisions_per_second", static_cast<double>(engine.counts().collisions) / wall);
@@ -238,8 +240,8 @@ RunResult run(const Case& c, const RunOptions& opt) {
     for (std::size_t k = skip; k < engine.samples().size(); ++k) {
       const auto& s = engine.samples()[k];
       series.append({s.time / time_per_unit, s.stress.shear_stress() / bagnold, s.stress.pressure() / bagnold,
-                     s.temperature / temperature_scale, s.collision_rate, s.stress.pressure(),
-                     s.stress.shear_stress(), s.temperature});
+                     s.temperature / temperature_scale, s.collision_rate, s.stress.pressure(), s.stress.shear_stress(),
+                     s.temperature});
     }
     series.flush();
     folder->write_summary(result.summary);

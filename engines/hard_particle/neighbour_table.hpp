@@ -48,8 +48,7 @@ private:
   void grow() {
     const std::size_t wider = 2 * stride_;
     std::vector<std::uint32_t> rows(n_ * wider, 0);
-    for (std::size_t i = 0; i < n_; ++i)
-      std::copy_n(&rows_[i * stride_], rows_[i * stride_] + 1, &rows[i * wider]);
+    for (std::size_t i = 0; i < n_; ++i) std::copy_n(&rows_[i * stride_], rows_[i * stride_] + 1, &rows[i * wider]);
     rows_.swap(rows);
     stride_ = wider;
   }

@@ -35,8 +35,8 @@ inline double pair_collision_time(const auto& r, const auto& g, double sigma) {
 // to, g with the velocity of the image that separation chose. The image moves rigidly (position
 // +offset(t), velocity +gammadot L_y), so the prediction stays exact however long the flight.
 template <int D>
-double pair_collision_time(const Box<D>& box, const Vec<D>& xi, const Vec<D>& vi, const Vec<D>& xj,
-                           const Vec<D>& vj, double sigma) {
+double pair_collision_time(const Box<D>& box, const Vec<D>& xi, const Vec<D>& vi, const Vec<D>& xj, const Vec<D>& vj,
+                           double sigma) {
   const PairSeparation<D> s = box.separation(xi, xj);
   return pair_collision_time(s.r, box.relative_velocity(vi, vj, s.image_y), sigma);
 }

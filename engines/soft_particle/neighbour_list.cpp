@@ -48,7 +48,8 @@ void NeighbourList<D>::build(Box<D>& box, std::vector<Vec<D>>& positions, std::v
     const Vec<D> base_shift = positions[i] - positions[j] - sep.r;
     pairs_.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), sep.image_y, base_shift});
   });
-  std::sort(pairs_.begin(), pairs_.end(), [](const auto& a, const auto& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
+  std::sort(pairs_.begin(), pairs_.end(),
+            [](const auto& a, const auto& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
   displacement_.assign(positions.size(), Vec<D>::Zero());
   max_displacement2_ = 0.0;
   build_time_ = time;

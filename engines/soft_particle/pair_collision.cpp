@@ -21,7 +21,8 @@ void check(const PairCollisionSetup& s) {
 template <int D>
 Angular<D> angular_momentum(const ParticleSet<D>& p) {
   Angular<D> l = angular_zero<D>();
-  for (std::size_t i = 0; i < p.size(); ++i) l += p.mass[i] * cross(p.position[i], p.velocity[i]) + p.inertia[i] * p.spin[i];
+  for (std::size_t i = 0; i < p.size(); ++i)
+    l += p.mass[i] * cross(p.position[i], p.velocity[i]) + p.inertia[i] * p.spin[i];
   return l;
 }
 
@@ -35,8 +36,8 @@ PairCollisionResult run(const Material& material, const PairCollisionSetup& s) {
   const PairMass pair = material.reference_pair();
   const double gn = s.approach_speed * std::cos(s.angle);
   const double gt = s.approach_speed * std::sin(s.angle);
-  const double tc = material.hertz_law() ? material.hertz_law()->elastic_contact_time(pair, 0.5 * a, gn)
-                                         : material.contact_time();
+  const double tc =
+      material.hertz_law() ? material.hertz_law()->elastic_contact_time(pair, 0.5 * a, gn) : material.contact_time();
   const double dt = s.dt_fraction * tc;
   // Inputs the integrator cannot honour are refused, not run: overlaps beyond half a radius (the
   // spheres would pass through), a dashpot that explicit stepping makes unstable, steps lost in round-off.

@@ -20,15 +20,15 @@ struct PairCollisionSetup {
 
 struct PairCollisionResult {
   double dt;
-  double normal_speed;               // g_n before (> 0: approaching)
-  double restitution_predicted;      // the material's (realised) e
-  double restitution_measured;       // -g_n' / g_n
-  double tangential_restitution;     // beta = -g_t' / g_t of the contact point (NaN head-on)
-  double spin_after;                 // |w| of sphere 0 after the collision
-  double contact_time_predicted;     // t_c (Npb2, clamped, or Hertz elastic at this speed)
+  double normal_speed;           // g_n before (> 0: approaching)
+  double restitution_predicted;  // the material's (realised) e
+  double restitution_measured;   // -g_n' / g_n
+  double tangential_restitution; // beta = -g_t' / g_t of the contact point (NaN head-on)
+  double spin_after;             // |w| of sphere 0 after the collision
+  double contact_time_predicted; // t_c (Npb2, clamped, or Hertz elastic at this speed)
   double contact_time_measured;
-  double angular_momentum_error;     // |L' - L| / |L| about the origin (0 if L = 0)
-  double energy_loss_fraction;       // 1 - E' / E
+  double angular_momentum_error; // |L' - L| / |L| about the origin (0 if L = 0)
+  double energy_loss_fraction;   // 1 - E' / E
 };
 
 // Needs a material with a stiffness; InputError for bad setup values (named as collide's options).

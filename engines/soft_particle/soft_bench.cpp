@@ -26,7 +26,8 @@ BenchResult run(const BenchSpec& spec) {
   set_maxwellian_velocities(state.particles, velocities, 0.1);
   add_shear_profile(state.particles, state.box);
   SoftSettings settings;
-  settings.dt = require_in_range("--dt-fraction", spec.dt_fraction, Range::open_closed(0.0, 0.2)) * material.contact_time();
+  settings.dt =
+      require_in_range("--dt-fraction", spec.dt_fraction, Range::open_closed(0.0, 0.2)) * material.contact_time();
   settings.skin = spec.skin;
   settings.enduring_contact_time = 2.0 * material.contact_time();
   SoftEngine<D> engine(std::move(state.particles), state.box, material, settings);

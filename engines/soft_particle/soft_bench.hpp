@@ -24,7 +24,7 @@ struct BenchSpec {
 struct BenchResult {
   double seconds;
   double particle_steps_per_second;
-  double pairs_per_particle;   // neighbour-list pairs per particle
+  double pairs_per_particle;    // neighbour-list pairs per particle
   double contacts_per_particle; // touching pairs per particle at the end
   std::size_t list_builds;      // during the timed steps
   double bytes_per_particle;    // engine state, neighbour list included

@@ -18,7 +18,6 @@ std::vector<double> flatten(const std::vector<Vec<D>>& v) {
   return out;
 }
 
-
 template <int D>
 std::vector<Vec<D>> unflatten(const CheckpointReader& in, const std::string& name, std::size_t count) {
   const std::vector<double> flat = in.get_f64s(name);
@@ -99,7 +98,7 @@ void SoftEngine<D>::save(CheckpointWriter& out) const {
 
   out.put_u64s("soft.tallies.counts", std::vector<std::uint64_t>{tallies_.new_contacts, tallies_.ended_contacts});
   out.put_f64s("soft.tallies.sums", std::vector<double>{tallies_.duration_sum, tallies_.duration_sum2,
-                                                         tallies_.normal_dissipation, tallies_.tangential_dissipation});
+                                                        tallies_.normal_dissipation, tallies_.tangential_dissipation});
   out.put_f64s("soft.sample.contact_virial", flatten_matrix<D>(contact_virial_));
   out.put_f64s("soft.sample.enduring_virial", flatten_matrix<D>(enduring_virial_));
   out.put_u64("soft.sample.virial_evaluations", virial_evaluations_);

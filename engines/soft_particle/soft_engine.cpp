@@ -57,10 +57,11 @@ SoftEngine<D>::SoftEngine(ParticleSet<D> particles, Box<D> box, const Material& 
   id_.resize(n);
   for (std::size_t i = 0; i < n; ++i) id_[i] = static_cast<std::uint32_t>(i);
   if (settings_.sort_every_builds == 0) throw std::invalid_argument("SoftSettings::sort_every_builds must be >= 1");
-  monodisperse_ = n > 0 && std::all_of(particles_.radius.begin(), particles_.radius.end(),
-                                       [&](double a) { return a == particles_.radius[0]; }) &&
-                  std::all_of(particles_.mass.begin(), particles_.mass.end(),
-                              [&](double m) { return m == particles_.mass[0]; });
+  monodisperse_ =
+      n > 0 &&
+      std::all_of(particles_.radius.begin(), particles_.radius.end(),
+                  [&](double a) { return a == particles_.radius[0]; }) &&
+      std::all_of(particles_.mass.begin(), particles_.mass.end(), [&](double m) { return m == particles_.mass[0]; });
   if (monodisperse_) {
     pair_mass_ = particles_.mass[0] * particles_.mass[0] / (2.0 * particles_.mass[0]);
     pair_radius_ = particles_.radius[0] * particles_.radius[0] / (2.0 * particles_.radius[0]);
@@ -129,8 +130,9 @@ void SoftEngine<D>::sort_particles() {
     }
     touching.emplace_back(pair, contact);
   }
-  std::sort(touching.begin(), touching.end(),
-            [](const auto& a, const auto& b) { return a.first.i != b.first.i ? a.first.i < b.first.i : a.first.j < b.first.j; });
+  std::sort(touching.begin(), touching.end(), [](const auto& a, const auto& b) {
+    return a.first.i != b.first.i ? a.first.i < b.first.i : a.first.j < b.first.j;
+  });
   state.pairs.clear();
   contacts_.clear();
   for (auto& [pair, contact] : touching) {
@@ -349,10 +351,8 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         const Vec<D> vi = p.velocity[i] + half * (2.0 * acceleration_[i] - previous_acceleration_[i]);
         Vec<D> vj = p.velocity[j] + half * (2.0 * acceleration_[j] - previous_acceleration_[j]);
         vj.x() += pair.image_y * image_velocity;
-        const Angular<D> wi =
-            p.spin[i] + half * (2.0 * angular_acceleration_[i] - previous_angular_acceleration_[i]);
-        const Angular<D> wj =
-            p.spin[j] + half * (2.0 * angular_acceleration_[j] - previous_angular_acceleration_[j]);
+        const Angular<D> wi = p.spin[i] + half * (2.0 * angular_acceleration_[i] - previous_angular_acceleration_[i]);
+        const Angular<D> wj = p.spin[j] + half * (2.0 * angular_acceleration_[j] - previous_angular_acceleration_[j]);
         const Vec<D> g = vi - vj;
         // Lever arms to the contact point in the middle of the overlap: with these the torques balance
         // the moment of the tangential force pair exactly, so angular momentum is conserved.

@@ -32,9 +32,9 @@
 namespace bagnold::soft {
 
 struct SoftSettings {
-  double dt = 0.0;                 // time step (> 0)
-  double skin = 0.2;               // neighbour-list skin, a length
-  double tangential_damping = 0.0; // Cs as a fraction of the pair's normal damping coefficient
+  double dt = 0.0;                    // time step (> 0)
+  double skin = 0.2;                  // neighbour-list skin, a length
+  double tangential_damping = 0.0;    // Cs as a fraction of the pair's normal damping coefficient
   double enduring_contact_time = 0.0; // contacts older than this count as enduring (e.g. 2 t_c)
   bool spatial_sort = true;           // reorder particles by cell at list rebuilds (cache locality)
   std::size_t sort_every_builds = 4;  // ... at every this many rebuilds
@@ -52,7 +52,7 @@ struct ContactTallies {
 
 template <int D>
 struct SoftSample {
-  StressSample<D> stress;          // kinetic (peculiar velocities) + contact virial, per volume
+  StressSample<D> stress;                   // kinetic (peculiar velocities) + contact virial, per volume
   Mat<D> enduring_contact = Mat<D>::Zero(); // the contact virial of contacts older than enduring_contact_time
   ContactSample contacts;
   double translational_temperature = 0.0;
@@ -123,13 +123,13 @@ private:
   double friction_;
   bool clamp_;
   NeighbourList<D> list_;
-  std::vector<Contact> contacts_; // parallel to list_.pairs()
+  std::vector<Contact> contacts_;           // parallel to list_.pairs()
   std::vector<std::uint8_t> touching_flag_; // contacts_[k].start >= 0, compact for the force loop
   std::vector<Vec<D>> acceleration_;
   std::vector<Vec<D>> force_; // scratch of the force loop, kept to avoid reallocating every step
   std::vector<Angular<D>> torque_;
   std::vector<std::uint32_t> id_; // constructor index of each particle
-  bool monodisperse_ = false; // all particles alike: one reduced mass and radius for every pair
+  bool monodisperse_ = false;     // all particles alike: one reduced mass and radius for every pair
   double pair_mass_ = 0.0;
   double pair_radius_ = 0.0;
   double pair_reach_ = 0.0;

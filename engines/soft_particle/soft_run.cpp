@@ -23,9 +23,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 // One named series per observable, block-averaged at the end; `progress` is the strain (time) of
 // each sample.
@@ -62,7 +60,8 @@ void save_run(CheckpointWriter& out, const std::string& case_text, RunState& r) 
   out.put_f64("run.measure_start", r.measure_start);
   out.put_u64("run.samples_done", r.samples_done);
   out.put_u64("run.snapshots", r.snapshots);
-  r.series.for_each([&](const char* name, BlockAverager& a) { out.put_f64s(std::string("run.series.") + name, a.samples()); });
+  r.series.for_each(
+      [&](const char* name, BlockAverager& a) { out.put_f64s(std::string("run.series.") + name, a.samples()); });
 }
 
 void load_run(const CheckpointReader& in, RunState& r) {
@@ -73,7 +72,8 @@ void load_run(const CheckpointReader& in, RunState& r) {
   r.series.for_each([&](const char* name, BlockAverager& a) {
     a.clear();
     for (double x : in.get_f64s(std::string("run.series.") + name)) a.add(x);
-    if (a.size() != r.samples_done) in.fail(fmt::format("series {} holds {} samples, expected {}", name, a.size(), r.samples_done));
+    if (a.size() != r.samples_done)
+      in.fail(fmt::format("series {} holds {} samples, expected {}", name, a.size(), r.samples_done));
   });
 }
 
@@ -120,8 +120,8 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const double warmup = schedule.warmup, measure = schedule.measure, interval = schedule.interval;
   const std::size_t samples = std::max<std::size_t>(1, static_cast<std::size_t>(std::floor(measure / interval + 1e-9)));
   if (samples < 20 && opt.warn)
-    opt.warn(fmt::format("only {} samples in the measurement: block errors need at least 20 (lower run.sample_interval)",
-                         samples));
+    opt.warn(fmt::format(
+        "only {} samples in the measurement: block errors need at least 20 (lower run.sample_interval)", samples));
 
   std::optional<ResultsFolder> folder;
   if (!opt.out.empty()) folder.emplace(opt.out);
@@ -184,9 +184,10 @@ RunResult run(const Case& c, const RunOptions& opt) {
   std::optional<TimeSeriesWriter> timeseries;
   auto series_row = [&](std::size_t k) -> CsvRow {
     const auto& S = series;
-    return {S.progress.samples()[k], S.tau.samples()[k] / bagnold, S.p.samples()[k] / bagnold,
-            S.temperature.samples()[k] / temperature_scale, S.coordination.samples()[k], S.p.samples()[k],
-            S.tau.samples()[k], S.temperature.samples()[k]};
+    return {S.progress.samples()[k],     S.tau.samples()[k] / bagnold,
+            S.p.samples()[k] / bagnold,  S.temperature.samples()[k] / temperature_scale,
+            S.coordination.samples()[k], S.p.samples()[k],
+            S.tau.samples()[k],          S.temperature.samples()[k]};
   };
   if (folder) {
     timeseries.emplace(folder->time_series({sheared ? "strain" : "time", "tau_bagnold", "p_bagnold", "t_bagnold",
@@ -237,7 +238,8 @@ RunResult run(const Case& c, const RunOptions& opt) {
   // Summary.
   const ContactTallies& tally = engine.tallies();
   const double volume = engine.box().volume();
-  const double collision_rate = 2.0 * static_cast<double>(tally.new_contacts) / (static_cast<double>(n) * measured_time);
+  const double collision_rate =
+      2.0 * static_cast<double>(tally.new_contacts) / (static_cast<double>(n) * measured_time);
   const double elastic = material.elastic_stress_scale();
   const auto tau = series.tau.result(), p = series.p.result();
   const double mu_eff = tau.mean / p.mean;
@@ -280,7 +282,8 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const double ended = static_cast<double>(tally.ended_contacts);
   const double mean_duration = tally.ended_contacts ? tally.duration_sum / ended : NAN;
   const double duration_spread =
-      tally.ended_contacts > 1 ? std::sqrt(std::max(0.0, tally.duration_sum2 / ended - mean_duration * mean_duration)) : NAN;
+      tally.ended_contacts > 1 ? std::sqrt(std::max(0.0, tally.duration_sum2 / ended - mean_duration * mean_duration))
+                               : NAN;
   b.add("mean_contact_time_over_tc", mean_duration / tc);
   b.add("contact_time_spread_over_tc", duration_spread / tc);
   b.add("enduring_stress_fraction", series.enduring_tau.result().mean / tau.mean);
@@ -290,10 +293,12 @@ RunResult run(const Case& c, const RunOptions& opt) {
   b.add("tangential_dissipation_bagnold", tally.tangential_dissipation / (volume * measured_time) / dissipation_scale);
   b.add("dissipation_balance", sheared ? dissipation_rate / (tau.mean * shear_rate) : NAN);
   const auto temperature = series.temperature.result();
-  b.add("compressibility", sheared ? NAN : p.mean * volume / (static_cast<double>(n) * (total_mass / n) * temperature.mean));
+  b.add("compressibility",
+        sheared ? NAN : p.mean * volume / (static_cast<double>(n) * (total_mass / n) * temperature.mean));
   b.add("temperature", temperature.mean);
   b.add("wall_seconds", wall);
-  b.add("particle_steps_per_second", static_cast<double>(engine.steps() - steps_at_start) * static_cast<double>(n) / wall);
+  b.add("particle_steps_per_second",
+        static_cast<double>(engine.steps() - steps_at_start) * static_cast<double>(n) / wall);
 
   RunResult result;
   result.finished = true;

@@ -38,7 +38,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // The material and the packing check (no simulation): only InputError may come out. Skip huge N:
     // the packing check itself is cheap, but keep the fuzzer fast.
     if (c.state.N <= 100000) bagnold::check_case_can_run(c);
-  } catch (const bagnold::InputError&) {
-  }
+  } catch (const bagnold::InputError&) {}
   return 0;
 }

@@ -40,15 +40,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     bagnold::load_particles(reader, p3);
     bagnold::ParticleSet<2> p2;
     bagnold::load_particles(reader, p2);
-  } catch (const bagnold::InputError&) {
-  }
+  } catch (const bagnold::InputError&) {}
   try {
     const auto reader = bagnold::CheckpointReader::from_bytes(bytes, "fuzz");
     (void)bagnold::load_box<3>(reader);
     (void)bagnold::load_box<2>(reader);
     bagnold::Random rng(1, 0);
     bagnold::load_random(reader, rng);
-  } catch (const bagnold::InputError&) {
-  }
+  } catch (const bagnold::InputError&) {}
   return 0;
 }

@@ -74,7 +74,8 @@ std::pair<int, std::string> run(const std::string& arguments) {
 
 } // namespace
 
-TEST_CASE("every input of the bad-input catalogue is refused with its message and leaves nothing behind", "[bad-input]") {
+TEST_CASE("every input of the bad-input catalogue is refused with its message and leaves nothing behind",
+          "[bad-input]") {
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(fs::path(BAGNOLD_SOURCE_DIR) / "tests" / "bad_inputs"))
     if (e.path().extension() == ".ini") files.push_back(e.path());
@@ -89,8 +90,8 @@ TEST_CASE("every input of the bad-input catalogue is refused with its message an
       const fs::path out = dir / "out";
       if (b.setup == "checkpoint-garbage" || b.setup == "checkpoint-truncated") {
         fs::create_directories(out);
-        write_file_atomically(out / "checkpoint.bin", b.setup == "checkpoint-garbage" ? "garbage, not a checkpoint"
-                                                                                     : "BAGNOLD-CHECKPOINT");
+        write_file_atomically(out / "checkpoint.bin",
+                              b.setup == "checkpoint-garbage" ? "garbage, not a checkpoint" : "BAGNOLD-CHECKPOINT");
       } else if (b.setup == "out-is-file") {
         write_file_atomically(out, "a file where the results folder should go");
       } else {

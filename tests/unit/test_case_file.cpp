@@ -182,11 +182,28 @@ TEST_CASE("to_ini writes the fully resolved case and reads back exactly", "[case
         parse_case(unsheared, {"engine.type=hard", "engine.tc_model=off", "state.seed=18446744073709551615"});
     const std::string ini = to_ini(c);
     INFO(ini);
-    for (const char* line : {"D = 3", "N = 1000", "nu = 0.5", "seed = 18446744073709551615", "polydispersity = 0",
-                             "d = 1", "rho_p = 1", "e = 0.9", "mu = 0", "ks_over_k = 0.2857142857142857",
-                             "law = linear", "clamp_attraction = false", "shear_rate = 0", "K = 10000", "type = hard",
-                             "dt_fraction = 0.02", "skin = 0.2", "tc_model = off", "warmup_time = 0",
-                             "measure_time = 10", "snapshot_interval = 0", "checkpoint_interval = 0"})
+    for (const char* line : {"D = 3",
+                             "N = 1000",
+                             "nu = 0.5",
+                             "seed = 18446744073709551615",
+                             "polydispersity = 0",
+                             "d = 1",
+                             "rho_p = 1",
+                             "e = 0.9",
+                             "mu = 0",
+                             "ks_over_k = 0.2857142857142857",
+                             "law = linear",
+                             "clamp_attraction = false",
+                             "shear_rate = 0",
+                             "K = 10000",
+                             "type = hard",
+                             "dt_fraction = 0.02",
+                             "skin = 0.2",
+                             "tc_model = off",
+                             "warmup_time = 0",
+                             "measure_time = 10",
+                             "snapshot_interval = 0",
+                             "checkpoint_interval = 0"})
       CHECK_THAT(ini, Contains(std::string("\n") + line + " "));
     for (const char* absent : {"temperature", "youngs_modulus", "poisson_ratio", "kstar", "tc", "warmup_strain",
                                "measure_strain", "sample_interval"})

@@ -223,8 +223,7 @@ TEST_CASE("a flipped byte anywhere is detected", "[io][checkpoint]") {
   }
   std::string bad = full;
   bad[full.size() / 2] ^= 0x10;
-  REQUIRE_THROWS_WITH(CheckpointReader::from_bytes(bad, "flip.ckpt"),
-                      "flip.ckpt: checksum mismatch (file corrupted)");
+  REQUIRE_THROWS_WITH(CheckpointReader::from_bytes(bad, "flip.ckpt"), "flip.ckpt: checksum mismatch (file corrupted)");
 }
 
 TEST_CASE("wrong magic and unsupported versions are named", "[io][checkpoint]") {
@@ -298,11 +297,9 @@ TEST_CASE("hostile section layouts behind a valid checksum are refused cleanly",
                       Catch::Contains("malformed section at byte 30"));
   REQUIRE_THROWS_WITH(CheckpointReader::from_bytes(tampered(30, 0xffffffffu, 4), "h"), Catch::Contains("name length"));
   REQUIRE_THROWS_WITH(CheckpointReader::from_bytes(tampered(30, 0, 4), "h"), Catch::Contains("name length 0"));
-  REQUIRE_THROWS_WITH(CheckpointReader::from_bytes(tampered(35, 99, 1), "h"),
-                      "h: section x has unknown type tag 99");
+  REQUIRE_THROWS_WITH(CheckpointReader::from_bytes(tampered(35, 99, 1), "h"), "h: section x has unknown type tag 99");
   REQUIRE_THROWS_WITH(CheckpointReader::from_bytes(tampered(36, 24, 8), "h"), Catch::Contains("malformed section"));
-  REQUIRE_THROWS_WITH(CheckpointReader::from_bytes(tampered(35, 2, 1), "h"),
-                      "h: section x has length 16, expected 8");
+  REQUIRE_THROWS_WITH(CheckpointReader::from_bytes(tampered(35, 2, 1), "h"), "h: section x has length 16, expected 8");
   std::string short_length = good; // declared shorter than any checkpoint (reseal would undo this)
   put_le(short_length, 22, 10, 8);
   REQUIRE_THROWS_WITH(CheckpointReader::from_bytes(short_length, "h"), Catch::Contains("declared length 10"));
@@ -330,9 +327,15 @@ TEST_CASE("random corruption behind a valid checksum never crashes the reader", 
     for (int e = 0; e < edits; ++e) {
       const std::size_t at = 30 + rng() % (s.size() - 38); // inside the sections
       switch (rng() % 3) {
-      case 0: s[at] = static_cast<char>(rng()); break;
-      case 1: s.erase(at, 1 + rng() % 16); break;
-      default: s.insert(at, std::string(1 + rng() % 16, static_cast<char>(rng()))); break;
+      case 0:
+        s[at] = static_cast<char>(rng());
+        break;
+      case 1:
+        s.erase(at, 1 + rng() % 16);
+        break;
+      default:
+        s.insert(at, std::string(1 + rng() % 16, static_cast<char>(rng())));
+        break;
       }
       if (s.size() < 38) s.resize(38, '\0');
     }

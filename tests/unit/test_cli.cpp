@@ -56,7 +56,8 @@ TEST_CASE("bagnold collide prints a CSV table over the default restitutions", "[
   REQUIRE(r.status == 0);
   const auto rows = lines(r.out);
   REQUIRE(rows.size() == 7);
-  CHECK(rows[0].rfind("engine,law,dimension,stiffness,damping,mass,vn,angle,dt_fraction,phase,e_predicted,e_measured", 0) == 0);
+  CHECK(rows[0].rfind("engine,law,dimension,stiffness,damping,mass,vn,angle,dt_fraction,phase,e_predicted,e_measured",
+                      0) == 0);
   const double expected[] = {0.1, 0.3, 0.5, 0.7, 0.9, 0.99};
   for (int k = 0; k < 6; ++k) {
     CHECK(column(rows[0], rows[k + 1], "e_predicted") == Approx(expected[k]));
@@ -83,22 +84,22 @@ TEST_CASE("bagnold rejects bad input with the option, the value and the range, a
     const char* arguments;
     const char* message;
   };
-  const Bad bad = GENERATE(Bad{"collide --e 1.5", "--e = 1.5 is outside the allowed range (0, 1]"},
-                           Bad{"collide --e nan", "--e = nan is outside the allowed range (0, 1]"},
-                           Bad{"collide --K -3", "--K = -3 is outside the allowed range (0, inf)"},
-                           Bad{"collide --K abc", "the argument ('abc') for option '--K' is invalid"},
-                           Bad{"collide --phase 1", "--phase = 1 is outside the allowed range [0, 1)"},
-                           Bad{"collide --dt-fraction 0.9", "--dt-fraction = 0.9 is outside the allowed range [1e-06, 0.5]"},
-                           Bad{"collide --vn 1000", "--vn = 1000 would press the spheres"},
-                           Bad{"collide --e 1e-300", "makes the dashpot unstable at e = 1e-300"},
-                           Bad{"collide --K 1e300", "too extreme for double precision"},
-                           Bad{"collide --angle 90", "--angle = 90 is outside the allowed range [0, 90)"},
-                           Bad{"collide --mass 0", "--mass = 0 is outside the allowed range (0, inf)"},
-                           Bad{"collide --dimension 4", "--dimension = 4 is invalid: expected 2 or 3"},
-                           Bad{"collide --K 1 --tc 1", "--K and --tc are both given"},
-                           Bad{"collide --engine lattice", "--engine = 'lattice' is invalid: expected soft or hard"},
-                           Bad{"collide --bogus", "unrecognised option '--bogus'"},
-                           Bad{"frobnicate", "unknown command 'frobnicate'"});
+  const Bad bad = GENERATE(
+      Bad{"collide --e 1.5", "--e = 1.5 is outside the allowed range (0, 1]"},
+      Bad{"collide --e nan", "--e = nan is outside the allowed range (0, 1]"},
+      Bad{"collide --K -3", "--K = -3 is outside the allowed range (0, inf)"},
+      Bad{"collide --K abc", "the argument ('abc') for option '--K' is invalid"},
+      Bad{"collide --phase 1", "--phase = 1 is outside the allowed range [0, 1)"},
+      Bad{"collide --dt-fraction 0.9", "--dt-fraction = 0.9 is outside the allowed range [1e-06, 0.5]"},
+      Bad{"collide --vn 1000", "--vn = 1000 would press the spheres"},
+      Bad{"collide --e 1e-300", "makes the dashpot unstable at e = 1e-300"},
+      Bad{"collide --K 1e300", "too extreme for double precision"},
+      Bad{"collide --angle 90", "--angle = 90 is outside the allowed range [0, 90)"},
+      Bad{"collide --mass 0", "--mass = 0 is outside the allowed range (0, inf)"},
+      Bad{"collide --dimension 4", "--dimension = 4 is invalid: expected 2 or 3"},
+      Bad{"collide --K 1 --tc 1", "--K and --tc are both given"},
+      Bad{"collide --engine lattice", "--engine = 'lattice' is invalid: expected soft or hard"},
+      Bad{"collide --bogus", "unrecognised option '--bogus'"}, Bad{"frobnicate", "unknown command 'frobnicate'"});
   const auto r = run_bagnold(bad.arguments);
   INFO(bad.arguments << " -> " << r.out);
   CHECK(r.status == 2);
@@ -109,9 +110,11 @@ TEST_CASE("bagnold run runs a soft case into its results folder", "[cli]") {
   const std::string cases = std::string(BAGNOLD_SOURCE_DIR) + "/tests/data/cases/";
   bagnold::test::ScratchDir dir("cli-run");
   const std::string out = (dir / "run").string();
-  const auto r = run_bagnold("run " + cases + "sheared_soft_3d.ini --set state.N=300 --set run.warmup_strain=0.2 "
+  const auto r = run_bagnold("run " + cases +
+                             "sheared_soft_3d.ini --set state.N=300 --set run.warmup_strain=0.2 "
                              "--set run.measure_strain=0.5 --set run.sample_interval=0.02 --set flow.kstar=1e4 "
-                             "--set run.snapshot_interval=0.25 --out " + out);
+                             "--set run.snapshot_interval=0.25 --out " +
+                             out);
   INFO(r.out);
   REQUIRE(r.status == 0);
   for (const char* file : {"case.ini", "summary.csv", "timeseries.csv", "snapshots/frame_000000.extxyz"})
@@ -129,8 +132,10 @@ TEST_CASE("bagnold run runs a soft case into its results folder", "[cli]") {
 TEST_CASE("bagnold run runs a hard case, and labels a collapsing one instead of hanging", "[cli]") {
   const std::string cases = std::string(BAGNOLD_SOURCE_DIR) + "/tests/data/cases/";
   bagnold::test::ScratchDir dir("cli-run-hard");
-  const auto r = run_bagnold("run " + cases + "cooling_hard_2d.ini --set state.N=400 --set run.measure_time=2 "
-                             "--set run.sample_interval=0.05 --out " + (dir / "cooling").string());
+  const auto r = run_bagnold("run " + cases +
+                             "cooling_hard_2d.ini --set state.N=400 --set run.measure_time=2 "
+                             "--set run.sample_interval=0.05 --out " +
+                             (dir / "cooling").string());
   INFO(r.out);
   REQUIRE(r.status == 0);
   const auto summary = bagnold::read_csv(dir / "cooling" / "summary.csv");
@@ -139,7 +144,8 @@ TEST_CASE("bagnold run runs a hard case, and labels a collapsing one instead of 
   CHECK(summary.at(0, "compressibility").number() > 1.0);
   CHECK(std::filesystem::exists(dir / "cooling" / "timeseries.csv"));
   // Dense, strongly inelastic, no TC model: inelastic collapse, detected and labelled.
-  const auto collapse = run_bagnold("run " + cases + "sheared_soft_3d.ini --set engine.type=hard --set state.N=500 "
+  const auto collapse = run_bagnold("run " + cases +
+                                    "sheared_soft_3d.ini --set engine.type=hard --set state.N=500 "
                                     "--set material.e=0.1 --set material.mu=0 --set engine.tc_model=off "
                                     "--set run.warmup_strain=1 --set run.measure_strain=2 --out " +
                                     (dir / "collapse").string());
@@ -155,7 +161,8 @@ TEST_CASE("bagnold collide and bench with the hard engine", "[cli]") {
   REQUIRE(rows.size() == 2);
   CHECK(column(rows[0], rows[1], "e_measured") == Approx(0.9).epsilon(1e-12));
   // Sliding branch: beta = -1 + mu (1 + e) (7/2) cot(70 degrees).
-  CHECK(column(rows[0], rows[1], "beta_measured") == Approx(-1 + 0.3 * 1.9 * 3.5 / std::tan(70 * 3.14159265358979 / 180)));
+  CHECK(column(rows[0], rows[1], "beta_measured") ==
+        Approx(-1 + 0.3 * 1.9 * 3.5 / std::tan(70 * 3.14159265358979 / 180)));
   CHECK(column(rows[0], rows[1], "energy_loss") == Approx(column(rows[0], rows[1], "energy_loss_formula")));
   const auto bench = run_bagnold("bench hard --N 500 --collisions 20");
   CHECK(bench.status == 0);
@@ -197,5 +204,4 @@ TEST_CASE("every subcommand has --help", "[cli]") {
   CHECK_THAT(soft.out, Catch::Contains("particle_steps_per_second"));
   CHECK(run_bagnold("bench soft --N 1").status == 2);
   CHECK(run_bagnold("bench lattice").status == 2);
-
 }

@@ -75,8 +75,8 @@ TEST_CASE("unequal masses enter through the reduced mass", "[contact_laws]") {
   CHECK(PairMass::of(2.0, 2.0).reduced == PairMass::equal(2.0).reduced);
   const auto law = SpringDashpot::from_stiffness_and_restitution(1e4, 0.6, pair);
   // Independent: integrate the two bodies' relative motion with their own masses.
-  const auto impact =
-      integrate_two_body(m_i, m_j, 1.0, [&](double d, double u) { return law.normal_force(d, u); }, 1e-7);
+  const auto impact = integrate_two_body(
+      m_i, m_j, 1.0, [&](double d, double u) { return law.normal_force(d, u); }, 1e-7);
   CHECK(impact.restitution == Approx(0.6).epsilon(1e-6));
   CHECK(impact.duration == Approx(law.contact_time(pair)).epsilon(1e-5));
 }
@@ -141,7 +141,8 @@ TEST_CASE("Hertz damping gives the chosen restitution at every impact speed", "[
   }
 }
 
-TEST_CASE("Hertz with the force clamped at zero: the realised restitution against direct integration", "[contact_laws]") {
+TEST_CASE("Hertz with the force clamped at zero: the realised restitution against direct integration",
+          "[contact_laws]") {
   const double e = GENERATE(0.3, 0.7, 0.9);
   const auto law = HertzLaw::from_material(1e6, 0.25, e);
   const double R = 0.25;
@@ -160,8 +161,8 @@ TEST_CASE("Walton's sticking restitution from the tangential spring (VALIDATION 
   struct Row {
     double ks_over_k, beta0;
   };
-  const Row row = GENERATE(Row{0.1, 0.284}, Row{0.2, 0.871}, Row{2.0 / 7.0, 1.000}, Row{0.4, 0.839},
-                           Row{0.5, 0.528}, Row{1.0, -0.919});
+  const Row row = GENERATE(Row{0.1, 0.284}, Row{0.2, 0.871}, Row{2.0 / 7.0, 1.000}, Row{0.4, 0.839}, Row{0.5, 0.528},
+                           Row{1.0, -0.919});
   CHECK(sticking_tangential_restitution(row.ks_over_k, 0.4) == Approx(row.beta0).margin(1.5e-3));
 }
 
@@ -180,20 +181,25 @@ TEST_CASE("unphysical contact parameters are rejected with the field, value and 
   const PairMass pair = PairMass::equal(1.0);
   REQUIRE_THROWS_WITH(SpringDashpot::from_stiffness_and_restitution(1e4, 0.0, pair),
                       Catch::Contains("material.e = 0") && Catch::Contains("(0, 1]"));
-  REQUIRE_THROWS_WITH(SpringDashpot::from_stiffness_and_restitution(1e4, 1.2, pair), Catch::Contains("material.e = 1.2"));
+  REQUIRE_THROWS_WITH(SpringDashpot::from_stiffness_and_restitution(1e4, 1.2, pair),
+                      Catch::Contains("material.e = 1.2"));
   REQUIRE_THROWS_WITH(SpringDashpot::from_stiffness_and_restitution(0.0, 0.5, pair),
                       Catch::Contains("material.K = 0") && Catch::Contains("(0, inf)"));
-  REQUIRE_THROWS_WITH(SpringDashpot::from_stiffness_and_restitution(NAN, 0.5, pair), Catch::Contains("material.K = nan"));
-  REQUIRE_THROWS_WITH(SpringDashpot::from_contact_time_and_restitution(-1.0, 0.5, pair), Catch::Contains("material.tc = -1"));
+  REQUIRE_THROWS_WITH(SpringDashpot::from_stiffness_and_restitution(NAN, 0.5, pair),
+                      Catch::Contains("material.K = nan"));
+  REQUIRE_THROWS_WITH(SpringDashpot::from_contact_time_and_restitution(-1.0, 0.5, pair),
+                      Catch::Contains("material.tc = -1"));
   // 2 m_p K <= C^2: m_p = 1, K = 100 -> C must stay below sqrt(200).
   REQUIRE_THROWS_WITH(SpringDashpot::from_stiffness_and_damping(100.0, 15.0, pair),
                       Catch::Contains("material.C = 15") && Catch::Contains("[0, 14.14") &&
                           Catch::Contains("2 m_p K <= C^2"));
   REQUIRE_THROWS_WITH(TangentialSpring::from_ratio(1.0, 0.3, -0.1), Catch::Contains("material.mu = -0.1"));
   REQUIRE_THROWS_WITH(TangentialSpring::from_ratio(1.0, -0.3, 0.1), Catch::Contains("material.ks_over_k = -0.3"));
-  REQUIRE_THROWS_WITH(CollisionLaw::rough(0.9, 0.1, 1.5), Catch::Contains("material.beta0 = 1.5") && Catch::Contains("[-1, 1]"));
+  REQUIRE_THROWS_WITH(CollisionLaw::rough(0.9, 0.1, 1.5),
+                      Catch::Contains("material.beta0 = 1.5") && Catch::Contains("[-1, 1]"));
   REQUIRE_THROWS_WITH(HertzLaw::from_material(1e9, 0.5, 0.9),
                       Catch::Contains("material.poisson_ratio = 0.5") && Catch::Contains("(-1, 0.5)"));
-  REQUIRE_THROWS_WITH(HertzLaw::from_material(-1e9, 0.2, 0.9), Catch::Contains("material.youngs_modulus = -1000000000"));
+  REQUIRE_THROWS_WITH(HertzLaw::from_material(-1e9, 0.2, 0.9),
+                      Catch::Contains("material.youngs_modulus = -1000000000"));
   REQUIRE_THROWS_WITH(PairMass::equal(0.0), Catch::Contains("particle mass = 0"));
 }

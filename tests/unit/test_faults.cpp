@@ -32,7 +32,6 @@ std::string sheared_case(const char* engine) {
                      engine, std::string(engine) == "soft" ? "3" : "30");
 }
 
-
 void wait_for_file(const fs::path& file) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   std::error_code ec;
@@ -63,7 +62,8 @@ TEST_CASE("bagnold run killed with SIGKILL and restarted gives the uninterrupted
       test::ScratchDir dir("faults");
       write_file_atomically(dir / "case.ini", sheared_case(engine));
       const auto whole = dir / "whole";
-      REQUIRE(wait_for(spawn_bagnold({"run", (dir / "case.ini").string(), "--out", whole.string()}, dir / "w.log")) == 0);
+      REQUIRE(wait_for(spawn_bagnold({"run", (dir / "case.ini").string(), "--out", whole.string()}, dir / "w.log")) ==
+              0);
 
       const auto killed = dir / "killed";
       const std::vector<std::string> args{"run", (dir / "case.ini").string(), "--out", killed.string()};
@@ -80,7 +80,8 @@ TEST_CASE("bagnold run killed with SIGKILL and restarted gives the uninterrupted
         check_whole(killed, false);
       }
       REQUIRE(wait_for(spawn_bagnold(args, dir / "r.log")) == 0);
-      CHECK(bagnold::test::csv_without_timing(killed / "summary.csv") == bagnold::test::csv_without_timing(whole / "summary.csv"));
+      CHECK(bagnold::test::csv_without_timing(killed / "summary.csv") ==
+            bagnold::test::csv_without_timing(whole / "summary.csv"));
       CHECK(read_file(killed / "timeseries.csv") == read_file(whole / "timeseries.csv"));
       CHECK_FALSE(fs::exists(killed / "checkpoint.bin")); // a finished run removes it
       check_whole(killed, true);

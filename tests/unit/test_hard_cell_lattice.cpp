@@ -49,7 +49,8 @@ TEMPLATE_TEST_CASE_SIG("stencils hold every pair within range, across the sheare
     const auto cj = lattice.index(lattice.grid().cell_coordinates(xj));
     const auto& s = lattice.stencil(ci);
     REQUIRE(std::is_sorted(s.begin(), s.end()));
- INFO("shear " << shear << " offset " << box.offset() << " xi " << xi.transpose() << " xj " << xj.transpose() << " ci " << ci << " cj " << cj);
+    INFO("shear " << shear << " offset " << box.offset() << " xi " << xi.transpose() << " xj " << xj.transpose()
+                  << " ci " << ci << " cj " << cj);
     REQUIRE(std::binary_search(s.begin(), s.end(), cj));
     const auto& t = lattice.stencil(cj); // the relation is symmetric
     REQUIRE(std::binary_search(t.begin(), t.end(), ci));

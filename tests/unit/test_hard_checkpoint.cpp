@@ -53,33 +53,29 @@ void copy_section(const CheckpointReader& in, const std::string& name, Checkpoin
   try {
     out.put_u64(name, in.get_u64(name));
     return;
-  } catch (const InputError&) {
-  }
+  } catch (const InputError&) {}
   try {
     out.put_f64(name, in.get_f64(name));
     return;
-  } catch (const InputError&) {
-  }
+  } catch (const InputError&) {}
   try {
     out.put_u64s(name, in.get_u64s(name));
     return;
-  } catch (const InputError&) {
-  }
+  } catch (const InputError&) {}
   try {
     out.put_f64s(name, in.get_f64s(name));
     return;
-  } catch (const InputError&) {
-  }
+  } catch (const InputError&) {}
   try {
     out.put_string(name, in.get_string(name));
     return;
-  } catch (const InputError&) {
-  }
+  } catch (const InputError&) {}
   out.put_bytes(name, in.get_bytes(name));
 }
 
 // A well-formed container with section `name` replaced by what `edit` writes (nothing: removed).
-std::string rewrite(const std::string& bytes, const std::string& name, const std::function<void(CheckpointWriter&)>& edit) {
+std::string rewrite(const std::string& bytes, const std::string& name,
+                    const std::function<void(CheckpointWriter&)>& edit) {
   const CheckpointReader in = reader(bytes);
   CheckpointWriter out;
   for (const std::string& s : in.names()) {
@@ -158,8 +154,8 @@ auto by_time(double t) {
 
 } // namespace
 
-TEMPLATE_TEST_CASE_SIG("checkpoint round trip: elastic spheres with neighbour lists", "[hard][checkpoint]", ((int D), D),
-                       2, 3) {
+TEMPLATE_TEST_CASE_SIG("checkpoint round trip: elastic spheres with neighbour lists", "[hard][checkpoint]",
+                       ((int D), D), 2, 3) {
   const std::size_t N = 400;
   auto s = fluid<D>(N, 0.35, 71);
   auto other = fluid<D>(N, 0.35, 72);
@@ -209,8 +205,8 @@ TEMPLATE_TEST_CASE_SIG("checkpoint round trip: rough spheres", "[hard][checkpoin
   });
 }
 
-TEMPLATE_TEST_CASE_SIG("damaged checkpoints and checkpoints of another configuration are refused",
-                       "[hard][checkpoint]", ((int D), D), 2, 3) {
+TEMPLATE_TEST_CASE_SIG("damaged checkpoints and checkpoints of another configuration are refused", "[hard][checkpoint]",
+                       ((int D), D), 2, 3) {
   const std::size_t N = 300;
   auto s = fluid<D>(N, 0.3, 77);
   HardEngineConfig config;
@@ -236,10 +232,13 @@ TEMPLATE_TEST_CASE_SIG("damaged checkpoints and checkpoints of another configura
   }
   SECTION("well-formed containers with inconsistent content") {
     refused(rewrite(bytes, "hard.calendar.time", [](CheckpointWriter&) {}), "hard.calendar.time");
-    refused(rewrite(bytes, "hard.body.time", [](CheckpointWriter& w) { w.put_f64s("hard.body.time", std::vector<double>(3, 0.0)); }),
+    refused(rewrite(bytes, "hard.body.time",
+                    [](CheckpointWriter& w) { w.put_f64s("hard.body.time", std::vector<double>(3, 0.0)); }),
             "hard.body.time");
     refused(rewrite(bytes, "hard.collision.partner",
-                    [&](CheckpointWriter& w) { w.put_u64s("hard.collision.partner", std::vector<std::uint64_t>(N, N + 5)); }),
+                    [&](CheckpointWriter& w) {
+                      w.put_u64s("hard.collision.partner", std::vector<std::uint64_t>(N, N + 5));
+                    }),
             "hard.collision.partner");
     refused(rewrite(bytes, "hard.order",
                     [&](CheckpointWriter& w) { w.put_u64s("hard.order", std::vector<std::uint64_t>(N, 1)); }),
@@ -247,9 +246,10 @@ TEMPLATE_TEST_CASE_SIG("damaged checkpoints and checkpoints of another configura
     refused(rewrite(bytes, "hard.lattice.members",
                     [&](CheckpointWriter& w) { w.put_u64s("hard.lattice.members", std::vector<std::uint64_t>(N, 0)); }),
             "hard.lattice.members");
-    refused(rewrite(bytes, "hard.calendar.time",
-                    [&](CheckpointWriter& w) { w.put_f64s("hard.calendar.time", std::vector<double>(N, std::nan(""))); }),
-            "NaN");
+    refused(
+        rewrite(bytes, "hard.calendar.time",
+                [&](CheckpointWriter& w) { w.put_f64s("hard.calendar.time", std::vector<double>(N, std::nan(""))); }),
+        "NaN");
     {
       // Neighbour lists that are not symmetric (lengths consistent).
       const CheckpointReader in = reader(bytes);
@@ -262,7 +262,8 @@ TEMPLATE_TEST_CASE_SIG("damaged checkpoints and checkpoints of another configura
       std::uint64_t j = (i + 1) % N;
       while (j == members[0] || j == i) j = (j + 1) % N;
       members[0] = j;
-      std::string asym = rewrite(bytes, "hard.lists.members", [&](CheckpointWriter& w) { w.put_u64s("hard.lists.members", members); });
+      std::string asym =
+          rewrite(bytes, "hard.lists.members", [&](CheckpointWriter& w) { w.put_u64s("hard.lists.members", members); });
       refused(asym, "symmetric");
     }
     CheckpointWriter foreign; // e.g. a soft-engine checkpoint

@@ -87,8 +87,9 @@ TEMPLATE_TEST_CASE_SIG("rough collisions conserve momentum and angular momentum 
   }
 }
 
-TEMPLATE_TEST_CASE_SIG("normal and tangential contact velocities obey Walton's restitutions and the energy-loss formula",
-                       "[hard][operators]", ((int D), D), 2, 3) {
+TEMPLATE_TEST_CASE_SIG(
+    "normal and tangential contact velocities obey Walton's restitutions and the energy-loss formula",
+    "[hard][operators]", ((int D), D), 2, 3) {
   test::TestRandom rng(102);
   const double e = GENERATE(0.1, 0.5, 0.9, 1.0);
   const double mu = GENERATE(0.0, 0.1, 0.5);
@@ -180,8 +181,9 @@ TEMPLATE_TEST_CASE_SIG("elastic limits conserve energy exactly: smooth (beta0 = 
   }
 }
 
-TEMPLATE_TEST_CASE_SIG("smooth operator: restitution, momentum, energy loss, no spin change, and the TC elastic variant",
-                       "[hard][operators]", ((int D), D), 2, 3) {
+TEMPLATE_TEST_CASE_SIG(
+    "smooth operator: restitution, momentum, energy loss, no spin change, and the TC elastic variant",
+    "[hard][operators]", ((int D), D), 2, 3) {
   test::TestRandom rng(104);
   const double e = GENERATE(0.1, 0.7, 0.95, 1.0);
   for (int trial = 0; trial < 300; ++trial) {

@@ -75,12 +75,11 @@ TEST_CASE("elastic hard spheres: Carnahan-Starling pressure, Enskog rate, exact 
   const double n = static_cast<double>(N) / s.box.volume();
   const double g_contact = sum.collision_rate.mean / (4 * std::sqrt(pi) * n * std::sqrt(sum.temperature.mean));
   INFO("omega = " << sum.collision_rate.mean << " +- " << sum.collision_rate.error << ", g(d+) = " << g_contact);
-  REQUIRE(1 + 4 * eta * g_contact == Approx(Z.mean).epsilon(3 * Z.error / Z.mean + 3 * sum.collision_rate.error /
-                                                                                        sum.collision_rate.mean));
+  REQUIRE(1 + 4 * eta * g_contact ==
+          Approx(Z.mean).epsilon(3 * Z.error / Z.mean + 3 * sum.collision_rate.error / sum.collision_rate.mean));
   // Enskog with the Carnahan-Starling g0 (0.3 % below accurate MD at this density).
-  REQUIRE(sum.collision_rate.mean ==
-          Approx(enskog_collision_rate<3>(n, 1.0, eta, sum.temperature.mean))
-              .epsilon(0.005 + 3 * sum.collision_rate.error / sum.collision_rate.mean));
+  REQUIRE(sum.collision_rate.mean == Approx(enskog_collision_rate<3>(n, 1.0, eta, sum.temperature.mean))
+                                         .epsilon(0.005 + 3 * sum.collision_rate.error / sum.collision_rate.mean));
 
   // Elastic: energy and momentum exact to round-off; no overlap.
   const ParticleSet<3>& p = engine.particles();
@@ -102,19 +101,21 @@ TEST_CASE("elastic hard disks: Henderson equation of state", "[hard][engine][val
   const HardSummary sum = engine.summary(2);
   const MeanAndError Z = compressibility<2>(sum, s.box, N, s.particles.mass[0]);
   const double Z_H = (1 + eta * eta / 8) / ((1 - eta) * (1 - eta));
-  INFO("Z = " << Z.mean << " +- " << Z.error << " (Henderson " << Z_H << "), collisions " << engine.counts().collisions);
+  INFO("Z = " << Z.mean << " +- " << Z.error << " (Henderson " << Z_H << "), collisions "
+              << engine.counts().collisions);
   REQUIRE(Z.error < 0.005 * Z.mean);
   REQUIRE(std::abs(Z.mean - Z_H) < 3.0 * Z.error + 0.003 * Z_H);
   // 2D virial route Z = 1 + 2 eta g(d+), omega = 2 sqrt(pi) n d g(d+) sqrt(T).
   const double n = static_cast<double>(N) / s.box.volume();
   const double g_contact = sum.collision_rate.mean / (2 * std::sqrt(pi) * n * std::sqrt(sum.temperature.mean));
-  REQUIRE(1 + 2 * eta * g_contact == Approx(Z.mean).epsilon(3 * Z.error / Z.mean + 3 * sum.collision_rate.error /
-                                                                                        sum.collision_rate.mean));
+  REQUIRE(1 + 2 * eta * g_contact ==
+          Approx(Z.mean).epsilon(3 * Z.error / Z.mean + 3 * sum.collision_rate.error / sum.collision_rate.mean));
   REQUIRE(engine.min_gap() > -1e-10);
 }
 
-TEMPLATE_TEST_CASE_SIG("without the TC model a dense, strongly inelastic gas collapses and is labelled, and with it runs",
-                       "[hard][engine][collapse]", ((int D), D), 2, 3) {
+TEMPLATE_TEST_CASE_SIG(
+    "without the TC model a dense, strongly inelastic gas collapses and is labelled, and with it runs",
+    "[hard][engine][collapse]", ((int D), D), 2, 3) {
   // e = 0.1 in a dense packing (nu = 0.5 spheres, 0.7 disks): clusters collapse at once.
   auto s = fluid<D>(1000, D == 2 ? 0.7 : 0.5, 43);
   HardEngineConfig config;
@@ -225,8 +226,8 @@ TEST_CASE("homogeneous cooling follows Haff's law in a box below the clustering 
     const double tau_c = 2.0 * static_cast<double>(engine.counts().collisions) / 500.0;
     sum_collision_units += std::log(T) / (-(1 - e * e) * tau_c / 3.0);
   }
-  INFO("sqrt(T0/T) / (1 + t/t0) = " << sum_ratio / runs << ", ln T over Haff's collision-unit rate = "
-                                    << sum_collision_units / runs);
+  INFO("sqrt(T0/T) / (1 + t/t0) = " << sum_ratio / runs
+                                    << ", ln T over Haff's collision-unit rate = " << sum_collision_units / runs);
   REQUIRE(sum_ratio / runs == Approx(1.0).epsilon(0.03));
   REQUIRE(sum_collision_units / runs == Approx(1.0).epsilon(0.03));
 }

@@ -110,8 +110,8 @@ TEMPLATE_TEST_CASE_SIG("pair collision time across the Lees-Edwards boundary mat
   REQUIRE(hits > 20);
 }
 
-TEMPLATE_TEST_CASE_SIG("pairs at contact to round-off: approaching collide now, separating never",
-                       "[hard][prediction]", ((int D), D), 2, 3) {
+TEMPLATE_TEST_CASE_SIG("pairs at contact to round-off: approaching collide now, separating never", "[hard][prediction]",
+                       ((int D), D), 2, 3) {
   test::TestRandom rng(203);
   for (int trial = 0; trial < 1000; ++trial) {
     const Vec<D> n = normal_vec<D>(rng).normalized();
@@ -212,7 +212,8 @@ TEMPLATE_TEST_CASE_SIG("the engine's inline minimum image and its division-free 
   REQUIRE(pair_collision_time(Vec<D>(Vec<D>::Zero()), Vec<D>(Vec<D>::Zero()), 1.0) == never);
 }
 
-TEMPLATE_TEST_CASE_SIG("sphere exit time (neighbour-list shell) matches stepping", "[hard][prediction]", ((int D), D), 2, 3) {
+TEMPLATE_TEST_CASE_SIG("sphere exit time (neighbour-list shell) matches stepping", "[hard][prediction]", ((int D), D),
+                       2, 3) {
   test::TestRandom rng(206);
   for (int trial = 0; trial < 300; ++trial) {
     const double s = rng.uniform(0.05, 0.3);

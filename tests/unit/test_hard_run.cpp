@@ -12,9 +12,10 @@
 using namespace bagnold;
 
 namespace {
-const char* sheared_case = "[state]\nN = 300\nnu = 0.3\nseed = 9\n[material]\ne = 0.9\nmu = 0.3\n[flow]\nkstar = 1e5\n"
-                           "[engine]\ntype = hard\n[run]\nwarmup_strain = 1\nmeasure_strain = 2\nsample_interval = 0.05\n"
-                           "checkpoint_interval = 0.5\nsnapshot_interval = 0.5\n";
+const char* sheared_case =
+    "[state]\nN = 300\nnu = 0.3\nseed = 9\n[material]\ne = 0.9\nmu = 0.3\n[flow]\nkstar = 1e5\n"
+    "[engine]\ntype = hard\n[run]\nwarmup_strain = 1\nmeasure_strain = 2\nsample_interval = 0.05\n"
+    "checkpoint_interval = 0.5\nsnapshot_interval = 0.5\n";
 bool timing_column(const std::string& name) { return name == "wall_seconds" || name == "collisions_per_second"; }
 } // namespace
 

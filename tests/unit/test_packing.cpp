@@ -120,8 +120,8 @@ TEMPLATE_TEST_CASE_SIG("dilute, polydisperse and rescaled packings", "[packing]"
   }
 }
 
-TEMPLATE_TEST_CASE_SIG("polydisperse diameters are uniform in d [1 - p, 1 + p]", "[packing][statistics]",
-                       ((int D), D), 2, 3) {
+TEMPLATE_TEST_CASE_SIG("polydisperse diameters are uniform in d [1 - p, 1 + p]", "[packing][statistics]", ((int D), D),
+                       2, 3) {
   const PackingSpec spec{1000, 0.3, 1.5, 0.4};
   Random rng(8);
   const auto state = make_packing<D>(spec, rng, 1.0);
@@ -160,8 +160,8 @@ TEMPLATE_TEST_CASE_SIG("the same seed gives bit-identical packings, another seed
   }
 }
 
-TEMPLATE_TEST_CASE_SIG("invalid packing specs are rejected with the field, value and range", "[packing]",
-                       ((int D), D), 2, 3) {
+TEMPLATE_TEST_CASE_SIG("invalid packing specs are rejected with the field, value and range", "[packing]", ((int D), D),
+                       2, 3) {
   Random rng(9);
   auto rejects = [&](const PackingSpec& spec, const std::string& text) {
     INFO("expecting: " << text);
@@ -174,7 +174,8 @@ TEMPLATE_TEST_CASE_SIG("invalid packing specs are rejected with the field, value
   rejects({0, 0.3}, "state.N = 0");
   rejects({100, 0.0}, "state.nu = 0 is outside the allowed range (0, " + max_nu + "]");
   rejects({100, -0.2}, "state.nu = -0.2");
-  rejects({100, packing_max_nu<D> + 0.01}, "state.nu = " + too_dense + " is outside the allowed range (0, " + max_nu + "]");
+  rejects({100, packing_max_nu<D> + 0.01},
+          "state.nu = " + too_dense + " is outside the allowed range (0, " + max_nu + "]");
   rejects({100, NAN}, "state.nu = nan");
   rejects({100, 0.3, 0.0}, "material.d = 0 is outside the allowed range (0, inf)");
   rejects({100, 0.3, 1.0, -0.1}, "state.polydispersity = -0.1 is outside the allowed range [0, 0.5]");

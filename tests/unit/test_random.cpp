@@ -64,15 +64,13 @@ TEST_CASE("seeding through SplitMix64 matches the independent reference", "[rand
   CHECK(Random(0).state().s[0] == 0xe220a8397b1dcdafULL);
 
   Random a(12345);
-  const std::array<std::uint64_t, 5> a_expected = {0xbe6a36374160d49bULL, 0x214aaa0637a688c6ULL,
-                                                   0xf69d16de9954d388ULL, 0x0c60048c4e96e033ULL,
-                                                   0x8e2076aeed51c648ULL};
+  const std::array<std::uint64_t, 5> a_expected = {0xbe6a36374160d49bULL, 0x214aaa0637a688c6ULL, 0xf69d16de9954d388ULL,
+                                                   0x0c60048c4e96e033ULL, 0x8e2076aeed51c648ULL};
   for (auto e : a_expected) CHECK(a.next_u64() == e);
 
   Random b(12345, 7);
-  const std::array<std::uint64_t, 5> b_expected = {0x3da1e138cc6d04b4ULL, 0xebb36882f88ded21ULL,
-                                                   0xb04b432aa9270b4fULL, 0xcca654dec017ac06ULL,
-                                                   0xde354bea0e9bbccdULL};
+  const std::array<std::uint64_t, 5> b_expected = {0x3da1e138cc6d04b4ULL, 0xebb36882f88ded21ULL, 0xb04b432aa9270b4fULL,
+                                                   0xcca654dec017ac06ULL, 0xde354bea0e9bbccdULL};
   for (auto e : b_expected) CHECK(b.next_u64() == e);
 
   Random c(0);
@@ -206,8 +204,8 @@ TEST_CASE("normal has mean 0, variance 1 and kurtosis 3 within 5 standard errors
   CHECK(std::abs(m4 / (m2 * m2) - 3.0) < 5.0 * std::sqrt(24.0 / n));
 }
 
-TEMPLATE_TEST_CASE_SIG("normal_vector has independent unit-variance components", "[random][statistics]",
-                       ((int D), D), 2, 3) {
+TEMPLATE_TEST_CASE_SIG("normal_vector has independent unit-variance components", "[random][statistics]", ((int D), D),
+                       2, 3) {
   Random rng(77, static_cast<std::uint64_t>(D));
   const int n = 200000;
   Mat<D> second = Mat<D>::Zero();

@@ -174,17 +174,9 @@ TEST_CASE("CSV numbers use the shortest round-trip text", "[io][csv]") {
 }
 
 TEST_CASE("doubles survive a CSV round trip bit for bit", "[io][csv]") {
-  std::vector<double> values = {0.1,
-                                1.0 / 3.0,
-                                -0.0,
-                                0.0,
-                                5e-324,
-                                2.2250738585072014e-308,
-                                1.7976931348623157e308,
-                                -1e-300,
-                                3.141592653589793,
-                                INFINITY,
-                                -INFINITY};
+  std::vector<double> values = {
+      0.1,     1.0 / 3.0,         -0.0,     0.0,      5e-324, 2.2250738585072014e-308, 1.7976931348623157e308,
+      -1e-300, 3.141592653589793, INFINITY, -INFINITY};
   std::mt19937_64 rng(5);
   while (values.size() < 2000) {
     const double x = std::bit_cast<double>(rng());

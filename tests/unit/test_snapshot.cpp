@@ -133,8 +133,7 @@ TEMPLATE_TEST_CASE_SIG("the extxyz header line describes box, columns, time and 
   REQUIRE(lines[0] == "17");
   const auto kv = parse_comment_line(lines[1]);
   const double Lz = D == 3 ? box.length(2) : 1.0;
-  REQUIRE(to_doubles(kv.at("Lattice")) ==
-          std::vector<double>{box.length(0), 0, 0, 0, box.length(1), 0, 0, 0, Lz});
+  REQUIRE(to_doubles(kv.at("Lattice")) == std::vector<double>{box.length(0), 0, 0, 0, box.length(1), 0, 0, 0, Lz});
   REQUIRE(to_doubles(kv.at("Origin")) == std::vector<double>{-0.5 * box.length(0), -0.5 * box.length(1), -0.5 * Lz});
   REQUIRE(kv.at("Properties") == "species:S:1:pos:R:3:radius:R:1:velo:R:3:omega:R:3");
   REQUIRE(to_double(kv.at("Time")) == time);
@@ -162,8 +161,8 @@ TEMPLATE_TEST_CASE_SIG("extxyz particle lines have 11 columns whose values read 
   }
 }
 
-TEMPLATE_TEST_CASE_SIG("extxyz frames append into a trajectory, a single frame is written atomically",
-                       "[io][snapshot]", ((int D), D), 2, 3) {
+TEMPLATE_TEST_CASE_SIG("extxyz frames append into a trajectory, a single frame is written atomically", "[io][snapshot]",
+                       ((int D), D), 2, 3) {
   ScratchDir dir;
   const Box<D> box = test_box<D>();
   const ParticleSet<D> p = test_particles<D>(box, 5);

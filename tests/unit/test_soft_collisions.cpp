@@ -50,7 +50,8 @@ PhaseSweep sweep(const Material& m, double dt_fraction, int phases) {
 }
 } // namespace
 
-TEST_CASE("soft engine: head-on collisions at dt = t_c/1000 meet Npb1 and Npb2 to 1e-3 at any phase", "[soft][collide]") {
+TEST_CASE("soft engine: head-on collisions at dt = t_c/1000 meet Npb1 and Npb2 to 1e-3 at any phase",
+          "[soft][collide]") {
   const double e = GENERATE(0.1, 0.3, 0.5, 0.7, 0.9, 0.99);
   const int dimension = GENERATE(2, 3);
   const Material m = linear(e, dimension);
@@ -96,8 +97,8 @@ TEST_CASE("soft engine: many collisions at the default dt average to the formula
 }
 
 TEST_CASE("soft engine: the clamped law reproduces the realised-restitution table", "[soft][collide]") {
-  const std::vector<std::pair<double, double>> table{
-      {0.5, 0.5503}, {0.7, 0.7182}, {0.8, 0.8081}, {0.9, 0.9020}, {0.95, 0.9505}, {0.99, 0.9900}};
+  const std::vector<std::pair<double, double>> table{{0.5, 0.5503}, {0.7, 0.7182},  {0.8, 0.8081},
+                                                     {0.9, 0.9020}, {0.95, 0.9505}, {0.99, 0.9900}};
   for (auto [nominal, realised] : table) {
     const Material m = linear(nominal, 3, 0.0, 2.0 / 7.0, true);
     const auto r = head_on(m, 1e-3, 0.37);

@@ -139,7 +139,8 @@ TEMPLATE_TEST_CASE_SIG("a dissipative frictional sheared flow conserves momentum
   auto peculiar_momentum = [&] {
     Vec<D> m = Vec<D>::Zero();
     const auto& p = engine.particles();
-    for (std::size_t i = 0; i < p.size(); ++i) m += p.mass[i] * engine.box().peculiar_velocity(p.position[i], p.velocity[i]);
+    for (std::size_t i = 0; i < p.size(); ++i)
+      m += p.mass[i] * engine.box().peculiar_velocity(p.position[i], p.velocity[i]);
     return m;
   };
   const Vec<D> before = peculiar_momentum();
@@ -189,8 +190,8 @@ TEMPLATE_TEST_CASE_SIG("a long sheared run keeps every particle, a linear profil
   CHECK(deepest < 0.1);
 }
 
-TEMPLATE_TEST_CASE_SIG("where the box is cut does not matter: a shifted origin gives the same flow", "[soft][lees-edwards]",
-                       ((int D), D), 2, 3) {
+TEMPLATE_TEST_CASE_SIG("where the box is cut does not matter: a shifted origin gives the same flow",
+                       "[soft][lees-edwards]", ((int D), D), 2, 3) {
   const Setup s;
   auto state = initial_state<D>(s);
   auto shifted = state;
@@ -234,7 +235,8 @@ TEMPLATE_TEST_CASE_SIG("the dissipation tallies close the energy balance of a fr
     const double e0 = engine.kinetic_energy() + engine.elastic_energy();
     engine.advance_to(1.0);
     const auto& t = engine.tallies();
-    const double total = engine.kinetic_energy() + engine.elastic_energy() + t.normal_dissipation + t.tangential_dissipation;
+    const double total =
+        engine.kinetic_energy() + engine.elastic_energy() + t.normal_dissipation + t.tangential_dissipation;
     error[k] = std::abs(total / e0 - 1.0);
     INFO("dt = t_c * " << fractions[k] << ": balance error " << error[k] << ", dissipated "
                        << (t.normal_dissipation + t.tangential_dissipation) / e0 << " of it, tangential "
@@ -261,14 +263,17 @@ TEST_CASE("a tangential dashpot dissipates more and the balance still closes", "
     const double e0 = engine.kinetic_energy() + engine.elastic_energy();
     engine.advance_to(0.5);
     const auto& t = engine.tallies();
-    CHECK(std::abs((engine.kinetic_energy() + engine.elastic_energy() + t.normal_dissipation + t.tangential_dissipation) /
-                       e0 - 1.0) < 1e-4);
+    CHECK(
+        std::abs((engine.kinetic_energy() + engine.elastic_energy() + t.normal_dissipation + t.tangential_dissipation) /
+                     e0 -
+                 1.0) < 1e-4);
     tangential[k] = t.tangential_dissipation;
   }
   CHECK(tangential[1] > 1.05 * tangential[0]);
 }
 
-TEST_CASE("Hertz contacts in a many-particle run: energy conserved when undamped, restart bit for bit", "[soft][hertz]") {
+TEST_CASE("Hertz contacts in a many-particle run: energy conserved when undamped, restart bit for bit",
+          "[soft][hertz]") {
   MaterialInput in;
   in.restitution = 1.0;
   in.law = ContactLawKind::hertz;

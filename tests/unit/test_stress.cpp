@@ -36,8 +36,8 @@ TEST_CASE("shear stress, normal-stress differences and pressure from a known ten
   CHECK(s2.second_normal_difference() == 0.0);
 }
 
-TEMPLATE_TEST_CASE_SIG("kinetic stress uses peculiar velocities: a sheared gas is isotropic with p = n m T",
-                       "[stress]", ((int D), D), 2, 3) {
+TEMPLATE_TEST_CASE_SIG("kinetic stress uses peculiar velocities: a sheared gas is isotropic with p = n m T", "[stress]",
+                       ((int D), D), 2, 3) {
   test::TestRandom rng(3);
   const double shear_rate = 2.0, T = 0.3, m = 1.7;
   const Vec<D> L = Vec<D>::Constant(10.0);
@@ -103,8 +103,7 @@ TEST_CASE("collisional transfer: sum r_ij (x) dp_i / (V T)", "[stress]") {
   CHECK(s.contact_pressure() > 0);
 }
 
-TEST_CASE("rotational temperature counts one rotational degree of freedom per disk, three per sphere",
-          "[stress]") {
+TEST_CASE("rotational temperature counts one rotational degree of freedom per disk, three per sphere", "[stress]") {
   ParticleSet<2> disks;
   disks.add(Vec<2>::Zero(), Vec<2>::Zero(), 0.5, 1.0);
   disks.spin[0] = 2.0;

@@ -149,50 +149,28 @@ void write_map_folder(const RegimeMap& map, const fs::path& dir) {
     const double tau = tau_hard * (1.0 + p.delta_tau.mean);
     CsvRow row;
     for (const auto& c : columns) {
-      if (c == "series")
-        row.emplace_back(p.series);
-      else if (c == "nu")
-        row.emplace_back(p.nu);
-      else if (c == "kstar")
-        row.emplace_back(p.kstar);
-      else if (c == "soft_case_id")
-        row.emplace_back(p.case_id);
-      else if (c == "hard_case_id")
-        row.emplace_back("hard-" + p.series);
-      else if (c == "soft_state" || c == "hard_state")
-        row.emplace_back("ok");
-      else if (c == "tau_bagnold")
-        row.emplace_back(tau);
-      else if (c == "tau_bagnold_err")
-        row.emplace_back(0.02 * tau);
-      else if (c == "tau_elastic")
-        row.emplace_back(tau / p.kstar);
-      else if (c == "tau_elastic_err")
-        row.emplace_back(0.02 * tau / p.kstar);
-      else if (c == "tau_hard")
-        row.emplace_back(tau_hard);
-      else if (c == "tau_hard_err")
-        row.emplace_back(0.01 * tau_hard);
-      else if (c == "tc_omega")
-        row.emplace_back(p.tc_omega);
-      else if (c == "delta_tau")
-        row.emplace_back(p.delta_tau.mean);
-      else if (c == "delta_tau_err")
-        row.emplace_back(p.delta_tau.error);
-      else if (c == "delta_p")
-        row.emplace_back(p.delta_p.mean);
-      else if (c == "delta_p_err")
-        row.emplace_back(p.delta_p.error);
-      else if (c == "delta")
-        row.emplace_back(p.delta.mean);
-      else if (c == "delta_err")
-        row.emplace_back(p.delta.error);
-      else if (c == "regime")
-        row.emplace_back(p.regime);
-      else if (c == "reason")
-        row.emplace_back("synthetic, with a comma");
-      else
-        row.emplace_back(NAN);
+      if (c == "series") row.emplace_back(p.series);
+      else if (c == "nu") row.emplace_back(p.nu);
+      else if (c == "kstar") row.emplace_back(p.kstar);
+      else if (c == "soft_case_id") row.emplace_back(p.case_id);
+      else if (c == "hard_case_id") row.emplace_back("hard-" + p.series);
+      else if (c == "soft_state" || c == "hard_state") row.emplace_back("ok");
+      else if (c == "tau_bagnold") row.emplace_back(tau);
+      else if (c == "tau_bagnold_err") row.emplace_back(0.02 * tau);
+      else if (c == "tau_elastic") row.emplace_back(tau / p.kstar);
+      else if (c == "tau_elastic_err") row.emplace_back(0.02 * tau / p.kstar);
+      else if (c == "tau_hard") row.emplace_back(tau_hard);
+      else if (c == "tau_hard_err") row.emplace_back(0.01 * tau_hard);
+      else if (c == "tc_omega") row.emplace_back(p.tc_omega);
+      else if (c == "delta_tau") row.emplace_back(p.delta_tau.mean);
+      else if (c == "delta_tau_err") row.emplace_back(p.delta_tau.error);
+      else if (c == "delta_p") row.emplace_back(p.delta_p.mean);
+      else if (c == "delta_p_err") row.emplace_back(p.delta_p.error);
+      else if (c == "delta") row.emplace_back(p.delta.mean);
+      else if (c == "delta_err") row.emplace_back(p.delta.error);
+      else if (c == "regime") row.emplace_back(p.regime);
+      else if (c == "reason") row.emplace_back("synthetic, with a comma");
+      else row.emplace_back(NAN);
     }
     regime_map.add_row(row);
     const auto& m = p.material;

@@ -283,8 +283,7 @@ TEST_CASE("a soft point with no finite delta against an ok hard reference is no_
 
 // ---- tolerance and error multiplier ------------------------------------------------------------
 
-TEST_CASE("the error multiplier lets a point outside by its central value count as inertial",
-          "[classification]") {
+TEST_CASE("the error multiplier lets a point outside by its central value count as inertial", "[classification]") {
   // delta = 0.07 +- 0.03 against tolerance 0.05: outside by the mean, inside within one error.
   const std::vector<SoftPoint> points{soft_inertial(100.0, 1.07, 0.03), soft_inertial(1000.0, 1.0, 0.0)};
   const auto m1 = classify_series(points, hard_ok(), rules_with(0.05, 1.0));

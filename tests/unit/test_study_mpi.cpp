@@ -32,31 +32,32 @@ state.nu = 0.3, 0.4
 flow.kstar = 1e3, 1e4, 1e5
 )";
 
-
 } // namespace
 
 TEST_CASE("mpirun -np 2 spreads a study over both ranks into one folder with the same tables", "[study][mpi]") {
   test::ScratchDir dir("mpi");
   write_file_atomically(dir / "study.ini", study);
   // Open MPI refuses root (CI containers) unless told; --oversubscribe: the machine may have 1 core.
-  const std::string mpirun = fmt::format("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 {} {} 2 --oversubscribe",
-                                         MPIEXEC_EXECUTABLE, MPIEXEC_NUMPROC_FLAG);
+  const std::string mpirun =
+      fmt::format("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 {} {} 2 --oversubscribe",
+                  MPIEXEC_EXECUTABLE, MPIEXEC_NUMPROC_FLAG);
   const auto spread = dir / "spread";
-  const std::string command = fmt::format("{} {} study regime-map {} --out {} --jobs 1 --no-figures > {} 2>&1", mpirun,
-                                          BAGNOLD_EXECUTABLE, (dir / "study.ini").string(), spread.string(),
-                                          (dir / "mpi.log").string());
+  const std::string command =
+      fmt::format("{} {} study regime-map {} --out {} --jobs 1 --no-figures > {} 2>&1", mpirun, BAGNOLD_EXECUTABLE,
+                  (dir / "study.ini").string(), spread.string(), (dir / "mpi.log").string());
   const int status = std::system(command.c_str());
   const std::string log = read_file(dir / "mpi.log");
   INFO(log);
   REQUIRE(status == 0);
-  CHECK_THAT(log, Catch::Contains("on each of 2 MPI ranks") && Catch::Contains("(rank 0)") &&
-                      Catch::Contains("(rank 1)"));
+  CHECK_THAT(log,
+             Catch::Contains("on each of 2 MPI ranks") && Catch::Contains("(rank 0)") && Catch::Contains("(rank 1)"));
   const auto alone = dir / "alone";
   REQUIRE(std::system(fmt::format("{} study regime-map {} --out {} --no-figures > /dev/null 2>&1", BAGNOLD_EXECUTABLE,
                                   (dir / "study.ini").string(), alone.string())
                           .c_str()) == 0);
   CHECK(read_csv(spread / "cases.csv").row_count() == 8);
-  CHECK(bagnold::test::csv_without_timing(spread / "cases.csv") == bagnold::test::csv_without_timing(alone / "cases.csv"));
+  CHECK(bagnold::test::csv_without_timing(spread / "cases.csv") ==
+        bagnold::test::csv_without_timing(alone / "cases.csv"));
   CHECK(read_file(spread / "regime_map.csv") == read_file(alone / "regime_map.csv"));
   CHECK(read_file(spread / "boundary.csv") == read_file(alone / "boundary.csv"));
 }

@@ -22,9 +22,9 @@
 
 using namespace bagnold;
 using namespace bagnold::studies;
-using Catch::Matchers::Contains;
 using bagnold::test::spawn_bagnold;
 using bagnold::test::wait_for;
+using Catch::Matchers::Contains;
 namespace fs = std::filesystem;
 
 namespace {
@@ -59,7 +59,6 @@ StudyOptions options_for(const fs::path& out, unsigned jobs = 2) {
   return o;
 }
 
-
 std::size_t rows_in(const fs::path& table) {
   std::error_code ec;
   if (!fs::exists(table, ec)) return 0;
@@ -83,16 +82,34 @@ TEST_CASE("a study writes its folder: resolved study, cases, map, boundary, case
   CHECK(r.cases_failed == 0);
   const auto cases = read_csv(out / "cases.csv");
   REQUIRE(cases.row_count() == 3);
-  for (const char* column : {"case_index", "case_id", "case_hash", "role", "series", "map_kstar", "status", "error",
-                             "state_nu", "material_e", "flow_kstar", "engine_type", "engine_tc", "engine_beta0",
-                             "tau_bagnold", "tau_bagnold_err", "p_elastic", "tc_omega", "enduring_stress_fraction",
-                             "collisions", "beta0_closed_form"})
+  for (const char* column : {"case_index",
+                             "case_id",
+                             "case_hash",
+                             "role",
+                             "series",
+                             "map_kstar",
+                             "status",
+                             "error",
+                             "state_nu",
+                             "material_e",
+                             "flow_kstar",
+                             "engine_type",
+                             "engine_tc",
+                             "engine_beta0",
+                             "tau_bagnold",
+                             "tau_bagnold_err",
+                             "p_elastic",
+                             "tc_omega",
+                             "enduring_stress_fraction",
+                             "collisions",
+                             "beta0_closed_form"})
     CHECK(cases.find_column(column));
   const auto map = read_csv(out / "regime_map.csv");
   REQUIRE(map.row_count() == 2);
-  for (const char* column : {"series", "nu", "kstar", "tau_bagnold", "tau_elastic", "p_elastic", "mu_eff", "t_bagnold",
-                             "coordination", "multi_contact_fraction", "tc_omega", "enduring_stress_fraction",
-                             "tau_hard", "delta_tau", "delta_tau_err", "delta_p", "slope_tau_elastic", "regime", "reason"})
+  for (const char* column :
+       {"series", "nu", "kstar", "tau_bagnold", "tau_elastic", "p_elastic", "mu_eff", "t_bagnold", "coordination",
+        "multi_contact_fraction", "tc_omega", "enduring_stress_fraction", "tau_hard", "delta_tau", "delta_tau_err",
+        "delta_p", "slope_tau_elastic", "regime", "reason"})
     CHECK(map.find_column(column));
   CHECK(map.at(0, "kstar").number() == Approx(1e3));
   CHECK(std::isfinite(map.at(0, "delta_tau").number()));
@@ -155,8 +172,8 @@ TEST_CASE("a study killed midway and rerun gives the tables of an uninterrupted 
   const auto file = dir / "tiny.ini";
   // More cases, so that the kill lands while some are running and others are done.
   write_file_atomically(file, std::string(tiny_study) + "\n# more points\n");
-  const std::vector<std::string> more{"--set", "sweep.flow.kstar=1e3,1e4,1e5", "--set", "state.N=400", "--set", "run.measure_strain=4",
-                                      "--no-figures"};
+  const std::vector<std::string> more{"--set", "sweep.flow.kstar=1e3,1e4,1e5", "--set",       "state.N=400",
+                                      "--set", "run.measure_strain=4",         "--no-figures"};
   const auto args_for = [&](const fs::path& out, const char* jobs) {
     std::vector<std::string> a{"study", "regime-map", file.string(), "--out", out.string(), "--jobs", jobs};
     a.insert(a.end(), more.begin(), more.end());
@@ -179,7 +196,8 @@ TEST_CASE("a study killed midway and rerun gives the tables of an uninterrupted 
 
   REQUIRE(wait_for(spawn_bagnold(args_for(killed, "2"), dir / "resumed.log")) == 0);
   CHECK_THAT(read_file(dir / "resumed.log"), Contains(fmt::format("{} of 4 cases are already in", done_before)));
-  CHECK(bagnold::test::csv_without_timing(killed / "cases.csv") == bagnold::test::csv_without_timing(whole / "cases.csv"));
+  CHECK(bagnold::test::csv_without_timing(killed / "cases.csv") ==
+        bagnold::test::csv_without_timing(whole / "cases.csv"));
   CHECK(read_file(killed / "regime_map.csv") == read_file(whole / "regime_map.csv"));
   CHECK(read_file(killed / "boundary.csv") == read_file(whole / "boundary.csv"));
 }
@@ -189,8 +207,9 @@ TEST_CASE("SIGTERM stops a study with checkpoints and the same command continues
   const auto file = dir / "tiny.ini";
   write_file_atomically(file, tiny_study);
   const auto out = dir / "map";
-  const std::vector<std::string> args{"study", "regime-map", file.string(), "--out", out.string(), "--jobs", "1",
-                                      "--set", "state.N=150", "--set", "run.measure_strain=4", "--no-figures"};
+  const std::vector<std::string> args{
+      "study", "regime-map", file.string(), "--out", out.string(),           "--jobs",
+      "1",     "--set",      "state.N=150", "--set", "run.measure_strain=4", "--no-figures"};
   const pid_t pid = spawn_bagnold(args, dir / "stopped.log");
   // Wait until the first case has written a checkpoint: it is running.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
@@ -233,8 +252,8 @@ TEST_CASE("bad study commands exit 2 with a message", "[study]") {
   std::tie(status, log) = run({"study", "regime-map", "--quick", "--jobs", "0"});
   CHECK(status == 2);
   CHECK_THAT(log, Contains("--jobs = 0"));
-  std::tie(status, log) = run({"study", "regime-map", "--quick", "--set", "sweep.state.nu=0.99", "--out",
-                               (dir / "x").string()});
+  std::tie(status, log) =
+      run({"study", "regime-map", "--quick", "--set", "sweep.state.nu=0.99", "--out", (dir / "x").string()});
   CHECK(status == 2);
   CHECK_THAT(log, Contains("nu"));
   CHECK_FALSE(fs::exists(dir / "x" / "cases.csv"));

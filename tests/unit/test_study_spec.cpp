@@ -93,7 +93,8 @@ TEST_CASE("overrides reach the settings the sweep and the base case", "[study]")
 TEST_CASE("bad study settings name the key and what is allowed", "[study]") {
   CHECK_THROWS_WITH(parse_study("[study]\ntolerance = 2\n"), Contains("study.tolerance") && Contains("2"));
   CHECK_THROWS_WITH(parse_study("[study]\ntolerence = 0.1\n"), Contains("study.tolerence") && Contains("tolerance"));
-  CHECK_THROWS_WITH(parse_study("[study]\nhard_bridge = maybe\n"), Contains("study.hard_bridge") && Contains("on or off"));
+  CHECK_THROWS_WITH(parse_study("[study]\nhard_bridge = maybe\n"),
+                    Contains("study.hard_bridge") && Contains("on or off"));
   CHECK_THROWS_WITH(parse_study("[study]\nhard_tc_fraction = 0\n"), Contains("study.hard_tc_fraction"));
   CHECK_THROWS_WITH(parse_study("[study]\nhard_beta0 = guess\n"), Contains("calibrated or closed-form"));
   CHECK_THROWS_WITH(parse_study("[sweep]\nengine.type = soft, hard\n"), Contains("cannot be swept"));
@@ -106,7 +107,8 @@ TEST_CASE("bad study settings name the key and what is allowed", "[study]") {
   CHECK_THROWS_WITH(parse_study(small_study, {"engine.beta0=0.5"}), Contains("study.hard_beta0"));
   CHECK_THROWS_WITH(parse_study(small_study, {"engine.tc_share_limit=0.5"}), Contains("study.tc_elastic_limit"));
   CHECK_THROWS_WITH(parse_study("[sweep]\nengine.beta0 = 0.3, 0.9\n"), Contains("cannot be swept"));
-  CHECK_THROWS_WITH(parse_study("[engine]\ntc = 1e-4\n"), Contains("line 2") && Contains("engine.tc is set by the study"));
+  CHECK_THROWS_WITH(parse_study("[engine]\ntc = 1e-4\n"),
+                    Contains("line 2") && Contains("engine.tc is set by the study"));
 }
 
 TEST_CASE("the matched cases: a soft case per stiffness and one hard limit per series", "[study]") {
@@ -135,7 +137,8 @@ TEST_CASE("the matched cases: a soft case per stiffness and one hard limit per s
   // t_c gammadot = 1.6075 / sqrt(k*) for light damping (VALIDATION.md), within the damping correction.
   CHECK(stiffest.contact_time * std::sqrt(1e5) == Approx(1.6075).epsilon(0.03));
   // The hard law: realised e and mu of the soft law, beta0 calibrated and recorded beside the closed form.
-  CHECK(hard.beta0_closed_form == Approx(Material(material_input(stiffest.resolved)).sticking_tangential_restitution()));
+  CHECK(hard.beta0_closed_form ==
+        Approx(Material(material_input(stiffest.resolved)).sticking_tangential_restitution()));
   CHECK(*hard.resolved.engine.beta0 < hard.beta0_closed_form);
   CHECK(cases[0].hash != cases[1].hash);
   CHECK(cases[0].hash.size() == 16);
@@ -154,9 +157,9 @@ TEST_CASE("the bridge adds a hard case at every stiffness with that stiffness's 
 }
 
 TEST_CASE("physical inputs: a fixed K and a range of shear rates give k* = K / (rho_p d^3 gammadot^2)", "[study]") {
-  const auto cases = expand_study(parse_study(
-      "[state]\nN = 64\nnu = 0.3\n[material]\ne = 0.9\nd = 0.002\nrho_p = 2500\n[flow]\nK = 2000\n"
-      "[run]\nmeasure_strain = 1\n[sweep]\nflow.shear_rate = 10, 100\n"));
+  const auto cases = expand_study(
+      parse_study("[state]\nN = 64\nnu = 0.3\n[material]\ne = 0.9\nd = 0.002\nrho_p = 2500\n[flow]\nK = 2000\n"
+                  "[run]\nmeasure_strain = 1\n[sweep]\nflow.shear_rate = 10, 100\n"));
   REQUIRE(cases.size() == 3);
   // Sorted by k*: the slower shear is the stiffer case.
   CHECK(cases[0].map_kstar == Approx(2000 / (2500 * 8e-9 * 1e4)));
@@ -172,9 +175,10 @@ TEST_CASE("studies that cannot make a map are refused before anything runs", "[s
   CHECK_THROWS_WITH(expand_study(parse_study(small_study, {"material.e=1.5"})),
                     Contains("case soft-nu0.3-kstar1000") && Contains("material.e"));
   CHECK_THROWS_WITH(expand_study(parse_study(small_study, {"sweep.state.nu=0.9"})), Contains("nu"));
-  CHECK_THROWS_WITH(expand_study(parse_study("[state]\nN = 64\nnu = 0.3\n[material]\ne = 0.9\n[flow]\nK = 100\n"
-                                             "[run]\nmeasure_strain = 1\n[sweep]\nflow.shear_rate = 1, 2\nmaterial.rho_p = 1, 4\n")),
-                    Contains("same k*"));
+  CHECK_THROWS_WITH(
+      expand_study(parse_study("[state]\nN = 64\nnu = 0.3\n[material]\ne = 0.9\n[flow]\nK = 100\n"
+                               "[run]\nmeasure_strain = 1\n[sweep]\nflow.shear_rate = 1, 2\nmaterial.rho_p = 1, 4\n")),
+      Contains("same k*"));
 }
 
 TEST_CASE("the embedded studies build: the default map and the quick one", "[study]") {

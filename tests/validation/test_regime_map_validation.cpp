@@ -34,7 +34,8 @@ bool matplotlib_available() { return std::system("/usr/bin/python3 -c 'import ma
 
 } // namespace
 
-TEST_CASE("the quick regime map end to end: tables, quasi-static dense flow, t_c omega ~ k*^-1/2", "[study][validation]") {
+TEST_CASE("the quick regime map end to end: tables, quasi-static dense flow, t_c omega ~ k*^-1/2",
+          "[study][validation]") {
   test::ScratchDir dir("quick-map");
   const auto out = dir / "map";
   const std::string command = fmt::format("{} study regime-map --quick --jobs 2 --out {} > {} 2>&1", BAGNOLD_EXECUTABLE,

@@ -70,7 +70,8 @@ TEST_CASE("steady shear at nu = 0.3, e = 0.9, k* = 1e6 lies in the kinetic-theor
   // Energy balance of the steady state: the shear work tau gammadot is dissipated in the contacts.
   // The dissipation is integrated exactly, tau is a mean of samples: its error bounds the balance.
   const double relative_tau_error = s.at(0, "tau_bagnold_err").number() / s.at(0, "tau_bagnold").number();
-  INFO("dissipation balance " << s.at(0, "dissipation_balance").number() << ", tau relative error " << relative_tau_error);
+  INFO("dissipation balance " << s.at(0, "dissipation_balance").number() << ", tau relative error "
+                              << relative_tau_error);
   CHECK(std::abs(s.at(0, "dissipation_balance").number() - 1.0) < 0.02 + 2.5 * relative_tau_error);
   // Collisions: the Enskog rate at the measured temperature, omega_E = 4 sqrt(pi) n d^2 g0 sqrt(T)
   // (VALIDATION 4), CS g0(0.3) = 2.4781. Dense-gas correlations and soft contacts (a pair may touch
@@ -94,7 +95,8 @@ TEST_CASE("with friction the dissipated energy still balances the shear work", "
   const double relative_tau_error = s.at(0, "tau_bagnold_err").number() / s.at(0, "tau_bagnold").number();
   INFO("balance " << s.at(0, "dissipation_balance").number() << ", tangential share "
                   << s.at(0, "tangential_dissipation_bagnold").number() /
-                         (s.at(0, "tangential_dissipation_bagnold").number() + s.at(0, "normal_dissipation_bagnold").number())
+                         (s.at(0, "tangential_dissipation_bagnold").number() +
+                          s.at(0, "normal_dissipation_bagnold").number())
                   << ", tau relative error " << relative_tau_error);
   CHECK(s.at(0, "tangential_dissipation_bagnold").number() > 0.1 * s.at(0, "normal_dissipation_bagnold").number());
   CHECK(std::abs(s.at(0, "dissipation_balance").number() - 1.0) < 0.02 + 2.5 * relative_tau_error);
