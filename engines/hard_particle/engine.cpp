@@ -168,22 +168,37 @@ void HardEngine<D>::search_candidates(std::uint32_t i, const std::uint32_t* cand
   const Vec<D> xi = position_now(i);
   const Vec<D> vi = body_[i].v;
   const double ai = body_[i].radius;
-  double best_time = collision_[i].time;
-  std::uint32_t best_partner = none_;
   Vec<D> r, g;
-  // i itself may be among the candidates and drops out (r = g = 0: never approaching).
+  // Screen first, in a straight loop: most candidates recede or pass by, and the division-free test of
+  // pair_collision_time decides that (b < 0 and b^2 > a c; for neighbours b^2 and a c are of order one,
+  // so no digits are lost). As a branch per candidate it mispredicted about every other time and
+  // serialised the candidates' independent arithmetic; written as a data-dependent write position it
+  // does not. i itself may be among the candidates and drops out (r = g = 0: never approaching).
+  if (approaching_.size() < m) approaching_.resize(m);
+  std::uint32_t* approaching = approaching_.data();
+  std::size_t hits = 0;
   for (std::size_t k = 0; k < m; ++k) {
     const std::uint32_t j = candidates[k];
     const Body& bj = body_[j];
     const int image_y = image_.separation(xi, bj.x + bj.v * (now_ - bj.t), r);
     image_.relative_velocity(vi, bj.v, image_y, g);
-    // Most candidates recede or pass by: the division-free test of pair_collision_time decides that
-    // (b < 0 and b^2 > a c; for neighbours b^2 and a c are of order one, so no digits are lost), and
-    // only the rest pay for the root.
     const double sigma = ai + bj.radius;
     const double b = r.dot(g);
-    if (!(b < 0.0 && b * b > g.squaredNorm() * (r.squaredNorm() - sigma * sigma))) continue;
-    const double t = now_ + pair_collision_time(r, g, sigma);
+    const bool receding = !(b < 0.0);
+    const bool passes = !(b * b > g.squaredNorm() * (r.squaredNorm() - sigma * sigma));
+    approaching[hits] = j;
+    hits += static_cast<std::size_t>(!(receding || passes));
+  }
+  // Only the approaching ones pay for the root, with the same arithmetic, in the candidates' order (the
+  // first of equal times wins, as before).
+  double best_time = collision_[i].time;
+  std::uint32_t best_partner = none_;
+  for (std::size_t k = 0; k < hits; ++k) {
+    const std::uint32_t j = approaching[k];
+    const Body& bj = body_[j];
+    const int image_y = image_.separation(xi, bj.x + bj.v * (now_ - bj.t), r);
+    image_.relative_velocity(vi, bj.v, image_y, g);
+    const double t = now_ + pair_collision_time(r, g, ai + bj.radius);
     if (t < best_time) {
       best_time = t;
       best_partner = j;

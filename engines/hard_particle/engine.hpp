@@ -164,6 +164,7 @@ private:
   HeapCalendar calendar_;
   std::vector<std::uint32_t> scratch_cells_;
   std::vector<std::uint32_t> candidates_;
+  std::vector<std::uint32_t> approaching_;  // candidates that passed the screen of search_candidates
   std::vector<Vec<D>> centre_;              // shell centres (list mode)
   NeighbourTable neighbours_;               // symmetric lists (list mode)
   std::vector<std::uint32_t> mark_, fresh_; // old-neighbour stamps, new neighbours of a rebuild
