@@ -74,6 +74,7 @@ void SoftEngine<D>::save(CheckpointWriter& out) const {
   out.put_f64s("soft.previous_angular_acceleration", flatten_angular<D>(previous_angular_acceleration_));
 
   const auto list = list_.state();
+  const auto contacts = contacts_per_pair();
   std::vector<std::uint64_t> pair_ids;
   std::vector<double> shifts, springs, starts, energies;
   for (std::size_t k = 0; k < list.pairs.size(); ++k) {
@@ -82,9 +83,9 @@ void SoftEngine<D>::save(CheckpointWriter& out) const {
     pair_ids.push_back(pair.j);
     pair_ids.push_back(static_cast<std::uint64_t>(pair.image_y + 1));
     for (int c = 0; c < D; ++c) shifts.push_back(pair.base_shift[c]);
-    for (int c = 0; c < D; ++c) springs.push_back(contacts_[k].spring[c]);
-    starts.push_back(contacts_[k].start);
-    energies.push_back(contacts_[k].spring_energy);
+    for (int c = 0; c < D; ++c) springs.push_back(contacts[k].spring[c]);
+    starts.push_back(contacts[k].start);
+    energies.push_back(contacts[k].spring_energy);
   }
   out.put_u64s("soft.list.pairs", pair_ids);
   out.put_f64s("soft.list.shifts", shifts);
@@ -166,8 +167,7 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   time_ = in.get_f64("soft.time");
   steps_ = in.get_u64("soft.steps");
   list_.set_state(std::move(list));
-  contacts_ = std::move(contacts);
-  sync_touching_flags();
+  set_contacts_per_pair(std::move(contacts));
   acceleration_ = std::move(acceleration);
   previous_acceleration_ = std::move(previous);
   angular_acceleration_ = std::move(angular);

@@ -113,12 +113,15 @@ void SoftEngine<D>::sort_particles() {
   permute(previous_angular_acceleration_, order);
   permute(id_, order);
   // The old list's pairs now refer to new indices; keep them sorted by (i, j), i < j, for the merge.
+  // Only the touching pairs are kept: the list is rebuilt next and takes their histories over.
   auto state = list_.state();
   std::vector<std::pair<NeighbourPair<D>, Contact>> touching;
+  touching.reserve(contacts_.size());
+  std::size_t next = 0;
   for (std::size_t k = 0; k < state.pairs.size(); ++k) {
-    if (contacts_[k].start < 0.0) continue;
+    if (touching_flag_[k] == 0) continue;
     NeighbourPair<D> pair = state.pairs[k];
-    Contact contact = contacts_[k];
+    Contact contact = contacts_[next++];
     pair.i = position_of[pair.i];
     pair.j = position_of[pair.j];
     if (pair.i > pair.j) {
@@ -139,34 +142,55 @@ void SoftEngine<D>::sort_particles() {
     state.pairs.push_back(pair);
     contacts_.push_back(contact);
   }
+  touching_flag_.assign(contacts_.size(), 1);
   list_.set_state(std::move(state));
 }
 
 template <int D>
 void SoftEngine<D>::rebuild() {
   if (settings_.spatial_sort && (list_.builds() % settings_.sort_every_builds == 0)) sort_particles();
-  const std::vector<NeighbourPair<D>> old_pairs = list_.pairs();
-  const std::vector<Contact> old_contacts = std::move(contacts_);
+  const auto key = [](const NeighbourPair<D>& p) { return (static_cast<std::uint64_t>(p.i) << 32) | p.j; };
+  // The touching pairs, in list order (the order of contacts_).
+  std::vector<std::uint64_t> touching;
+  touching.reserve(contacts_.size());
+  const auto& old_pairs = list_.pairs();
+  for (std::size_t m = 0; m < old_pairs.size(); ++m)
+    if (touching_flag_[m] != 0) touching.push_back(key(old_pairs[m]));
   list_.build(box_, particles_.position, particles_.velocity, time_);
-  // Carry every touching contact's history over: both lists are sorted by (i, j).
+  // Carry every touching contact's history over: both lists are sorted by (i, j), so the contacts keep
+  // their order and only the flags move.
   const auto& pairs = list_.pairs();
-  contacts_.assign(pairs.size(), Contact{});
-  std::size_t k = 0;
-  for (std::size_t m = 0; m < old_pairs.size(); ++m) {
-    if (old_contacts[m].start < 0.0) continue;
-    const auto key = [](const NeighbourPair<D>& p) { return (static_cast<std::uint64_t>(p.i) << 32) | p.j; };
-    const std::uint64_t wanted = key(old_pairs[m]);
-    while (k < pairs.size() && key(pairs[k]) < wanted) ++k;
-    if (k < pairs.size() && key(pairs[k]) == wanted) contacts_[k] = old_contacts[m];
-    // A touching pair is always within the cutoff, so it is always listed again.
+  touching_flag_.assign(pairs.size(), 0);
+  std::size_t k = 0, kept = 0;
+  for (std::size_t m = 0; m < touching.size(); ++m) {
+    while (k < pairs.size() && key(pairs[k]) < touching[m]) ++k;
+    // A touching pair is always within the cutoff, so it is always listed again; were it not, its
+    // contact would be dropped.
+    if (k < pairs.size() && key(pairs[k]) == touching[m]) {
+      touching_flag_[k] = 1;
+      contacts_[kept++] = contacts_[m];
+    }
   }
-  sync_touching_flags();
+  contacts_.resize(kept);
 }
 
 template <int D>
-void SoftEngine<D>::sync_touching_flags() {
-  touching_flag_.resize(contacts_.size());
-  for (std::size_t k = 0; k < contacts_.size(); ++k) touching_flag_[k] = contacts_[k].start >= 0.0 ? 1 : 0;
+std::vector<typename SoftEngine<D>::Contact> SoftEngine<D>::contacts_per_pair() const {
+  std::vector<Contact> out(touching_flag_.size());
+  std::size_t next = 0;
+  for (std::size_t k = 0; k < out.size(); ++k)
+    if (touching_flag_[k] != 0) out[k] = contacts_[next++];
+  return out;
+}
+
+template <int D>
+void SoftEngine<D>::set_contacts_per_pair(std::vector<Contact> per_pair) {
+  touching_flag_.resize(per_pair.size());
+  contacts_.clear();
+  for (std::size_t k = 0; k < per_pair.size(); ++k) {
+    touching_flag_[k] = per_pair[k].start >= 0.0 ? 1 : 0;
+    if (touching_flag_[k] != 0) contacts_.push_back(per_pair[k]);
+  }
 }
 
 template <int D>
@@ -292,8 +316,14 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
     Vec<D> r;
     double dist;
     double arm_i, arm_j;
+    std::size_t old; // the pair's contact in contacts_, none if it did not touch
     bool touching;
   };
+  constexpr std::size_t none = ~std::size_t{0};
+  const Contact fresh{};
+  std::size_t old_next = 0; // the next contact of contacts_ (they come in list order)
+  next_contacts_.clear();
+  next_contacts_.reserve(contacts_.size() + contacts_.size() / 4 + 16);
   struct Push {
     std::uint32_t i, j;
     Vec<D> f;
@@ -335,13 +365,14 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         }
         const double dist = std::sqrt(dist2);
         geo.dist = dist;
+        geo.old = touching_flag_[k] != 0 ? old_next++ : none;
         const double reach = monodisperse_ ? pair_reach_ : p.radius[i] + p.radius[j];
         geo.touching = !(dist2 >= reach * reach);
         if (!geo.touching) continue; // ended: handled in the tally loop
         const Vec<D> nrm = geo.r * (1.0 / dist);
         const double overlap = reach - dist;
         // Tangential spring: rotate into the current tangent plane keeping its length.
-        const Contact& c = contacts_[k];
+        const Contact& c = geo.old != none ? contacts_[geo.old] : fresh;
         const double old_length2 = c.spring.squaredNorm();
         Vec<D> spring = c.spring - c.spring.dot(nrm) * nrm;
         const double in_plane2 = spring.squaredNorm();
@@ -459,7 +490,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         const auto& pair = pairs[k];
         const std::size_t i = pair.i, j = pair.j;
         const Geometry& geo = geometry[q];
-        Contact& c = contacts_[k];
+        Contact c = geo.old != none ? contacts_[geo.old] : fresh;
         if (!geo.touching) {
           // The contact ended during this step: interpolate the instant of release.
           const double reach = monodisperse_ ? pair_reach_ : p.radius[i] + p.radius[j];
@@ -474,7 +505,6 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
           tallies_.duration_sum2 += duration * duration;
           // The energy left in the tangential spring is lost with the contact: friction dissipated it.
           tallies_.tangential_dissipation += c.spring_energy;
-          c = Contact{};
           touching_flag_[k] = 0;
           continue;
         }
@@ -492,6 +522,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
           f[a] = lanes.f[a][l];
         }
         c.spring_energy = lanes.spring_energy[l];
+        next_contacts_.push_back(c);
         Push& out = push[pushes++];
         out.i = static_cast<std::uint32_t>(i);
         out.j = static_cast<std::uint32_t>(j);
@@ -530,6 +561,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
       }
     }
   }
+  std::swap(contacts_, next_contacts_);
   // The accelerations become the previous ones (a swap, no copy), the new ones are written over the
   // old previous ones, and (in a step) the closing half kick follows in the same pass.
   std::swap(previous_acceleration_, acceleration_);

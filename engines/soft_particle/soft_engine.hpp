@@ -111,7 +111,9 @@ private:
 
   void rebuild();
   void sort_particles();
-  void sync_touching_flags();
+  // The contact of every listed pair (Contact{} where not touching), for checkpoints; and back.
+  [[nodiscard]] std::vector<Contact> contacts_per_pair() const;
+  void set_contacts_per_pair(std::vector<Contact> per_pair);
   void compute_forces(bool kick); // kick: finish the step's velocity Verlet with the half kick
   template <class Law>
   void contact_loop(const Law& law, bool kick);
@@ -123,8 +125,13 @@ private:
   double friction_;
   bool clamp_;
   NeighbourList<D> list_;
-  std::vector<Contact> contacts_;           // parallel to list_.pairs()
-  std::vector<std::uint8_t> touching_flag_; // contacts_[k].start >= 0, compact for the force loop
+  // The touching contacts only, in list order: the k-th listed pair with touching_flag_ set owns the
+  // next one. The force loop reads them in order and writes the step's contacts in order into
+  // next_contacts_ (then swapped): a sequential stream instead of a sparse walk over one record per
+  // listed pair (most listed pairs do not touch), and 40 bytes per contact instead of per pair.
+  std::vector<Contact> contacts_;
+  std::vector<Contact> next_contacts_;
+  std::vector<std::uint8_t> touching_flag_; // parallel to list_.pairs(): the pair touched at the last evaluation
   std::vector<Vec<D>> acceleration_;
   std::vector<Vec<D>> force_; // scratch of the force loop, kept to avoid reallocating every step
   std::vector<Angular<D>> torque_;
