@@ -416,9 +416,8 @@ SeriesValue softer_than_sweep(const Series& s, double kstar) {
 SeriesValue evaluate_series(const Series& s, double kstar) {
   const auto& pts = s.points;
   const double lk = std::log(kstar);
-  for (std::size_t i = 0; i < pts.size(); ++i)
-    if (same(pts[i].kstar, kstar)) {
-      const MapPoint& p = pts[i];
+  for (const MapPoint& p : pts)
+    if (same(p.kstar, kstar)) {
       return {{p.tc_omega, NAN, p.tc_omega > 0 ? Bound::estimate : Bound::unknown},
               exact(p.delta_tau),
               exact(p.delta_p),
@@ -576,6 +575,7 @@ Interpolation interpolate(const RegimeMap& map, const MapMaterial& material, dou
   const std::vector<Series> series = series_of(map, material, result.notes);
   if (series.empty()) throw InputError(fmt::format("the map {} has no soft point for this material", map.source));
   std::vector<std::string> nus;
+  nus.reserve(series.size());
   for (const auto& s : series) nus.push_back(text(s.nu));
   const double lo = series.front().nu, hi = series.back().nu;
   if ((nu < lo && !same(nu, lo)) || (nu > hi && !same(nu, hi)))
@@ -596,6 +596,7 @@ Interpolation interpolate(const RegimeMap& map, const MapMaterial& material, dou
     brackets = {{&series[j - 1], w}, {&series[j], w}};
   }
   std::vector<SeriesValue> values;
+  values.reserve(brackets.size());
   for (const auto& [s, w] : brackets) values.push_back(evaluate_series(*s, kstar));
   for (const auto& v : values) result.notes.insert(result.notes.end(), v.notes.begin(), v.notes.end());
 
@@ -678,6 +679,7 @@ std::string given_or_map(bool given) { return given ? "" : " (from the map)"; }
 
 std::string sources_text(const std::vector<MapPoint>& sources) {
   std::vector<std::string> items;
+  items.reserve(sources.size());
   for (const auto& p : sources)
     items.push_back(fmt::format("{} (nu={} kstar={} {})", p.case_id, text(p.nu), text(p.kstar), p.regime));
   return fmt::format("{}", fmt::join(items, "; "));

@@ -81,7 +81,7 @@ double estimate_cost(const Case& c, double contact_time) {
   return n * run_time * c.flow.shear_rate * 10 * nu * g0 / 4e5;
 }
 
-StudyCase make_case(const StudySpec& spec, std::vector<std::string> overrides, std::string id) {
+StudyCase make_case(const StudySpec& spec, const std::vector<std::string>& overrides, std::string id) {
   StudyCase sc;
   sc.id = std::move(id);
   // Later overrides replace earlier ones of the same key: the study's own (sweep values, engine)

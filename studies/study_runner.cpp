@@ -118,8 +118,9 @@ std::string study_ini(const StudySpec& spec, const std::vector<StudyCase>& cases
     if (line.starts_with("[")) section = line;
     const auto name = line.substr(0, line.find_first_of(" ="));
     if (section == "[engine]" && (name == "type" || name == "tc" || name == "beta0" || name == "tc_share_limit"))
-      line = "# (set by the study) " + line;
-    out += line + "\n";
+      line.insert(0, "# (set by the study) ");
+    out += line;
+    out += '\n';
   }
   base = std::move(out);
   return fmt::format("# bagnold study, resolved: run it again with bagnold study regime-map <this file>.\n"

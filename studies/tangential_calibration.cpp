@@ -37,6 +37,7 @@ TangentialCalibration calibrate_tangential_restitution(const Material& material,
   const double q = material.inertia_factor();
   const double speed = material.shear_rate() > 0 ? material.shear_rate() * material.diameter() : 1.0;
   std::vector<double> psi;
+  psi.reserve(static_cast<std::size_t>(angles));
   for (int i = 0; i < angles; ++i) psi.push_back((i + 0.5) * 0.5 * std::numbers::pi / angles);
   for (const double a : psi) {
     double beta = 0.0;

@@ -47,7 +47,7 @@ std::filesystem::path plot_script(const char* argv0_hint) {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    const fs::path installed = exe.parent_path().parent_path() / "share" / "bagnold" / "plot_regime_map.py";
+    fs::path installed = exe.parent_path().parent_path() / "share" / "bagnold" / "plot_regime_map.py";
     if (fs::exists(installed, ec)) return installed;
   }
   (void)argv0_hint;

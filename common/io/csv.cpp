@@ -232,7 +232,7 @@ CsvTable parse_csv(std::string_view text, std::string_view source) {
 
 CsvTable read_csv(const std::filesystem::path& path) { return parse_csv(read_file(path), path.string()); }
 
-TimeSeriesWriter::TimeSeriesWriter(std::filesystem::path path, std::vector<std::string> header)
+TimeSeriesWriter::TimeSeriesWriter(std::filesystem::path path, const std::vector<std::string>& header)
     : path_(std::move(path)), columns_(header.size()) {
   check_header(header);
   append_line(text_, header);

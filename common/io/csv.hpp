@@ -96,7 +96,7 @@ private:
 class TimeSeriesWriter {
 public:
   // std::logic_error on a bad header (as CsvTable). Nothing is written until the first flush().
-  TimeSeriesWriter(std::filesystem::path path, std::vector<std::string> header);
+  TimeSeriesWriter(std::filesystem::path path, const std::vector<std::string>& header);
   TimeSeriesWriter(const TimeSeriesWriter&) = delete;
   TimeSeriesWriter& operator=(const TimeSeriesWriter&) = delete;
   TimeSeriesWriter(TimeSeriesWriter&& other) noexcept;

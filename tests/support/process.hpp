@@ -19,6 +19,7 @@ inline pid_t spawn_bagnold(const std::vector<std::string>& args, const std::file
   std::vector<std::string> all{BAGNOLD_EXECUTABLE};
   all.insert(all.end(), args.begin(), args.end());
   std::vector<char*> argv;
+  argv.reserve(all.size() + 1);
   for (auto& a : all) argv.push_back(a.data());
   argv.push_back(nullptr);
   posix_spawn_file_actions_t actions;

@@ -131,6 +131,7 @@ TEST_CASE("state save and restore continue the identical sequence, cached normal
   REQUIRE(saved.has_cached_normal);
 
   std::vector<double> first;
+  first.reserve(14);
   for (int i = 0; i < 9; ++i) first.push_back(rng.normal());
   for (int i = 0; i < 5; ++i) first.push_back(rng.uniform());
 

@@ -101,6 +101,7 @@ TEST_CASE("concurrent atomic writers never expose a partial file", "[io][atomic]
     }
   });
   std::vector<std::thread> writers;
+  writers.reserve(4);
   for (int w = 0; w < 4; ++w)
     writers.emplace_back([&, w] {
       for (int k = 0; k < 50; ++k) write_file_atomically(target, content(w));

@@ -330,6 +330,7 @@ TEST_CASE("slopes of exact power laws are exact at inner and end points", "[clas
   const std::vector<double> kstar{10.0, 30.0, 100.0, 1000.0, 2.5e4};
   for (const double s : {-1.0, -0.5, 0.0}) {
     std::vector<SoftPoint> points;
+    points.reserve(kstar.size());
     for (const double k : kstar) points.push_back(soft(k, {1.0, 0.0}, {1.0, 0.0}, {3.7 * std::pow(k, s), 0.0}));
     const auto c = classify_series(points, hard_ok(), {});
     REQUIRE(c.size() == kstar.size());
@@ -564,6 +565,7 @@ TEST_CASE("boundary bounds are ordered on random series", "[classification][boun
   for (int trial = 0; trial < 2000; ++trial) {
     std::vector<ClassifiedPoint> series;
     const int n = 2 + static_cast<int>(rng.uniform() * 6);
+    series.reserve(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i)
       series.push_back(
           with_delta(std::pow(10.0, rng.uniform(0.0, 6.0)), rng.uniform(-0.2, 0.2), rng.uniform(0.0, 0.05)));

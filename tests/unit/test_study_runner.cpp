@@ -239,7 +239,7 @@ TEST_CASE("SIGTERM stops a study with checkpoints and the same command continues
 
 TEST_CASE("bad study commands exit 2 with a message", "[study]") {
   test::ScratchDir dir("study");
-  const auto run = [&](std::vector<std::string> args) {
+  const auto run = [&](const std::vector<std::string>& args) {
     const int status = wait_for(spawn_bagnold(args, dir / "bad.log"));
     return std::make_pair(status, read_file(dir / "bad.log"));
   };

@@ -113,7 +113,7 @@ TEST_CASE("bad study settings name the key and what is allowed", "[study]") {
 
 TEST_CASE("the matched cases: a soft case per stiffness and one hard limit per series", "[study]") {
   const auto cases = expand_study(parse_study(small_study));
-  REQUIRE(cases.size() == 2 * (3 + 1));
+  REQUIRE(cases.size() == std::size_t{2} * (3 + 1));
   std::set<std::string> ids;
   for (const auto& c : cases) ids.insert(c.id);
   CHECK(ids.size() == cases.size());
@@ -183,9 +183,9 @@ TEST_CASE("studies that cannot make a map are refused before anything runs", "[s
 
 TEST_CASE("the embedded studies build: the default map and the quick one", "[study]") {
   const auto full = expand_study(parse_study(default_study_text(false)));
-  CHECK(full.size() == 6 * (5 + 1));
+  CHECK(full.size() == std::size_t{6} * (5 + 1));
   const auto quick = expand_study(parse_study(default_study_text(true)));
-  CHECK(quick.size() == 2 * (3 + 1));
+  CHECK(quick.size() == std::size_t{2} * (3 + 1));
   for (const auto& c : full) {
     CHECK(c.resolved.material.e == 0.7);
     CHECK(c.resolved.material.mu == 0.5);
