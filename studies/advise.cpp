@@ -608,6 +608,11 @@ Interpolation interpolate(const RegimeMap& map, const MapMaterial& material, dou
   result.delta_tau = pick(&SeriesValue::delta_tau);
   result.delta_p = pick(&SeriesValue::delta_p);
   result.delta = pick(&SeriesValue::delta);
+  // Where both parts are interpolated, delta follows the map's own rule (the larger part in
+  // magnitude, classification.cpp) instead of being interpolated on its own: between a point where
+  // delta_tau dominates and one where delta_p does, an interpolated delta matches neither part.
+  if (result.delta_tau.bound == Bound::estimate && result.delta_p.bound == Bound::estimate)
+    result.delta = magnitude(result.delta_p) > magnitude(result.delta_tau) ? result.delta_p : result.delta_tau;
   decide_regime(result, brackets, values);
   result.boundary = boundary_at(map, brackets, kstar);
   if (result.boundary.known && result.regime != unknown_regime && result.regime != "hard-model-fails" &&

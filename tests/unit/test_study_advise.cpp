@@ -340,6 +340,27 @@ TEST_CASE("advise interpolates exactly on a power-law t_c omega and a linear del
   }
 }
 
+TEST_CASE("advise's delta is the larger interpolated part like the map's", "[advise]") {
+  // At k* = 1e3 delta_p dominates (-0.10), at 1e4 delta_tau (+0.10): interpolating delta itself
+  // would give 0 at the midpoint in ln k*, although delta_tau interpolates to 0.06 there.
+  RegimeMap map = synthetic_map();
+  for (auto& p : map.points) {
+    if (p.nu != 0.3) continue;
+    const bool p_dominates = p.kstar < 5e3;
+    p.delta_tau = {p_dominates ? 0.02 : 0.10, 0.01};
+    p.delta_p = {p_dominates ? -0.10 : 0.04, 0.01};
+    p.delta = p_dominates ? p.delta_p : p.delta_tau;
+  }
+  const Interpolation r = interpolate(map, map_material(), 0.3, std::sqrt(1e3 * 1e4));
+  CHECK(r.delta_tau.value == Approx(0.06).epsilon(1e-12));
+  CHECK(r.delta_p.value == Approx(-0.03).epsilon(1e-12));
+  CHECK(r.delta.value == Approx(0.06).epsilon(1e-12));
+  CHECK(r.delta.error == Approx(0.01).epsilon(1e-12));
+  // On a map point delta is that point's larger part.
+  const Interpolation at = interpolate(map, map_material(), 0.3, 1e3);
+  CHECK(at.delta.value == Approx(-0.10).epsilon(1e-12));
+}
+
 TEST_CASE("advise on a map point gives that point's values and regime", "[advise]") {
   const Interpolation r = interpolate(synthetic_map(), map_material(), 0.5, 1e2);
   REQUIRE(r.sources.size() == 1);
