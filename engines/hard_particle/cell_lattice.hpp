@@ -68,8 +68,11 @@ public:
     const std::uint32_t* slots = slots_.data();
     const std::uint32_t* count = count_.data();
     std::size_t n = 0;
+    // The capacity is a multiple of four: fixed 16-byte pieces are inlined moves, where one memcpy of
+    // the whole block was a library call per cell.
     for (std::uint32_t c : cells) {
-      std::memcpy(out + n, slots + c * cap, cap * sizeof(std::uint32_t));
+      const std::uint32_t* from = slots + c * cap;
+      for (std::size_t k = 0; k < cap; k += 4) std::memcpy(out + n + k, from + k, 4 * sizeof(std::uint32_t));
       n += count[c];
     }
     return n;
@@ -93,7 +96,7 @@ private:
   int shift_ = 0;
   void grow();
 
-  std::uint32_t capacity_ = 4;
+  std::uint32_t capacity_ = 4; // a multiple of 4 (doubled when a cell overflows): gather relies on it
   std::vector<std::uint32_t> count_;
   std::vector<std::uint32_t> slots_; // cell c owns slots_[c * capacity_ .. (c + 1) * capacity_)
   std::vector<std::vector<std::uint32_t>> stencil_;

@@ -210,17 +210,17 @@ void HardEngine<D>::search_candidates(std::uint32_t i, const std::uint32_t* cand
 template <int D>
 void HardEngine<D>::build_lists() {
   const std::size_t n = body_.size();
-  centre_.resize(n);
+  shells_.resize(n);
   neighbours_.reset(n);
   mark_.assign(n, 0);
-  for (std::uint32_t i = 0; i < n; ++i) centre_[i] = body_[i].x;
+  for (std::uint32_t i = 0; i < n; ++i) shells_[i] = {body_[i].x, body_[i].radius};
   Vec<D> r;
   for (std::uint32_t i = 0; i < n; ++i)
     for (std::uint32_t c : lattice_.stencil(cell_[i]))
       lattice_.for_each_in_cell(c, [&](std::uint32_t j) {
         if (j <= i) return;
         const double reach = body_[i].radius + body_[j].radius + 2.0 * shell_;
-        image_.separation(centre_[i], centre_[j], r);
+        image_.separation(shells_[i].centre, shells_[j].centre, r);
         if (r.squaredNorm() < reach * reach) {
           neighbours_.push(i, j);
           neighbours_.push(j, i);
@@ -230,7 +230,7 @@ void HardEngine<D>::build_lists() {
 
 template <int D>
 void HardEngine<D>::predict_shell_exit(std::uint32_t i) {
-  const double tau = sphere_exit_time(Vec<D>(position_now(i) - centre_[i]), body_[i].v, shell_);
+  const double tau = sphere_exit_time(Vec<D>(position_now(i) - shells_[i].centre), body_[i].v, shell_);
   crossing_[i] = {tau == never ? never : now_ + tau, 0, 0};
 }
 
@@ -241,7 +241,7 @@ void HardEngine<D>::exit_shell(std::uint32_t i) {
   advance(i);
   Body& b = body_[i];
   box_.wrap(b.x, b.v); // no shear in list mode: a periodic shift only
-  centre_[i] = b.x;
+  shells_[i].centre = b.x;
   ++epoch_;
   for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) {
     mark_[*it] = epoch_; // listed before: its pair prediction with i is already known
@@ -262,11 +262,12 @@ void HardEngine<D>::exit_shell(std::uint32_t i) {
   const std::size_t m = lattice_.gather(cells, candidates_.data());
   std::size_t kept = 0;
   Vec<D> r;
-  const Vec<D> ci = centre_[i];
+  const Vec<D> ci = shells_[i].centre;
   for (std::size_t k = 0; k < m; ++k) {
     const std::uint32_t j = candidates_[k];
-    const double reach = b.radius + body_[j].radius + 2.0 * shell_;
-    image_.separation(ci, centre_[j], r);
+    const Shell& sj = shells_[j];
+    const double reach = b.radius + sj.radius + 2.0 * shell_;
+    image_.separation(ci, sj.centre, r);
     candidates_[kept] = j;
     kept += (r.squaredNorm() < reach * reach && j != i) ? 1 : 0;
   }
@@ -543,7 +544,7 @@ double HardEngine<D>::memory_bytes() const {
                               (2 * sizeof(Vec<D>) + sizeof(Angular<D>) + 3 * sizeof(double));
   const double cells = static_cast<double>(lattice_.cell_count()) *
                        (sizeof(std::uint32_t) * (1.0 + lattice_.capacity()) + 30 * sizeof(std::uint32_t) + 24);
-  const double lists = lists_ ? static_cast<double>(neighbours_.bytes() + centre_.size() * sizeof(Vec<D>) +
+  const double lists = lists_ ? static_cast<double>(neighbours_.bytes() + shells_.size() * sizeof(Shell) +
                                                     mark_.size() * sizeof(std::uint32_t))
                               : 0.0;
   return n * per_particle + cells + lists;

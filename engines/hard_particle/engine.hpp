@@ -164,8 +164,14 @@ private:
   HeapCalendar calendar_;
   std::vector<std::uint32_t> scratch_cells_;
   std::vector<std::uint32_t> candidates_;
-  std::vector<std::uint32_t> approaching_;  // candidates that passed the screen of search_candidates
-  std::vector<Vec<D>> centre_;              // shell centres (list mode)
+  std::vector<std::uint32_t> approaching_; // candidates that passed the screen of search_candidates
+  // Shell centre and radius of each particle (list mode): a list rebuild reads both for ~40 candidates,
+  // and side by side they are one cache line, not two (the radius otherwise comes from Body).
+  struct Shell {
+    Vec<D> centre;
+    double radius;
+  };
+  std::vector<Shell> shells_;
   NeighbourTable neighbours_;               // symmetric lists (list mode)
   std::vector<std::uint32_t> mark_, fresh_; // old-neighbour stamps, new neighbours of a rebuild
   std::uint32_t epoch_ = 0;

@@ -180,7 +180,7 @@ void HardEngine<D>::save(CheckpointWriter& out) const {
   // Neighbour lists (empty in cell mode), in their order, with centres and rebuild stamps.
   std::vector<double> centre;
   std::vector<std::uint64_t> length, listed, mark(mark_.begin(), mark_.end());
-  for (const Vec<D>& c : centre_) put_vec<D>(centre, c);
+  for (const Shell& s : shells_) put_vec<D>(centre, s.centre);
   for (std::uint32_t i = 0; i < neighbours_.particles(); ++i) {
     length.push_back(neighbours_.size(i));
     listed.insert(listed.end(), neighbours_.begin(i), neighbours_.end(i));
@@ -426,8 +426,8 @@ void HardEngine<D>::restore(const CheckpointReader& in) {
 
   if (lists_) {
     shell_ = shell;
-    centre_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) centre_[i] = vec_at<D>(centre, i);
+    shells_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) shells_[i] = {vec_at<D>(centre, i), radius[i]};
     neighbours_.reset(n);
     for (std::uint32_t i = 0; i < n; ++i)
       for (std::uint32_t j : neighbours[i]) neighbours_.push(i, j);
