@@ -18,19 +18,33 @@ double largest_contact_distance(const std::vector<double>& radius) {
   return 2.0 * a;
 }
 
-// out = g - w x n for lane l of structure-of-arrays w and g (component-wise as Eigen's cross).
-template <int D, std::size_t B>
-inline void cross_into(const double (&w)[D == 2 ? 1 : 3][B], std::size_t l, const double* n, const double (&g)[D][B],
-                       double* out) {
+// out = g - w x n (component-wise as Eigen's cross).
+template <int D>
+inline void cross_into(const double* w, const double* n, const double* g, double* out) {
   if constexpr (D == 2) {
     // w x n = (-w n_y, w n_x)
-    out[0] = g[0][l] - -w[0][l] * n[1];
-    out[1] = g[1][l] - w[0][l] * n[0];
+    out[0] = g[0] - -w[0] * n[1];
+    out[1] = g[1] - w[0] * n[0];
   } else {
-    out[0] = g[0][l] - (w[1][l] * n[2] - w[2][l] * n[1]);
-    out[1] = g[1][l] - (w[2][l] * n[0] - w[0][l] * n[2]);
-    out[2] = g[2][l] - (w[0][l] * n[1] - w[1][l] * n[0]);
+    out[0] = g[0] - (w[1] * n[2] - w[2] * n[1]);
+    out[1] = g[1] - (w[2] * n[0] - w[0] * n[2]);
+    out[2] = g[2] - (w[0] * n[1] - w[1] * n[0]);
   }
+}
+
+// The sum of a[k] b[k] in the order Eigen's dot() and squaredNorm() add them for D = 2, 3.
+template <int D>
+inline double dot(const double* a, const double* b) {
+  double s = a[0] * b[0];
+  for (int k = 1; k < D; ++k) s += a[k] * b[k];
+  return s;
+}
+
+// The components of an angular quantity (a double in 2D, a vector in 3D).
+template <int D>
+const double* components(const Angular<D>& w) {
+  if constexpr (D == 2) return &w;
+  else return w.data();
 }
 
 std::variant<LinearLaw, HertzLaw3> law_of(const Material& m) {
@@ -304,18 +318,18 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   constexpr int A = D == 2 ? 1 : 3; // components of an angular vector
   constexpr std::size_t block = 64;
   struct Lanes {
-    double nrm[D][block], g[D][block], g_half[D][block], spring[D][block];
-    double w[A][block], w_half[A][block];
-    double overlap[block], m_eff[block], r_eff[block];
+    double r[D][block], g[D][block], g_half[D][block], spring[D][block];
+    double wi[A][block], wj[A][block], wi_half[A][block], wj_half[A][block];
+    double dist2[block], reach[block], radius_i[block], radius_j[block], m_eff[block], r_eff[block];
     // out
+    double overlap[block], arm_i[block], arm_j[block];
     double f[D][block], tau[A][block];
     double vn[block], fn[block], energy[block], spring_energy[block];
     double normal_dissipation[block], tangential_dissipation[block];
   };
   struct Geometry {
     Vec<D> r;
-    double dist;
-    double arm_i, arm_j;
+    double dist2;
     std::size_t old; // the pair's contact in contacts_, none if it did not touch
     bool touching;
   };
@@ -363,20 +377,14 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
           r_c[a] = xi[a] - xj[a] - shift[a];
           dist2 += r_c[a] * r_c[a];
         }
-        const double dist = std::sqrt(dist2);
-        geo.dist = dist;
+        geo.dist2 = dist2;
         geo.old = touching_flag_[k] != 0 ? old_next++ : none;
         const double reach = monodisperse_ ? pair_reach_ : p.radius[i] + p.radius[j];
         geo.touching = !(dist2 >= reach * reach);
         if (!geo.touching) continue; // ended: handled in the tally loop
-        const Vec<D> nrm = geo.r * (1.0 / dist);
-        const double overlap = reach - dist;
-        // Tangential spring: rotate into the current tangent plane keeping its length.
+        // Only loads here: the square roots and divisions of the geometry (|r|, n, the spring's
+        // rotation into the tangent plane, the lever arms) follow in the law loop, where they vectorise.
         const Contact& c = geo.old != none ? contacts_[geo.old] : fresh;
-        const double old_length2 = c.spring.squaredNorm();
-        Vec<D> spring = c.spring - c.spring.dot(nrm) * nrm;
-        const double in_plane2 = spring.squaredNorm();
-        if (in_plane2 > 0.0) spring *= std::sqrt(old_length2 / in_plane2);
         // Predicted velocities at the end of the drift, with the acceleration extrapolated linearly
         // from the last two steps (see the header).
         const Vec<D> vi = p.velocity[i] + half * (2.0 * acceleration_[i] - previous_acceleration_[i]);
@@ -385,33 +393,30 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         const Angular<D> wi = p.spin[i] + half * (2.0 * angular_acceleration_[i] - previous_angular_acceleration_[i]);
         const Angular<D> wj = p.spin[j] + half * (2.0 * angular_acceleration_[j] - previous_angular_acceleration_[j]);
         const Vec<D> g = vi - vj;
-        // Lever arms to the contact point in the middle of the overlap: with these the torques balance
-        // the moment of the tangential force pair exactly, so angular momentum is conserved.
-        const double arm_i = p.radius[i] - 0.5 * overlap, arm_j = p.radius[j] - 0.5 * overlap;
-        geo.arm_i = arm_i;
-        geo.arm_j = arm_j;
-        const Angular<D> w = arm_i * wi + arm_j * wj;
         // The spring stretches by the contact point's actual displacement over the step, which the
         // half-step velocities made (second order); the dashpots use the predicted velocities.
         Vec<D> g_half = p.velocity[i] - p.velocity[j];
         g_half.x() -= pair.image_y * image_velocity;
-        const Angular<D> w_half = arm_i * p.spin[i] + arm_j * p.spin[j];
         for (int a = 0; a < D; ++a) {
-          lanes.nrm[a][lane] = nrm[a];
+          lanes.r[a][lane] = r_c[a];
           lanes.g[a][lane] = g[a];
           lanes.g_half[a][lane] = g_half[a];
-          lanes.spring[a][lane] = spring[a];
+          lanes.spring[a][lane] = c.spring[a];
         }
-        if constexpr (D == 2) {
-          lanes.w[0][lane] = w;
-          lanes.w_half[0][lane] = w_half;
-        } else {
-          for (int a = 0; a < A; ++a) {
-            lanes.w[a][lane] = w[a];
-            lanes.w_half[a][lane] = w_half[a];
-          }
+        const double* wi_c = components<D>(wi);
+        const double* wj_c = components<D>(wj);
+        const double* wi_half = components<D>(p.spin[i]);
+        const double* wj_half = components<D>(p.spin[j]);
+        for (int a = 0; a < A; ++a) {
+          lanes.wi[a][lane] = wi_c[a];
+          lanes.wj[a][lane] = wj_c[a];
+          lanes.wi_half[a][lane] = wi_half[a];
+          lanes.wj_half[a][lane] = wj_half[a];
         }
-        lanes.overlap[lane] = overlap;
+        lanes.dist2[lane] = dist2;
+        lanes.reach[lane] = reach;
+        lanes.radius_i[lane] = p.radius[i];
+        lanes.radius_j[lane] = p.radius[j];
         // Equal particles share one reduced mass and radius: skip two divisions per contact.
         lanes.m_eff[lane] = monodisperse_ ? pair_mass_ : p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
         lanes.r_eff[lane] = monodisperse_ ? pair_radius_ : p.radius[i] * p.radius[j] / reach;
@@ -421,25 +426,48 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
       // The contact law, lane by lane (component-wise, the same operations in the same order as the
       // vector expressions in the comments).
       for (std::size_t l = 0; l < touching_lanes; ++l) {
-        double n[D], vc[D];
-        for (int a = 0; a < D; ++a) n[a] = lanes.nrm[a][l];
+        // Geometry: |r|, n, the overlap and the lever arms to the contact point in the middle of the
+        // overlap (with these the torques balance the moment of the tangential force pair exactly, so
+        // angular momentum is conserved).
+        const double dist = std::sqrt(lanes.dist2[l]);
+        const double inverse = 1.0 / dist;
+        double n[D], vc[D], g[D], g_half[D], w[A], w_half[A];
+        for (int a = 0; a < D; ++a) {
+          n[a] = lanes.r[a][l] * inverse;
+          g[a] = lanes.g[a][l];
+          g_half[a] = lanes.g_half[a][l];
+        }
+        const double overlap = lanes.reach[l] - dist;
+        const double arm_i = lanes.radius_i[l] - 0.5 * overlap, arm_j = lanes.radius_j[l] - 0.5 * overlap;
+        for (int a = 0; a < A; ++a) {
+          w[a] = arm_i * lanes.wi[a][l] + arm_j * lanes.wj[a][l];
+          w_half[a] = arm_i * lanes.wi_half[a][l] + arm_j * lanes.wj_half[a][l];
+        }
+        // Tangential spring: rotate into the current tangent plane keeping its length (scaling by 1
+        // where it lies along n: exact, and no branch).
+        double spring[D];
+        for (int a = 0; a < D; ++a) spring[a] = lanes.spring[a][l];
+        const double old_length2 = dot<D>(spring, spring);
+        const double along = dot<D>(spring, n);
+        for (int a = 0; a < D; ++a) spring[a] = spring[a] - along * n[a];
+        const double in_plane2 = dot<D>(spring, spring);
+        const double stretch = in_plane2 > 0.0 ? std::sqrt(old_length2 / in_plane2) : 1.0;
+        for (int a = 0; a < D; ++a) spring[a] = spring[a] * stretch;
         // vc = g - w x n
-        cross_into<D, block>(lanes.w, l, n, lanes.g, vc);
+        cross_into<D>(w, n, g, vc);
         double vn = vc[0] * n[0];
         for (int a = 1; a < D; ++a) vn += vc[a] * n[a];
-        const NormalResponse response = law.normal(lanes.overlap[l], lanes.m_eff[l], lanes.r_eff[l]);
+        const NormalResponse response = law.normal(overlap, lanes.m_eff[l], lanes.r_eff[l]);
         const double fn_raw = response.force(-vn);
         const double fn = clamp ? std::max(fn_raw, 0.0) : fn_raw;
-        double vt[D], spring[D], vch[D];
+        double vt[D], vch[D];
         for (int a = 0; a < D; ++a) vt[a] = vc[a] - vn * n[a];
         const double ks = response.tangential_stiffness;
-        double spring2 = 0.0;
-        for (int a = 0; a < D; ++a) spring[a] = lanes.spring[a][l];
-        spring2 = spring[0] * spring[0];
+        double spring2 = spring[0] * spring[0];
         for (int a = 1; a < D; ++a) spring2 += spring[a] * spring[a];
         const double spring_energy_before = 0.5 * ks * spring2;
         // vc_half = g_half - w_half x n; spring += dt (vc_half - (vc_half . n) n)
-        cross_into<D, block>(lanes.w_half, l, n, lanes.g_half, vch);
+        cross_into<D>(w_half, n, g_half, vch);
         double vch_n = vch[0] * n[0];
         for (int a = 1; a < D; ++a) vch_n += vch[a] * n[a];
         for (int a = 0; a < D; ++a) spring[a] = spring[a] + dt * (vch[a] - vch_n * n[a]);
@@ -478,6 +506,9 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         }
         lanes.vn[l] = vn;
         lanes.fn[l] = fn;
+        lanes.overlap[l] = overlap;
+        lanes.arm_i[l] = arm_i;
+        lanes.arm_j[l] = arm_j;
         lanes.energy[l] = response.energy;
         lanes.spring_energy[l] = spring_energy;
         lanes.normal_dissipation[l] = (fn - response.elastic) * (-vn) * dt;
@@ -494,7 +525,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         if (!geo.touching) {
           // The contact ended during this step: interpolate the instant of release.
           const double reach = monodisperse_ ? pair_reach_ : p.radius[i] + p.radius[j];
-          const double dist = geo.dist;
+          const double dist = std::sqrt(geo.dist2);
           Vec<D> g = p.velocity[i] - p.velocity[j];
           g.x() -= pair.image_y * box_.image_velocity();
           const double separating = g.dot(geo.r) / dist;
@@ -530,8 +561,8 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         if constexpr (D == 2) out.tau = lanes.tau[0][l];
         else
           for (int a = 0; a < A; ++a) out.tau[a] = lanes.tau[a][l];
-        out.arm_i = geo.arm_i;
-        out.arm_j = geo.arm_j;
+        out.arm_i = lanes.arm_i[l];
+        out.arm_j = lanes.arm_j[l];
 
         // Observables. The contact virial is summed over every evaluation: collisions are brief, and an
         // instantaneous virial would be a poor, spiky estimate of the stress.
