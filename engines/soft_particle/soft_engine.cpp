@@ -47,6 +47,140 @@ const double* components(const Angular<D>& w) {
   else return w.data();
 }
 
+// The contact law over a block of touching candidates in structure-of-arrays form.
+constexpr std::size_t lane_block = 64;
+template <int D>
+struct Lanes {
+  static constexpr int A = D == 2 ? 1 : 3;
+  static constexpr std::size_t block = lane_block;
+  double r[D][block], g[D][block], g_half[D][block], spring[D][block];
+  double wi[A][block], wj[A][block], wi_half[A][block], wj_half[A][block];
+  double dist2[block], reach[block], radius_i[block], radius_j[block], m_eff[block], r_eff[block];
+  // out
+  double overlap[block], arm_i[block], arm_j[block];
+  double f[D][block], tau[A][block];
+  double vn[block], fn[block], energy[block], spring_energy[block];
+  double normal_dissipation[block], tangential_dissipation[block];
+};
+
+struct LawSettings {
+  double dt;
+  double friction;
+  double tangential_damping;
+  bool clamp;
+};
+
+// Compiled twice on x86-64 with GCC, for AVX2 (four lanes per instruction) and for the baseline, and
+// chosen at load time. The two give the same bits: the loop has only IEEE operations (+ - * / sqrt,
+// compares and selects), and without FMA in the target the compiler cannot contract a * b + c (the
+// library is also compiled with -ffp-contract=off).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define BAGNOLD_SOFT_LANE_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define BAGNOLD_SOFT_LANE_CLONES
+#endif
+
+template <int D, class Law>
+BAGNOLD_SOFT_LANE_CLONES void contact_law(const Law& law, Lanes<D>& lanes, std::size_t touching_lanes,
+                                          const LawSettings& settings) {
+  constexpr int A = Lanes<D>::A;
+  const double dt = settings.dt;
+  const double friction = settings.friction;
+  const double tangential_damping = settings.tangential_damping;
+  const bool clamp = settings.clamp;
+  // The contact law, lane by lane (component-wise, the same operations in the same order as the
+  // vector expressions in the comments).
+  for (std::size_t l = 0; l < touching_lanes; ++l) {
+    // Geometry: |r|, n, the overlap and the lever arms to the contact point in the middle of the
+    // overlap (with these the torques balance the moment of the tangential force pair exactly, so
+    // angular momentum is conserved).
+    const double dist = std::sqrt(lanes.dist2[l]);
+    const double inverse = 1.0 / dist;
+    double n[D], vc[D], g[D], g_half[D], w[A], w_half[A];
+    for (int a = 0; a < D; ++a) {
+      n[a] = lanes.r[a][l] * inverse;
+      g[a] = lanes.g[a][l];
+      g_half[a] = lanes.g_half[a][l];
+    }
+    const double overlap = lanes.reach[l] - dist;
+    const double arm_i = lanes.radius_i[l] - 0.5 * overlap, arm_j = lanes.radius_j[l] - 0.5 * overlap;
+    for (int a = 0; a < A; ++a) {
+      w[a] = arm_i * lanes.wi[a][l] + arm_j * lanes.wj[a][l];
+      w_half[a] = arm_i * lanes.wi_half[a][l] + arm_j * lanes.wj_half[a][l];
+    }
+    // Tangential spring: rotate into the current tangent plane keeping its length (scaling by 1
+    // where it lies along n: exact, and no branch).
+    double spring[D];
+    for (int a = 0; a < D; ++a) spring[a] = lanes.spring[a][l];
+    const double old_length2 = dot<D>(spring, spring);
+    const double along = dot<D>(spring, n);
+    for (int a = 0; a < D; ++a) spring[a] = spring[a] - along * n[a];
+    const double in_plane2 = dot<D>(spring, spring);
+    const double stretch = in_plane2 > 0.0 ? std::sqrt(old_length2 / in_plane2) : 1.0;
+    for (int a = 0; a < D; ++a) spring[a] = spring[a] * stretch;
+    // vc = g - w x n
+    cross_into<D>(w, n, g, vc);
+    double vn = vc[0] * n[0];
+    for (int a = 1; a < D; ++a) vn += vc[a] * n[a];
+    const NormalResponse response = law.normal(overlap, lanes.m_eff[l], lanes.r_eff[l]);
+    const double fn_raw = response.force(-vn);
+    const double fn = clamp ? std::max(fn_raw, 0.0) : fn_raw;
+    double vt[D], vch[D];
+    for (int a = 0; a < D; ++a) vt[a] = vc[a] - vn * n[a];
+    const double ks = response.tangential_stiffness;
+    double spring2 = spring[0] * spring[0];
+    for (int a = 1; a < D; ++a) spring2 += spring[a] * spring[a];
+    const double spring_energy_before = 0.5 * ks * spring2;
+    // vc_half = g_half - w_half x n; spring += dt (vc_half - (vc_half . n) n)
+    cross_into<D>(w_half, n, g_half, vch);
+    double vch_n = vch[0] * n[0];
+    for (int a = 1; a < D; ++a) vch_n += vch[a] * n[a];
+    for (int a = 0; a < D; ++a) spring[a] = spring[a] + dt * (vch[a] - vch_n * n[a]);
+    const double cs = tangential_damping * response.damping;
+    double ft[D];
+    for (int a = 0; a < D; ++a) ft[a] = -ks * spring[a] - cs * vt[a];
+    const double cap = friction * std::abs(fn);
+    double ft_norm2 = ft[0] * ft[0];
+    for (int a = 1; a < D; ++a) ft_norm2 += ft[a] * ft[a];
+    // Sliding: the force sits on the Coulomb cap and the spring is reset to give exactly that.
+    const bool sliding = ft_norm2 > cap * cap;
+    const double scale = cap / std::sqrt(ft_norm2);
+    for (int a = 0; a < D; ++a) {
+      const double capped = ft[a] * scale;
+      const double divided = -(capped + cs * vt[a]) / ks; // computed always: no branch in the loop
+      const double reset = ks > 0.0 ? divided : 0.0;
+      ft[a] = sliding ? capped : ft[a];
+      spring[a] = sliding ? reset : spring[a];
+    }
+    double spring2_after = spring[0] * spring[0];
+    for (int a = 1; a < D; ++a) spring2_after += spring[a] * spring[a];
+    const double spring_energy = 0.5 * ks * spring2_after;
+    double ft_vt = ft[0] * vt[0];
+    for (int a = 1; a < D; ++a) ft_vt += ft[a] * vt[a];
+    for (int a = 0; a < D; ++a) {
+      lanes.spring[a][l] = spring[a];
+      lanes.f[a][l] = fn * n[a] + ft[a];
+    }
+    // tau = -n x ft
+    if constexpr (D == 2) {
+      lanes.tau[0][l] = -(n[0] * ft[1] - n[1] * ft[0]);
+    } else {
+      lanes.tau[0][l] = -(n[1] * ft[2] - n[2] * ft[1]);
+      lanes.tau[1][l] = -(n[2] * ft[0] - n[0] * ft[2]);
+      lanes.tau[2][l] = -(n[0] * ft[1] - n[1] * ft[0]);
+    }
+    lanes.vn[l] = vn;
+    lanes.fn[l] = fn;
+    lanes.overlap[l] = overlap;
+    lanes.arm_i[l] = arm_i;
+    lanes.arm_j[l] = arm_j;
+    lanes.energy[l] = response.energy;
+    lanes.spring_energy[l] = spring_energy;
+    lanes.normal_dissipation[l] = (fn - response.elastic) * (-vn) * dt;
+    lanes.tangential_dissipation[l] = -ft_vt * dt - (spring_energy - spring_energy_before);
+  }
+}
+
 std::variant<LinearLaw, HertzLaw3> law_of(const Material& m) {
   if (m.hertz_law()) return HertzLaw3::from(m); // the Material admits Hertz for spheres only
   return LinearLaw::from(m);
@@ -316,17 +450,9 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   // A contact's force is a long chain of dependent operations (sqrt and divisions for the normal, the
   // spring's rotation and the Coulomb cap); the short loops let the chains of many contacts overlap.
   constexpr int A = D == 2 ? 1 : 3; // components of an angular vector
-  constexpr std::size_t block = 64;
-  struct Lanes {
-    double r[D][block], g[D][block], g_half[D][block], spring[D][block];
-    double wi[A][block], wj[A][block], wi_half[A][block], wj_half[A][block];
-    double dist2[block], reach[block], radius_i[block], radius_j[block], m_eff[block], r_eff[block];
-    // out
-    double overlap[block], arm_i[block], arm_j[block];
-    double f[D][block], tau[A][block];
-    double vn[block], fn[block], energy[block], spring_energy[block];
-    double normal_dissipation[block], tangential_dissipation[block];
-  };
+  constexpr std::size_t block = lane_block;
+  alignas(64) Lanes<D> lanes;
+  const LawSettings settings{dt, friction_, settings_.tangential_damping, clamp_};
   struct Geometry {
     Vec<D> r;
     double dist2;
@@ -344,13 +470,9 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
     Angular<D> tau;
     double arm_i, arm_j;
   };
-  alignas(64) Lanes lanes;
   Geometry geometry[block];
   Push push[block];
   const double enduring_time = settings_.enduring_contact_time;
-  const double tangential_damping = settings_.tangential_damping;
-  const double friction = friction_;
-  const bool clamp = clamp_;
   double* virial = contact_virial_.data();
   double* enduring_virial = enduring_virial_.data();
   for (std::size_t k0 = 0; k0 < listed; k0 += chunk) {
@@ -423,97 +545,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         ++lane;
       }
       const std::size_t touching_lanes = lane;
-      // The contact law, lane by lane (component-wise, the same operations in the same order as the
-      // vector expressions in the comments).
-      for (std::size_t l = 0; l < touching_lanes; ++l) {
-        // Geometry: |r|, n, the overlap and the lever arms to the contact point in the middle of the
-        // overlap (with these the torques balance the moment of the tangential force pair exactly, so
-        // angular momentum is conserved).
-        const double dist = std::sqrt(lanes.dist2[l]);
-        const double inverse = 1.0 / dist;
-        double n[D], vc[D], g[D], g_half[D], w[A], w_half[A];
-        for (int a = 0; a < D; ++a) {
-          n[a] = lanes.r[a][l] * inverse;
-          g[a] = lanes.g[a][l];
-          g_half[a] = lanes.g_half[a][l];
-        }
-        const double overlap = lanes.reach[l] - dist;
-        const double arm_i = lanes.radius_i[l] - 0.5 * overlap, arm_j = lanes.radius_j[l] - 0.5 * overlap;
-        for (int a = 0; a < A; ++a) {
-          w[a] = arm_i * lanes.wi[a][l] + arm_j * lanes.wj[a][l];
-          w_half[a] = arm_i * lanes.wi_half[a][l] + arm_j * lanes.wj_half[a][l];
-        }
-        // Tangential spring: rotate into the current tangent plane keeping its length (scaling by 1
-        // where it lies along n: exact, and no branch).
-        double spring[D];
-        for (int a = 0; a < D; ++a) spring[a] = lanes.spring[a][l];
-        const double old_length2 = dot<D>(spring, spring);
-        const double along = dot<D>(spring, n);
-        for (int a = 0; a < D; ++a) spring[a] = spring[a] - along * n[a];
-        const double in_plane2 = dot<D>(spring, spring);
-        const double stretch = in_plane2 > 0.0 ? std::sqrt(old_length2 / in_plane2) : 1.0;
-        for (int a = 0; a < D; ++a) spring[a] = spring[a] * stretch;
-        // vc = g - w x n
-        cross_into<D>(w, n, g, vc);
-        double vn = vc[0] * n[0];
-        for (int a = 1; a < D; ++a) vn += vc[a] * n[a];
-        const NormalResponse response = law.normal(overlap, lanes.m_eff[l], lanes.r_eff[l]);
-        const double fn_raw = response.force(-vn);
-        const double fn = clamp ? std::max(fn_raw, 0.0) : fn_raw;
-        double vt[D], vch[D];
-        for (int a = 0; a < D; ++a) vt[a] = vc[a] - vn * n[a];
-        const double ks = response.tangential_stiffness;
-        double spring2 = spring[0] * spring[0];
-        for (int a = 1; a < D; ++a) spring2 += spring[a] * spring[a];
-        const double spring_energy_before = 0.5 * ks * spring2;
-        // vc_half = g_half - w_half x n; spring += dt (vc_half - (vc_half . n) n)
-        cross_into<D>(w_half, n, g_half, vch);
-        double vch_n = vch[0] * n[0];
-        for (int a = 1; a < D; ++a) vch_n += vch[a] * n[a];
-        for (int a = 0; a < D; ++a) spring[a] = spring[a] + dt * (vch[a] - vch_n * n[a]);
-        const double cs = tangential_damping * response.damping;
-        double ft[D];
-        for (int a = 0; a < D; ++a) ft[a] = -ks * spring[a] - cs * vt[a];
-        const double cap = friction * std::abs(fn);
-        double ft_norm2 = ft[0] * ft[0];
-        for (int a = 1; a < D; ++a) ft_norm2 += ft[a] * ft[a];
-        // Sliding: the force sits on the Coulomb cap and the spring is reset to give exactly that.
-        const bool sliding = ft_norm2 > cap * cap;
-        const double scale = cap / std::sqrt(ft_norm2);
-        for (int a = 0; a < D; ++a) {
-          const double capped = ft[a] * scale;
-          const double divided = -(capped + cs * vt[a]) / ks; // computed always: no branch in the loop
-          const double reset = ks > 0.0 ? divided : 0.0;
-          ft[a] = sliding ? capped : ft[a];
-          spring[a] = sliding ? reset : spring[a];
-        }
-        double spring2_after = spring[0] * spring[0];
-        for (int a = 1; a < D; ++a) spring2_after += spring[a] * spring[a];
-        const double spring_energy = 0.5 * ks * spring2_after;
-        double ft_vt = ft[0] * vt[0];
-        for (int a = 1; a < D; ++a) ft_vt += ft[a] * vt[a];
-        for (int a = 0; a < D; ++a) {
-          lanes.spring[a][l] = spring[a];
-          lanes.f[a][l] = fn * n[a] + ft[a];
-        }
-        // tau = -n x ft
-        if constexpr (D == 2) {
-          lanes.tau[0][l] = -(n[0] * ft[1] - n[1] * ft[0]);
-        } else {
-          lanes.tau[0][l] = -(n[1] * ft[2] - n[2] * ft[1]);
-          lanes.tau[1][l] = -(n[2] * ft[0] - n[0] * ft[2]);
-          lanes.tau[2][l] = -(n[0] * ft[1] - n[1] * ft[0]);
-        }
-        lanes.vn[l] = vn;
-        lanes.fn[l] = fn;
-        lanes.overlap[l] = overlap;
-        lanes.arm_i[l] = arm_i;
-        lanes.arm_j[l] = arm_j;
-        lanes.energy[l] = response.energy;
-        lanes.spring_energy[l] = spring_energy;
-        lanes.normal_dissipation[l] = (fn - response.elastic) * (-vn) * dt;
-        lanes.tangential_dissipation[l] = -ft_vt * dt - (spring_energy - spring_energy_before);
-      }
+      contact_law<D>(law, lanes, touching_lanes, settings);
       std::size_t pushes = 0;
       lane = 0;
       for (std::size_t q = 0; q < count; ++q) {
