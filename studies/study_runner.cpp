@@ -8,7 +8,9 @@
 #include <exception>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -18,6 +20,7 @@
 #include "engines/soft_particle/soft_run.hpp"
 #include "studies/matched_cases.hpp"
 #include "studies/regime_tables.hpp"
+#include "studies/time_left.hpp"
 
 namespace bagnold::studies {
 
@@ -133,7 +136,13 @@ struct RunningCase {
   std::string id;
   RunProgress progress{};
   double cost = 0.0;
+  // Its first progress report: the rate is measured from there, which leaves out the set-up before
+  // it (packing, lists) and, for a case continued from a checkpoint, the part done before.
+  std::optional<double> fraction_at_first_report;
+  Clock::time_point first_report;
 };
+
+double fraction_of(const RunProgress& p) { return p.total > 0 ? p.done / p.total : 0.0; }
 
 // What the workers share, under one mutex.
 struct Shared {
@@ -144,8 +153,9 @@ struct Shared {
   std::size_t next = 0;
   std::size_t finished_now = 0;
   std::size_t failed_now = 0;
-  double cost_done = 0.0;    // estimated cost of the cases finished in this run
-  double seconds_done = 0.0; // and the wall time they took
+  double cost_done = 0.0;           // estimated cost of the cases finished in this run
+  double cost_calibrating = 0.0;    // of those that ran to the end (state ok): the cost model applies
+  double seconds_calibrating = 0.0; // and the wall time they took
   bool stopped = false;
   std::exception_ptr fatal; // a failure to write the table: ends the study
 };
@@ -160,7 +170,12 @@ CaseRecord run_one(const StudyCase& c, const fs::path& folder, const StudyOption
   };
   run.progress = [&](const RunProgress& p) {
     const std::lock_guard lock(shared.mutex);
-    shared.running[worker].progress = p;
+    RunningCase& r = shared.running[worker];
+    r.progress = p;
+    if (!r.fraction_at_first_report) {
+      r.fraction_at_first_report = fraction_of(p);
+      r.first_report = Clock::now();
+    }
   };
   run.stop_requested = options.stop_requested;
   finished = true;
@@ -270,7 +285,7 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
         const std::lock_guard lock(shared.mutex);
         if (shared.stopped || shared.fatal || shared.next == pending.size()) return;
         c = pending[shared.next++];
-        shared.running[w] = RunningCase{c->id, RunProgress{0, 1, 0, 0}, c->cost};
+        shared.running[w] = RunningCase{c->id, RunProgress{0, 1, 0, 0}, c->cost, std::nullopt, {}};
       }
       const auto t0 = Clock::now();
       bool finished = true;
@@ -289,7 +304,11 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
       ++shared.finished_now;
       if (status == "failed") ++shared.failed_now;
       shared.cost_done += c->cost;
-      shared.seconds_done += seconds;
+      // A case that stopped early (tc-dominated, collapsed, failed) took a fraction of its cost.
+      if (status == "ok") {
+        shared.cost_calibrating += c->cost;
+        shared.seconds_calibrating += seconds;
+      }
       if (options.log)
         options.log(fmt::format("case {} {} in {:.1f} s{}{}", c->id, status, seconds,
                                 status == "failed" ? ": " + error : "",
@@ -343,14 +362,18 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
       p.cases_total = cases.size();
       p.cases_done = result.cases_reused + shared.finished_now + remote_records;
       p.seconds_elapsed = std::chrono::duration<double>(Clock::now() - started).count();
-      double cost_left = cost_pending - shared.cost_done;
+      std::vector<CaseInProgress> in_progress;
+      const auto now = Clock::now();
       for (const auto& [w, r] : shared.running) {
         p.running.emplace_back(r.id, r.progress);
-        cost_left -= r.cost * (r.progress.total > 0 ? r.progress.done / r.progress.total : 0.0);
+        const double fraction = fraction_of(r.progress);
+        in_progress.push_back(
+            {r.cost, fraction, r.fraction_at_first_report.value_or(fraction),
+             r.fraction_at_first_report ? std::chrono::duration<double>(now - r.first_report).count() : 0.0});
       }
-      // Estimated costs are calibrated by the cases finished so far (this rank's share).
-      const double scale = shared.cost_done > 0 ? shared.seconds_done / shared.cost_done : 1.0;
-      p.seconds_left = std::max(0.0, cost_left) * scale / static_cast<double>(std::max<std::size_t>(threads, 1));
+      // Calibrated by this rank's finished cases and the done part of its running ones.
+      p.seconds_left = seconds_left(cost_pending - shared.cost_done, shared.cost_calibrating,
+                                    shared.seconds_calibrating, in_progress, threads);
       lock.unlock();
       options.progress(p);
       lock.lock();

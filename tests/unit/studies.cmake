@@ -3,6 +3,7 @@ bagnold_unit_test(study_classification LIBRARIES bagnold::studies)
 bagnold_unit_test(study_spec LIBRARIES bagnold::studies)
 bagnold_unit_test(study_runner LIBRARIES bagnold::studies)
 bagnold_unit_test(study_advise LIBRARIES bagnold::studies)
+bagnold_unit_test(study_time_left LIBRARIES bagnold::studies)
 # The runner's and advice's end-to-end tests run the real executable and the plotting script.
 foreach(t study_runner study_advise)
   target_compile_definitions(test_${t} PRIVATE BAGNOLD_EXECUTABLE="$<TARGET_FILE:bagnold>"
