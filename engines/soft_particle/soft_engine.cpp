@@ -70,12 +70,12 @@ struct LawSettings {
   bool clamp;
 };
 
-// Compiled twice on x86-64 with GCC, for AVX2 (four lanes per instruction) and for the baseline, and
-// chosen at load time. The two give the same bits: the loop has only IEEE operations (+ - * / sqrt,
-// compares and selects), and without FMA in the target the compiler cannot contract a * b + c (the
-// library is also compiled with -ffp-contract=off).
+// Compiled three times on x86-64 with GCC, for AVX-512 (eight lanes per instruction), AVX2 (four) and
+// the baseline (two), and chosen at load time. All give the same bits: the loop has only IEEE
+// operations (+ - * / sqrt, compares and selects), and the library is compiled with -ffp-contract=off,
+// so no a * b + c is fused even where the target has FMA (AVX-512F does).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define BAGNOLD_SOFT_LANE_CLONES __attribute__((target_clones("avx2", "default")))
+#define BAGNOLD_SOFT_LANE_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define BAGNOLD_SOFT_LANE_CLONES
 #endif
