@@ -29,8 +29,8 @@ void ResultsFolder::write_summary(const CsvTable& summary) const {
   summary.write(summary_path());
 }
 
-TimeSeriesWriter ResultsFolder::time_series(std::vector<std::string> header) const {
-  return TimeSeriesWriter(time_series_path(), std::move(header));
+TimeSeriesWriter ResultsFolder::time_series(const std::vector<std::string>& header) const {
+  return TimeSeriesWriter(time_series_path(), header);
 }
 
 std::optional<CheckpointReader> ResultsFolder::checkpoint_of(const std::string& case_text) const {

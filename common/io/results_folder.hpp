@@ -37,7 +37,7 @@ public:
   void write_case(const Case& c) const;
   // std::logic_error unless the table has exactly one data row.
   void write_summary(const CsvTable& summary) const;
-  [[nodiscard]] TimeSeriesWriter time_series(std::vector<std::string> header) const;
+  [[nodiscard]] TimeSeriesWriter time_series(const std::vector<std::string>& header) const;
 
   // The checkpoint a stopped run of this case left here (section run.case holds its resolved text),
   // or none. A checkpoint of another case is refused with InputError rather than mixed in.
