@@ -168,7 +168,6 @@ void HardEngine<D>::search_candidates(std::uint32_t i, const std::uint32_t* cand
   const Vec<D> xi = position_now(i);
   const Vec<D> vi = body_[i].v;
   const double ai = body_[i].radius;
-  Vec<D> r, g;
   // Screen first, in a straight loop: most candidates recede or pass by, and the division-free test of
   // pair_collision_time decides that (b < 0 and b^2 > a c; for neighbours b^2 and a c are of order one,
   // so no digits are lost). As a branch per candidate it mispredicted about every other time and
@@ -180,12 +179,11 @@ void HardEngine<D>::search_candidates(std::uint32_t i, const std::uint32_t* cand
   for (std::size_t k = 0; k < m; ++k) {
     const std::uint32_t j = candidates[k];
     const Body& bj = body_[j];
-    const int image_y = image_.separation(xi, bj.x + bj.v * (now_ - bj.t), r);
-    image_.relative_velocity(vi, bj.v, image_y, g);
+    const typename MinimumImage<D>::Pair p = image_.pair(xi, vi, bj.x, bj.v, now_ - bj.t);
     const double sigma = ai + bj.radius;
-    const double b = r.dot(g);
+    const double b = p.rg();
     const bool receding = !(b < 0.0);
-    const bool passes = !(b * b > g.squaredNorm() * (r.squaredNorm() - sigma * sigma));
+    const bool passes = !(b * b > p.gg() * (p.rr() - sigma * sigma));
     approaching[hits] = j;
     hits += static_cast<std::size_t>(!(receding || passes));
   }
@@ -193,6 +191,7 @@ void HardEngine<D>::search_candidates(std::uint32_t i, const std::uint32_t* cand
   // first of equal times wins, as before).
   double best_time = collision_[i].time;
   std::uint32_t best_partner = none_;
+  Vec<D> r, g;
   for (std::size_t k = 0; k < hits; ++k) {
     const std::uint32_t j = approaching[k];
     const Body& bj = body_[j];
@@ -261,15 +260,13 @@ void HardEngine<D>::exit_shell(std::uint32_t i) {
   if (candidates_.size() < room) candidates_.resize(room);
   const std::size_t m = lattice_.gather(cells, candidates_.data());
   std::size_t kept = 0;
-  Vec<D> r;
   const Vec<D> ci = shells_[i].centre;
   for (std::size_t k = 0; k < m; ++k) {
     const std::uint32_t j = candidates_[k];
     const Shell& sj = shells_[j];
     const double reach = b.radius + sj.radius + 2.0 * shell_;
-    image_.separation(ci, sj.centre, r);
     candidates_[kept] = j;
-    kept += (r.squaredNorm() < reach * reach && j != i) ? 1 : 0;
+    kept += (image_.squared_distance(ci, sj.centre) < reach * reach && j != i) ? 1 : 0;
   }
   fresh_.clear();
   for (std::size_t k = 0; k < kept; ++k) {

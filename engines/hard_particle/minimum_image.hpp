@@ -43,6 +43,55 @@ public:
     g.x() -= image_y * image_velocity_;
   }
 
+  // Separation and relative velocity of a pair as plain numbers, j's position taken dt after its stored
+  // one: the same arithmetic as separation() and relative_velocity() (each component in the same order,
+  // so bit for bit the same), for the engine's candidate loop. There the Eigen vectors, written one
+  // component at a time through references, were kept on the stack, and reading them back whole
+  // stalled store forwarding on every candidate (a sixth of the search time).
+  struct Pair {
+    double r[D];
+    double g[D];
+    [[nodiscard]] double rg() const {
+      return D == 3 ? r[0] * g[0] + r[1] * g[1] + r[2] * g[2] : r[0] * g[0] + r[1] * g[1];
+    }
+    [[nodiscard]] double rr() const {
+      return D == 3 ? r[0] * r[0] + r[1] * r[1] + r[2] * r[2] : r[0] * r[0] + r[1] * r[1];
+    }
+    [[nodiscard]] double gg() const {
+      return D == 3 ? g[0] * g[0] + g[1] * g[1] + g[2] * g[2] : g[0] * g[0] + g[1] * g[1];
+    }
+  };
+  [[nodiscard]] Pair pair(const Vec<D>& xi, const Vec<D>& vi, const Vec<D>& xj, const Vec<D>& vj, double dt) const {
+    Pair p;
+    for (int a = 0; a < D; ++a) {
+      p.r[a] = xi[a] - (xj[a] + vj[a] * dt);
+      p.g[a] = vi[a] - vj[a];
+    }
+    const double image_y = nearest(p.r[1] * inverse_.y());
+    p.r[1] -= image_y * lengths_.y();
+    p.r[0] -= image_y * offset_;
+    p.r[0] -= lengths_.x() * nearest(p.r[0] * inverse_.x());
+    if constexpr (D == 3) p.r[2] -= lengths_.z() * nearest(p.r[2] * inverse_.z());
+    p.g[0] -= static_cast<int>(image_y) * image_velocity_;
+    return p;
+  }
+
+  // |separation(xi, xj)|^2 with the same arithmetic, as plain numbers (see Pair).
+  [[nodiscard]] double squared_distance(const Vec<D>& xi, const Vec<D>& xj) const {
+    double r[D];
+    for (int a = 0; a < D; ++a) r[a] = xi[a] - xj[a];
+    const double image_y = nearest(r[1] * inverse_.y());
+    r[1] -= image_y * lengths_.y();
+    r[0] -= image_y * offset_;
+    r[0] -= lengths_.x() * nearest(r[0] * inverse_.x());
+    if constexpr (D == 3) {
+      r[2] -= lengths_.z() * nearest(r[2] * inverse_.z());
+      return r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    } else {
+      return r[0] * r[0] + r[1] * r[1];
+    }
+  }
+
 private:
   Vec<D> lengths_, inverse_;
   double offset_ = 0.0, image_velocity_ = 0.0;
