@@ -46,12 +46,14 @@ BenchResult run(const BenchSpec& spec) {
   r.contacts_per_particle = static_cast<double>(engine.sample().contacts.contacts) / n;
   r.list_builds = engine.list_builds() - builds_before;
   // Per particle: position, velocity, two linear and two angular accelerations, spin, radius, mass,
-  // inertia, list displacement, force and torque scratch, contact count and id; per pair: the list
-  // entry, the contact history (spring, start, spring energy) and its touching flag.
+  // inertia, list displacement, force and torque scratch, contact count and id; per listed pair: the
+  // list entry and its touching flag; per touching contact: its history (spring, start, spring
+  // energy), twice (the force loop writes the step's contacts into a second array).
   const double angular = D == 2 ? 1 : 3;
   const double per_particle = sizeof(double) * (D * 6 + angular * 4 + 3) + 2 * sizeof(std::uint32_t);
-  const double per_pair = sizeof(NeighbourPair<D>) + sizeof(double) * (D + 2) + sizeof(std::uint8_t);
-  r.bytes_per_particle = per_particle + r.pairs_per_particle * per_pair;
+  const double per_pair = sizeof(NeighbourPair<D>) + sizeof(std::uint8_t);
+  const double per_contact = 2 * sizeof(double) * (D + 2);
+  r.bytes_per_particle = per_particle + r.pairs_per_particle * per_pair + r.contacts_per_particle * per_contact;
   return r;
 }
 } // namespace

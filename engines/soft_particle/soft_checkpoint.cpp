@@ -54,7 +54,8 @@ std::vector<double> flatten_matrix(const Mat<D>& m) {
 template <int D>
 Mat<D> unflatten_matrix(const CheckpointReader& in, const std::string& name) {
   const std::vector<double> flat = in.get_f64s(name);
-  if (flat.size() != D * D) in.fail(fmt::format("section {} has {} values, expected {}", name, flat.size(), D * D));
+  if (flat.size() != static_cast<std::size_t>(D * D))
+    in.fail(fmt::format("section {} has {} values, expected {}", name, flat.size(), D * D));
   Mat<D> m;
   for (int k = 0; k < D * D; ++k) m.data()[k] = flat[k];
   return m;

@@ -378,7 +378,7 @@ void SoftEngine<D>::advance_to(double t) {
 
 template <int D>
 void SoftEngine<D>::compute_forces(bool kick) {
-  std::visit([this, kick](const auto& law) { contact_loop(law, kick); }, law_);
+  std::visit([this, kick](const auto& law) { this->contact_loop(law, kick); }, law_);
 }
 
 template <int D>
