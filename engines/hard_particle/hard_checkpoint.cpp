@@ -92,7 +92,7 @@ void put_matrix(std::vector<double>& out, const Mat<D>& m) {
 template <int D>
 Mat<D> matrix_at(const std::vector<double>& flat, std::size_t i) {
   Mat<D> m;
-  for (int k = 0; k < D * D; ++k) m.data()[k] = flat[D * D * i + static_cast<std::size_t>(k)];
+  for (int k = 0; k < D * D; ++k) m.data()[k] = flat[static_cast<std::size_t>(D) * D * i + static_cast<std::size_t>(k)];
   return m;
 }
 
@@ -375,8 +375,8 @@ void HardEngine<D>::restore(const CheckpointReader& in) {
     if (pairs != mirrored) in.fail("section hard.lists.members holds neighbour lists that are not symmetric");
   }
 
-  const auto window_kinetic = f64s(in, "hard.sample.kinetic", D * D);
-  const auto window_contact = f64s(in, "hard.sample.contact", D * D);
+  const auto window_kinetic = f64s(in, "hard.sample.kinetic", static_cast<std::size_t>(D) * D);
+  const auto window_contact = f64s(in, "hard.sample.contact", static_cast<std::size_t>(D) * D);
   const auto s_time = in.get_f64s("hard.samples.time");
   const std::size_t m = s_time.size();
   const auto s_duration = f64s(in, "hard.samples.duration", m);
