@@ -197,6 +197,22 @@ TEMPLATE_TEST_CASE_SIG("the engine's inline minimum image and its division-free 
     REQUIRE(image_y == s.image_y);
     REQUIRE((r - s.r).norm() < 1e-12);
     REQUIRE((g - box.relative_velocity(vi, vj, s.image_y)).norm() < 1e-12);
+    // The scalar forms of the candidate loop are the same arithmetic, bit for bit (the engine's event
+    // sequence depends on it), here with j's position taken dt after its stored one.
+    const double dt = trial % 3 == 0 ? 0.0 : rng.uniform(0.0, 0.01);
+    const Vec<D> xj_then = xj - vj * dt;
+    Vec<D> r_then, g_then;
+    const int image_then = image.separation(xi, xj_then + vj * dt, r_then);
+    image.relative_velocity(vi, vj, image_then, g_then);
+    const typename MinimumImage<D>::Pair p = image.pair(xi, vi, xj_then, vj, dt);
+    for (int a = 0; a < D; ++a) {
+      REQUIRE(p.r[a] == r_then[a]);
+      REQUIRE(p.g[a] == g_then[a]);
+    }
+    REQUIRE(p.rg() == r_then.dot(g_then));
+    REQUIRE(p.rr() == r_then.squaredNorm());
+    REQUIRE(p.gg() == g_then.squaredNorm());
+    REQUIRE(image.squared_distance(xi, xj) == r.squaredNorm());
     // The engine skips a candidate unless b < 0 and b^2 > a c: it must never skip a colliding pair
     // (grazes within round-off of the contact distance aside).
     const double sigma = rng.uniform(0.8, 1.2);
