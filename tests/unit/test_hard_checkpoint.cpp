@@ -129,7 +129,7 @@ std::string round_trip(const InitialState<D>& s, const InitialState<D>& other, c
   REQUIRE(advance(a, 2) == RunState::running);
   REQUIRE(advance(b, 1) == RunState::running);
   check_saved(b);
-  const std::string bytes = checkpoint_of(b);
+  std::string bytes = checkpoint_of(b); // not const: returned by move
   HardEngine<D> c(other.particles, other.box, config);
   c.restore(reader(bytes));
   REQUIRE(c.time() == b.time());

@@ -139,10 +139,7 @@ TEMPLATE_TEST_CASE_SIG("Walton's sticking and sliding branches meet at the cross
   auto body = [](const Vec<D>& v) {
     return CollisionBody<D>{v, angular_zero<D>(), 1.0, inertia_factor<D> * 0.25, 0.5};
   };
-  auto beta_at = [&](double s) {
-    const auto out = rough_collision<D>(n, body(-1.0 * n + s * t), body(Vec<D>::Zero()), law);
-    return out;
-  };
+  auto beta_at = [&](double s) { return rough_collision<D>(n, body(-1.0 * n + s * t), body(Vec<D>::Zero()), law); };
   // Sticking below the crossover: beta = beta0 exactly.
   for (double s : {0.01, 0.5 * s_star, 0.999 * s_star}) {
     const auto out = beta_at(s);
