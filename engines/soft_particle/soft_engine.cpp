@@ -463,7 +463,11 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   const Contact fresh{};
   std::size_t old_next = 0; // the next contact of contacts_ (they come in list order)
   next_contacts_.clear();
-  next_contacts_.reserve(contacts_.size() + contacts_.size() / 4 + 16);
+  // Room for a quarter more contacts than now; when short, half as many more, so that the two arrays
+  // (swapped every step) are not reallocated every other step as the count fluctuates (at N = 1e6 each
+  // reallocation was a fresh mapping of tens of megabytes and its page faults).
+  if (next_contacts_.capacity() < contacts_.size() + contacts_.size() / 4 + 16)
+    next_contacts_.reserve(contacts_.size() + contacts_.size() / 2 + 16);
   struct Push {
     std::uint32_t i, j;
     Vec<D> f;
