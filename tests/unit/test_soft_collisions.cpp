@@ -72,6 +72,7 @@ TEST_CASE("soft engine: one collision converges at first order, the phase averag
     const Material m = linear(e);
     const std::vector<double> fractions{1.0 / 50, 1.0 / 100, 1.0 / 200};
     std::vector<PhaseSweep> s;
+    s.reserve(fractions.size());
     for (double f : fractions) s.push_back(sweep(m, f, static_cast<int>(8 / f)));
     for (std::size_t k = 0; k < s.size(); ++k) {
       INFO("e = " << e << ", dt = t_c * " << fractions[k] << ": mean " << s[k].mean);
