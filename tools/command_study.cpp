@@ -216,11 +216,12 @@ int bench(const Arguments& args) {
   spec.seed = vm["seed"].as<std::uint64_t>();
   const auto r = soft::bench_soft(spec);
   CsvTable table({"engine", "dimension", "n", "nu", "kstar", "steps", "seconds", "particle_steps_per_second",
-                  "pairs_per_particle", "contacts_per_particle", "list_builds", "bytes_per_particle"});
+                  "cpu_seconds", "cpu_particle_steps_per_second", "pairs_per_particle", "contacts_per_particle",
+                  "list_builds", "bytes_per_particle"});
   table.add_row({"soft", static_cast<long long>(spec.dimension), static_cast<unsigned long long>(spec.N), spec.nu,
-                 spec.kstar, static_cast<long long>(spec.steps), r.seconds, r.particle_steps_per_second,
-                 r.pairs_per_particle, r.contacts_per_particle, static_cast<unsigned long long>(r.list_builds),
-                 r.bytes_per_particle});
+                 spec.kstar, static_cast<long long>(spec.steps), r.seconds, r.particle_steps_per_second, r.cpu_seconds,
+                 r.cpu_particle_steps_per_second, r.pairs_per_particle, r.contacts_per_particle,
+                 static_cast<unsigned long long>(r.list_builds), r.bytes_per_particle});
   std::fputs(table.str().c_str(), stdout);
   return exit_ok;
 }

@@ -1,6 +1,7 @@
 #include "engines/soft_particle/soft_bench.hpp"
 
 #include <chrono>
+#include <ctime>
 
 #include "common/errors.hpp"
 #include "common/packing.hpp"
@@ -10,6 +11,14 @@
 namespace bagnold::soft {
 
 namespace {
+// CPU time of the calling thread: time slicing on a shared machine does not disturb it (the wall clock
+// does), so it is the one to compare builds by.
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 template <int D>
 BenchResult run(const BenchSpec& spec) {
   require_in_range("--steps", static_cast<double>(spec.steps), Range{1.0, 1e12});
@@ -34,7 +43,9 @@ BenchResult run(const BenchSpec& spec) {
   for (long k = 0; k < spec.warmup_steps; ++k) engine.step();
   const std::size_t builds_before = engine.list_builds();
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = thread_cpu_seconds();
   for (long k = 0; k < spec.steps; ++k) engine.step();
+  const double cpu_seconds = thread_cpu_seconds() - cpu_start;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   engine.step(true); // untimed: records the contacts reported below
 
@@ -42,6 +53,8 @@ BenchResult run(const BenchSpec& spec) {
   BenchResult r;
   r.seconds = seconds;
   r.particle_steps_per_second = n * static_cast<double>(spec.steps) / seconds;
+  r.cpu_seconds = cpu_seconds;
+  r.cpu_particle_steps_per_second = n * static_cast<double>(spec.steps) / cpu_seconds;
   r.pairs_per_particle = static_cast<double>(engine.neighbour_pairs()) / n;
   r.contacts_per_particle = static_cast<double>(engine.sample().contacts.contacts) / n;
   r.list_builds = engine.list_builds() - builds_before;

@@ -1,6 +1,8 @@
 #pragma once
 // The soft engine's throughput on a standard sheared state (`bagnold bench soft`): particle-steps per
-// second = N x steps / wall time of the stepping loop, after an untimed warm-up.
+// second = N x steps / wall time of the stepping loop, after an untimed warm-up; and the same per
+// second of the thread's CPU time (CLOCK_THREAD_CPUTIME_ID), which other work on a shared machine
+// does not disturb.
 #include <cstddef>
 #include <cstdint>
 
@@ -24,10 +26,12 @@ struct BenchSpec {
 struct BenchResult {
   double seconds;
   double particle_steps_per_second;
-  double pairs_per_particle;    // neighbour-list pairs per particle
-  double contacts_per_particle; // touching pairs per particle at the end
-  std::size_t list_builds;      // during the timed steps
-  double bytes_per_particle;    // engine state, neighbour list included
+  double cpu_seconds;                   // the thread's CPU time over the stepping loop
+  double cpu_particle_steps_per_second; // N x steps / cpu_seconds
+  double pairs_per_particle;            // neighbour-list pairs per particle
+  double contacts_per_particle;         // touching pairs per particle at the end
+  std::size_t list_builds;              // during the timed steps
+  double bytes_per_particle;            // engine state, neighbour list included
 };
 
 BenchResult bench_soft(const BenchSpec& spec);
