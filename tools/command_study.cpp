@@ -163,10 +163,12 @@ int bench_hard(const po::variables_map& vm) {
   spec.seed = vm["seed"].as<std::uint64_t>();
   const auto r = hard::bench_hard(spec);
   CsvTable table({"engine", "dimension", "n", "nu", "e", "shear", "collisions", "seconds", "collisions_per_second",
-                  "events_per_second", "bytes_per_particle", "state"});
+                  "events_per_second", "cpu_seconds", "cpu_collisions_per_second", "cpu_events_per_second",
+                  "bytes_per_particle", "state"});
   table.add_row({"hard", static_cast<long long>(spec.dimension), static_cast<unsigned long long>(spec.N), spec.nu,
                  spec.e, spec.shear_rate, static_cast<unsigned long long>(r.collisions), r.seconds,
-                 r.collisions_per_second, r.events_per_second, r.bytes_per_particle, r.collapsed ? "collapsed" : "ok"});
+                 r.collisions_per_second, r.events_per_second, r.cpu_seconds, r.cpu_collisions_per_second,
+                 r.cpu_events_per_second, r.bytes_per_particle, r.collapsed ? "collapsed" : "ok"});
   std::fputs(table.str().c_str(), stdout);
   return exit_ok;
 }

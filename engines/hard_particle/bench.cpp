@@ -1,6 +1,7 @@
 #include "engines/hard_particle/bench.hpp"
 
 #include <chrono>
+#include <ctime>
 
 #include "common/packing.hpp"
 #include "engines/hard_particle/engine.hpp"
@@ -8,6 +9,14 @@
 namespace bagnold::hard {
 
 namespace {
+// CPU time of the calling thread: time slicing on a shared machine does not disturb it (the wall clock
+// does), so it is the one to compare builds by.
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 template <int D>
 HardBenchResult run_bench(const HardBenchSpec& spec) {
   Random rng(spec.seed);
@@ -25,7 +34,9 @@ HardBenchResult run_bench(const HardBenchSpec& spec) {
 
   const EventCounts before = engine.counts();
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = thread_cpu_seconds();
   const RunState state = engine.advance_collisions(static_cast<std::uint64_t>(spec.collisions_per_particle * N));
+  const double cpu_seconds = thread_cpu_seconds() - cpu_start;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   HardBenchResult r;
@@ -37,6 +48,9 @@ HardBenchResult run_bench(const HardBenchSpec& spec) {
   r.seconds = seconds;
   r.collisions_per_second = static_cast<double>(r.collisions) / seconds;
   r.events_per_second = static_cast<double>(r.events) / seconds;
+  r.cpu_seconds = cpu_seconds;
+  r.cpu_collisions_per_second = static_cast<double>(r.collisions) / cpu_seconds;
+  r.cpu_events_per_second = static_cast<double>(r.events) / cpu_seconds;
   r.bytes_per_particle = engine.memory_bytes() / N;
   r.collapsed = state == RunState::collapsed;
   return r;

@@ -1,7 +1,9 @@
 #pragma once
 // Throughput of the hard-particle engine on a standard case (for `bagnold bench hard`): a random
 // packing at solid fraction nu, Maxwellian velocities at T = 1 (plus the shear profile), 10 collisions
-// per particle of warm-up, then `collisions_per_particle` timed collisions per particle.
+// per particle of warm-up, then `collisions_per_particle` timed collisions per particle. Rates per second
+// of wall-clock time and per second of the thread's CPU time (CLOCK_THREAD_CPUTIME_ID) over the event
+// loop: the latter is what other work on a shared machine does not disturb.
 #include <cstddef>
 #include <cstdint>
 
@@ -28,6 +30,9 @@ struct HardBenchResult {
   double seconds = 0.0;
   double collisions_per_second = 0.0;
   double events_per_second = 0.0;
+  double cpu_seconds = 0.0; // the thread's CPU time over the timed event loop
+  double cpu_collisions_per_second = 0.0;
+  double cpu_events_per_second = 0.0;
   double bytes_per_particle = 0.0; // engine state (not counting the caller's particle set)
   bool collapsed = false;
 };

@@ -15,12 +15,14 @@ int main(int argc, char** argv) {
   if (argc > 6) spec.dimension = std::atoi(argv[6]);
   if (argc > 7) spec.shell = std::atof(argv[7]);
   const auto r = bagnold::hard::bench_hard(spec);
-  std::printf(
-      "D=%d N=%zu nu=%g e=%g shear=%g: %llu collisions (%llu events) in %.3f s: %.4g collisions/s, %.4g events/s, "
-      "%.0f bytes/particle (stale %llu, list rebuilds %llu, cell crossings %llu)%s\n",
-      spec.dimension, spec.N, spec.nu, spec.e, spec.shear_rate, static_cast<unsigned long long>(r.collisions),
-      static_cast<unsigned long long>(r.events), r.seconds, r.collisions_per_second, r.events_per_second,
-      r.bytes_per_particle, static_cast<unsigned long long>(r.stale), static_cast<unsigned long long>(r.list_rebuilds),
-      static_cast<unsigned long long>(r.cell_crossings), r.collapsed ? " (collapsed)" : "");
+  std::printf("D=%d N=%zu nu=%g e=%g shear=%g: %llu collisions (%llu events) in %.3f s: %.4g collisions/s, %.4g "
+              "events/s; CPU %.3f s: "
+              "%.4g collisions/s, %.4g events/s; "
+              "%.0f bytes/particle (stale %llu, list rebuilds %llu, cell crossings %llu)%s\n",
+              spec.dimension, spec.N, spec.nu, spec.e, spec.shear_rate, static_cast<unsigned long long>(r.collisions),
+              static_cast<unsigned long long>(r.events), r.seconds, r.collisions_per_second, r.events_per_second,
+              r.cpu_seconds, r.cpu_collisions_per_second, r.cpu_events_per_second, r.bytes_per_particle,
+              static_cast<unsigned long long>(r.stale), static_cast<unsigned long long>(r.list_rebuilds),
+              static_cast<unsigned long long>(r.cell_crossings), r.collapsed ? " (collapsed)" : "");
   return r.collapsed ? 1 : 0;
 }
