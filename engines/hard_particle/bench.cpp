@@ -27,6 +27,7 @@ HardBenchResult run_bench(const HardBenchSpec& spec) {
   config.law = CollisionLaw::smooth(spec.e);
   config.tc_duration = spec.tc_duration;
   config.shell = spec.shell;
+  config.reorder_interval = spec.reorder_interval;
   config.sample_interval = 1e3; // sampling is O(N): keep it out of the measurement
   HardEngine<D> engine(s.particles, s.box, config);
   const auto N = static_cast<double>(spec.N);

@@ -19,7 +19,8 @@ struct HardBenchSpec {
   double shear_rate = 0.0;   // > 0: Lees-Edwards shear (then e < 1 uses the TC model)
   double tc_duration = 1e-6; // the TC model's t_c when e < 1 (far below the mean free time)
   double collisions_per_particle = 250.0;
-  double shell = HardEngineConfig{}.shell; // neighbour-list shell (no shear)
+  double shell = HardEngineConfig{}.shell;                       // neighbour-list shell (no shear)
+  double reorder_interval = HardEngineConfig{}.reorder_interval; // collisions per particle between re-sorts
   std::uint64_t seed = 1;
 };
 

@@ -1,4 +1,5 @@
-// bagnold_hard_bench [N] [nu] [e] [shear] [collisions per particle] [D] [shell]: prints collisions/s.
+// bagnold_hard_bench [N] [nu] [e] [shear] [collisions per particle] [D] [shell] [reorder interval]: prints
+// collisions/s.
 // A stand-alone driver of bench_hard until `bagnold bench hard` calls it.
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +15,7 @@ int main(int argc, char** argv) {
   if (argc > 5) spec.collisions_per_particle = std::atof(argv[5]);
   if (argc > 6) spec.dimension = std::atoi(argv[6]);
   if (argc > 7) spec.shell = std::atof(argv[7]);
+  if (argc > 8) spec.reorder_interval = std::atof(argv[8]);
   const auto r = bagnold::hard::bench_hard(spec);
   std::printf("D=%d N=%zu nu=%g e=%g shear=%g: %llu collisions (%llu events) in %.3f s: %.4g collisions/s, %.4g "
               "events/s; CPU %.3f s: "

@@ -1,17 +1,23 @@
 #pragma once
 // The event calendar: which particle's event comes next. Every particle owns at most one scheduled
 // event (its earliest predicted one); the calendar orders those times only, and the engine keeps what
-// the events are. Ties are broken by the smaller particle index, so every calendar pops the same order.
+// the events are. Ties are broken by each particle's rank, a fixed number of its own (by default its
+// index) that renumbering the particles does not change, so every calendar pops the same order and the
+// engine's pop order does not depend on where particles are stored (the engine ranks them by the
+// caller's index and renumbers them when it re-sorts its storage).
 //
 // Interface (the EventCalendar concept), for particles 0 .. size()-1:
-//   reset(n)         n particles, none scheduled;
+//   reset(n)         n particles, none scheduled, ranked by index;
+//   reset(ranks)     ranks.size() particles, none scheduled, particle i ranked ranks[i] (distinct);
 //   push(i, t)       schedule i at t (i not scheduled);
 //   update(i, t)     move i's event to t (earlier or later);
 //   invalidate(i)    i has no event;
-//   top()            the earliest entry {time, particle}; time = +inf when nothing is scheduled;
+//   renumber(to)     particle i becomes particle to[i] (a permutation), keeping its event and rank;
+//   top()            the earliest entry {time, particle, rank}; time = +inf when nothing is scheduled;
 //   pop_next()       top(), and invalidates it.
-// Implementations: HeapCalendar (indexed 4-ary heap, contiguous entries: O(log N) per operation) and ReferenceCalendar (a linear
-// scan, obviously right, for tests).
+// Implementations: HeapCalendar (indexed 4-ary heap, contiguous entries: O(log N) per operation) and
+// ReferenceCalendar (a linear scan, obviously right, for tests).
+#include <algorithm>
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
@@ -25,17 +31,20 @@ inline constexpr double never = std::numeric_limits<double>::infinity();
 struct CalendarEntry {
   double time = never;
   std::uint32_t particle = 0;
+  std::uint32_t rank = 0; // the tie-break (in the padding of the 16 bytes: no extra space)
 
-  // Earlier first; equal times by particle index.
+  // Earlier first; equal times by rank.
   friend bool operator<(const CalendarEntry& a, const CalendarEntry& b) {
-    return a.time < b.time || (a.time == b.time && a.particle < b.particle);
+    return a.time < b.time || (a.time == b.time && a.rank < b.rank);
   }
   friend bool operator==(const CalendarEntry&, const CalendarEntry&) = default;
 };
 
 template <class C>
-concept EventCalendar = requires(C c, const C cc, std::size_t i, double t) {
+concept EventCalendar = requires(C c, const C cc, std::size_t i, double t, const std::vector<std::uint32_t>& v) {
   c.reset(i);
+  c.reset(v);
+  c.renumber(v);
   c.push(i, t);
   c.update(i, t);
   c.invalidate(i);
@@ -44,7 +53,7 @@ concept EventCalendar = requires(C c, const C cc, std::size_t i, double t) {
   { cc.size() } -> std::convertible_to<std::size_t>;
 };
 
-// Indexed 4-ary min-heap on (time, particle). Every particle stays in the heap (an invalidated one at
+// Indexed 4-ary min-heap on (time, rank). Every particle stays in the heap (an invalidated one at
 // +inf), so update() is the only operation of the inner loop. Entries are stored by value in one
 // contiguous array (16 bytes each, four children on one cache line) with each particle's position
 // beside it; boost's mutable d_ary_heap reached its entries through handles, a pointer chase per
@@ -52,19 +61,32 @@ concept EventCalendar = requires(C c, const C cc, std::size_t i, double t) {
 class HeapCalendar {
 public:
   void reset(std::size_t n) {
+    std::vector<std::uint32_t> ranks(n);
+    for (std::size_t i = 0; i < n; ++i) ranks[i] = static_cast<std::uint32_t>(i);
+    reset(ranks);
+  }
+  void reset(const std::vector<std::uint32_t>& ranks) {
+    const std::size_t n = ranks.size();
     heap_.resize(n);
     position_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      heap_[i] = {never, static_cast<std::uint32_t>(i)};
-      position_[i] = static_cast<std::uint32_t>(i);
-    }
+    for (std::size_t i = 0; i < n; ++i) heap_[i] = {never, static_cast<std::uint32_t>(i), ranks[i]};
+    // All at +inf: ordered by rank, which a sort makes a valid heap.
+    std::sort(heap_.begin(), heap_.end());
+    for (std::size_t p = 0; p < n; ++p) position_[heap_[p].particle] = static_cast<std::uint32_t>(p);
   }
   void push(std::size_t i, double t) { update(i, t); }
   void update(std::size_t i, double t) {
     const std::uint32_t p = position_[i];
-    const double old = heap_[p].time;
-    if (t < old) sift_up(p, {t, static_cast<std::uint32_t>(i)});
-    else if (t > old) sift_down(p, {t, static_cast<std::uint32_t>(i)});
+    const CalendarEntry old = heap_[p];
+    if (t < old.time) sift_up(p, {t, old.particle, old.rank});
+    else if (t > old.time) sift_down(p, {t, old.particle, old.rank});
+  }
+  // The heap's order is by (time, rank), which renumbering keeps: only the names change.
+  void renumber(const std::vector<std::uint32_t>& to) {
+    for (std::size_t p = 0; p < heap_.size(); ++p) {
+      heap_[p].particle = to[heap_[p].particle];
+      position_[heap_[p].particle] = static_cast<std::uint32_t>(p);
+    }
   }
   void invalidate(std::size_t i) { update(i, never); }
   [[nodiscard]] CalendarEntry top() const { return heap_.empty() ? CalendarEntry{} : heap_[0]; }
@@ -113,14 +135,33 @@ private:
 // Linear scan over all particles: the reference every calendar is tested against.
 class ReferenceCalendar {
 public:
-  void reset(std::size_t n) { times_.assign(n, never); }
+  void reset(std::size_t n) {
+    times_.assign(n, never);
+    ranks_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) ranks_[i] = static_cast<std::uint32_t>(i);
+  }
+  void reset(const std::vector<std::uint32_t>& ranks) {
+    times_.assign(ranks.size(), never);
+    ranks_ = ranks;
+  }
   void push(std::size_t i, double t) { times_[i] = t; }
   void update(std::size_t i, double t) { times_[i] = t; }
   void invalidate(std::size_t i) { times_[i] = never; }
-  [[nodiscard]] CalendarEntry top() const {
-    CalendarEntry best{never, 0};
+  void renumber(const std::vector<std::uint32_t>& to) {
+    std::vector<double> times(times_.size());
+    std::vector<std::uint32_t> ranks(ranks_.size());
     for (std::size_t i = 0; i < times_.size(); ++i) {
-      const CalendarEntry e{times_[i], static_cast<std::uint32_t>(i)};
+      times[to[i]] = times_[i];
+      ranks[to[i]] = ranks_[i];
+    }
+    times_.swap(times);
+    ranks_.swap(ranks);
+  }
+  [[nodiscard]] CalendarEntry top() const {
+    if (times_.empty()) return {};
+    CalendarEntry best{times_[0], 0, ranks_[0]};
+    for (std::size_t i = 1; i < times_.size(); ++i) {
+      const CalendarEntry e{times_[i], static_cast<std::uint32_t>(i), ranks_[i]};
       if (e < best) best = e;
     }
     return best;
@@ -135,6 +176,7 @@ public:
 
 private:
   std::vector<double> times_;
+  std::vector<std::uint32_t> ranks_;
 };
 
 static_assert(EventCalendar<HeapCalendar>);

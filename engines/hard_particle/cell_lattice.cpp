@@ -80,6 +80,15 @@ void CellLattice<D>::remove(std::uint32_t particle, std::uint32_t cell) {
 }
 
 template <int D>
+void CellLattice<D>::renumber(const std::vector<std::uint32_t>& to) {
+  for (std::size_t c = 0; c < count_.size(); ++c)
+    for (std::uint32_t k = 0; k < count_[c]; ++k) {
+      std::uint32_t& slot = slots_[c * capacity_ + k];
+      slot = to[slot];
+    }
+}
+
+template <int D>
 void CellLattice<D>::build_stencil(std::uint32_t cell) {
   const std::array<int, D> c = coordinates(cell);
   const int nx = cells(0), ny = cells(1);
@@ -125,7 +134,26 @@ void cells_new_in(const std::vector<std::uint32_t>& before, const std::vector<st
   std::set_difference(now.begin(), now.end(), before.begin(), before.end(), std::back_inserter(out));
 }
 
+template <int D>
+std::vector<std::uint32_t> morton_order(const CellLattice<D>& lattice) {
+  const auto cells = static_cast<std::uint32_t>(lattice.cell_count());
+  std::vector<std::uint64_t> key(cells);
+  std::vector<std::uint32_t> order(cells);
+  for (std::uint32_t c = 0; c < cells; ++c) {
+    const std::array<int, D> xyz = lattice.coordinates(c);
+    std::uint64_t k = 0;
+    for (int bit = 0; bit < 21; ++bit)
+      for (int a = 0; a < D; ++a) k |= ((static_cast<std::uint64_t>(xyz[a]) >> bit) & 1u) << (D * bit + a);
+    key[c] = k;
+    order[c] = c;
+  }
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  return order;
+}
+
 template class CellLattice<2>;
 template class CellLattice<3>;
+template std::vector<std::uint32_t> morton_order(const CellLattice<2>&);
+template std::vector<std::uint32_t> morton_order(const CellLattice<3>&);
 
 } // namespace bagnold::hard

@@ -58,6 +58,8 @@ public:
     for (std::uint32_t k = 0; k < count_[cell]; ++k) f(slots[k]);
   }
   [[nodiscard]] std::uint32_t occupancy(std::uint32_t cell) const { return count_[cell]; }
+  // Particle i becomes to[i] (a permutation): members are renamed in place, slot order unchanged.
+  void renumber(const std::vector<std::uint32_t>& to);
 
   // Writes the particles of the given cells to out (which must hold cells.size() * capacity()
   // entries) and returns how many there are. Whole slot blocks are copied and the write position moves
@@ -107,6 +109,11 @@ private:
 // stencil changed.
 void cells_new_in(const std::vector<std::uint32_t>& before, const std::vector<std::uint32_t>& now,
                   std::vector<std::uint32_t>& out);
+
+// The lattice's cells along the Morton (Z) curve of their coordinates: a cell's neighbours along every
+// axis, not only the fastest one, then lie close on the curve (the engine's storage order).
+template <int D>
+std::vector<std::uint32_t> morton_order(const CellLattice<D>& lattice);
 
 extern template class CellLattice<2>;
 extern template class CellLattice<3>;

@@ -68,16 +68,14 @@ HardEngine<D>::HardEngine(const ParticleSet<D>& particles, const Box<D>& box, co
   }
   // Cells in Morton (Z) order: a cell's neighbours along every axis, not only the fastest one, then lie
   // a few hundred particles away at most for most cells (row-major order put the x neighbours a whole
-  // y-z plane away, out of the caches at large N).
-  std::vector<std::uint64_t> key(n);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const std::array<int, D> c = lattice_.coordinates(input_cell[i]);
-    std::uint64_t k = 0;
-    for (int bit = 0; bit < 21; ++bit)
-      for (int a = 0; a < D; ++a) k |= ((static_cast<std::uint64_t>(c[a]) >> bit) & 1u) << (D * bit + a);
-    key[i] = k;
-  }
-  std::stable_sort(order_.begin(), order_.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  // y-z plane away, out of the caches at large N). Stable: a cell's particles in the caller's order.
+  morton_cells_ = morton_order(lattice_);
+  std::vector<std::uint32_t> cell_rank(lattice_.cell_count());
+  for (std::uint32_t r = 0; r < morton_cells_.size(); ++r) cell_rank[morton_cells_[r]] = r;
+  std::stable_sort(order_.begin(), order_.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return cell_rank[input_cell[a]] < cell_rank[input_cell[b]];
+  });
+  invert_order();
   body_.resize(n);
   mass_.resize(n);
   inertia_.resize(n);
@@ -111,14 +109,74 @@ HardEngine<D>::HardEngine(const ParticleSet<D>& particles, const Box<D>& box, co
   }
   if (min_gap() < -1e-10) throw InputError("the initial state has overlapping particles");
 
-  calendar_.reset(n);
+  calendar_.reset(order_); // ties by the caller's index, wherever particles are stored
   for (std::uint32_t i = 0; i < n; ++i) predict(i);
   next_sample_ = config_.sample_interval;
+  require_in_range("engine.reorder_interval", config_.reorder_interval, Range{0.0, 1e9});
+  reorder_every_ = static_cast<std::uint64_t>(std::ceil(config_.reorder_interval * static_cast<double>(n)));
+  next_reorder_ = first_reorder_after(0);
 
   // Watchdog: Enskog rates need the number density, mean diameter and solid fraction.
   watchdog_events_ = config_.watchdog_events ? config_.watchdog_events : std::max<std::uint64_t>(20 * n, 10000);
   for (double a : particles.radius) mean_diameter_ += 2.0 * a / static_cast<double>(n);
   solid_fraction_ = particles.solid_volume() / box_.volume();
+}
+
+template <int D>
+void HardEngine<D>::invert_order() {
+  index_of_.resize(order_.size());
+  for (std::uint32_t k = 0; k < order_.size(); ++k) index_of_[order_[k]] = k;
+}
+
+template <int D>
+std::uint64_t HardEngine<D>::first_reorder_after(std::uint64_t collisions) const {
+  // Re-sorts fall on whole multiples of reorder_every_ collisions: a function of the collision count
+  // alone, so a restored run re-sorts where the continuous one does.
+  return reorder_every_ == 0 ? ~std::uint64_t{0} : (collisions / reorder_every_ + 1) * reorder_every_;
+}
+
+namespace {
+// out[k] = v[from[k]].
+template <class T>
+void permute(std::vector<T>& v, const std::vector<std::uint32_t>& from) {
+  if (v.empty()) return;
+  std::vector<T> out(v.size());
+  for (std::size_t k = 0; k < from.size(); ++k) out[k] = v[from[k]];
+  v.swap(out);
+}
+} // namespace
+
+template <int D>
+void HardEngine<D>::reorder() {
+  // New internal index: the particles cell by cell along the Morton curve, each cell's in slot order
+  // (so slots, neighbour rows and candidate orders keep their order under the new names). Everything
+  // indexed by particle moves; everything holding a particle index is renamed; no value changes.
+  const std::size_t n = body_.size();
+  std::vector<std::uint32_t> to(n), from(n); // to[old] = new, from[new] = old
+  std::uint32_t k = 0;
+  for (std::uint32_t c : morton_cells_)
+    lattice_.for_each_in_cell(c, [&](std::uint32_t i) {
+      from[k] = i;
+      to[i] = k++;
+    });
+  assert(k == n && "every particle is in one cell");
+  permute(body_, from);
+  permute(mass_, from);
+  permute(inertia_, from);
+  permute(last_collision_, from);
+  permute(spin_, from);
+  permute(count_, from);
+  permute(cell_, from);
+  permute(collision_, from);
+  for (CollisionPrediction& c : collision_) c.partner = to[c.partner];
+  permute(crossing_, from);
+  permute(shells_, from);
+  permute(mark_, from);
+  permute(order_, from);
+  invert_order();
+  lattice_.renumber(to);
+  if (lists_) neighbours_.renumber(to, from);
+  calendar_.renumber(to);
 }
 
 template <int D>
@@ -457,7 +515,7 @@ void HardEngine<D>::watchdog() {
   const double dt = now_ - time_at_check_;
   const double rate = 2.0 * static_cast<double>(counts_.collisions - collisions_at_check_) / (n * dt);
   double sum_mc2 = 0.0, sum_m = 0.0;
-  for (std::uint32_t i = 0; i < body_.size(); ++i) {
+  for (const std::uint32_t i : index_of_) { // in the caller's order: the sum does not depend on storage
     sum_mc2 += mass_[i] * box_.peculiar_velocity(position_now(i), body_[i].v).squaredNorm();
     sum_m += mass_[i];
   }
@@ -483,6 +541,10 @@ RunState HardEngine<D>::run(double t_end, std::uint64_t collision_target) {
     }
     set_clock(top.time);
     handle(top.particle);
+    if (counts_.collisions >= next_reorder_) {
+      reorder();
+      next_reorder_ = first_reorder_after(counts_.collisions);
+    }
     if (++events_since_check_ >= watchdog_events_) watchdog();
   }
   return state_;
@@ -501,13 +563,15 @@ RunState HardEngine<D>::advance_collisions(std::uint64_t n) {
 
 template <int D>
 const ParticleSet<D>& HardEngine<D>::particles() {
-  for (std::uint32_t k = 0; k < body_.size(); ++k) {
+  // In the caller's order: advance() adds each flight to the kinetic stress, and that sum's rounding
+  // must not depend on where particles are stored.
+  for (std::uint32_t i = 0; i < body_.size(); ++i) {
+    const std::uint32_t k = index_of_[i];
     advance(k);
     // Positions in list mode may lie up to a shell outside the box until the next rebuild; the copy
     // handed out is wrapped (the same physical image).
     Vec<D> x = body_[k].x, v = body_[k].v;
     box_.wrap(x, v);
-    const std::uint32_t i = order_[k];
     particles_.position[i] = x;
     particles_.velocity[i] = v;
     particles_.spin[i] = spin_[k];
@@ -533,14 +597,15 @@ double HardEngine<D>::min_gap() {
 template <int D>
 double HardEngine<D>::memory_bytes() const {
   const double n = static_cast<double>(body_.size());
-  // Per particle: body, mass/inertia/last collision, spin, count and cell, two predictions, the
-  // calendar entry and its heap position, and the output copy; the neighbour lists are counted below.
-  const double per_particle = sizeof(Body) + 3 * sizeof(double) + sizeof(Angular<D>) + 2 * sizeof(std::uint32_t) +
+  // Per particle: body, mass/inertia/last collision, spin, count and cell, the storage order both ways,
+  // two predictions, the calendar entry and its heap position, and the output copy; the neighbour lists
+  // are counted below.
+  const double per_particle = sizeof(Body) + 3 * sizeof(double) + sizeof(Angular<D>) + 4 * sizeof(std::uint32_t) +
                               sizeof(CollisionPrediction) + sizeof(CrossingPrediction) +
                               (sizeof(CalendarEntry) + sizeof(std::uint32_t)) +
                               (2 * sizeof(Vec<D>) + sizeof(Angular<D>) + 3 * sizeof(double));
   const double cells = static_cast<double>(lattice_.cell_count()) *
-                       (sizeof(std::uint32_t) * (1.0 + lattice_.capacity()) + 30 * sizeof(std::uint32_t) + 24);
+                       (sizeof(std::uint32_t) * (2.0 + lattice_.capacity()) + 30 * sizeof(std::uint32_t) + 24);
   const double lists = lists_ ? static_cast<double>(neighbours_.bytes() + shells_.size() * sizeof(Shell) +
                                                     mark_.size() * sizeof(std::uint32_t))
                               : 0.0;

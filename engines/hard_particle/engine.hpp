@@ -15,6 +15,10 @@
 // Global events, outside the calendar: samples (every sample_interval) and the Lees-Edwards stencil
 // shift (each time the offset crosses a multiple of the column width, boundary particles search the
 // columns that came into view; see CellLattice).
+// Storage: internal indices follow the Morton curve of the cells (neighbours close in memory), renewed
+// every reorder_interval collisions per particle (reorder()). The renumbering changes no arithmetic: the
+// calendar breaks ties by the caller's index, candidates keep their order, and sums over all particles
+// run in the caller's order, so the event sequence does not depend on where particles are stored.
 // Observables: kinetic stress integrated exactly over each free flight from the peculiar velocity
 // (free_flight_kinetic_integral), collisional stress sum r_ij (x) dp_i, both in a StressAccumulator
 // window closed at each sample; temperatures; collision rate per particle.
@@ -145,6 +149,9 @@ private:
   void watchdog();
   [[nodiscard]] double next_shift_time() const;
   [[nodiscard]] std::uint32_t cell_of(const Vec<D>& x) const;
+  void reorder();
+  void invert_order(); // index_of_ from order_
+  [[nodiscard]] std::uint64_t first_reorder_after(std::uint64_t collisions) const;
 
   Box<D> box_;
   MinimumImage<D> image_;
@@ -154,7 +161,11 @@ private:
   double shell_ = 0.0; // shell radius s
   double tc_ = 0.0;
   std::vector<Body> body_;
-  std::vector<std::uint32_t> order_; // internal index -> the caller's index
+  std::vector<std::uint32_t> order_;        // internal index -> the caller's index
+  std::vector<std::uint32_t> index_of_;     // the caller's index -> internal index
+  std::vector<std::uint32_t> morton_cells_; // cells along the Morton curve (the storage order)
+  std::uint64_t reorder_every_ = 0;         // collisions between re-sorts (0: never)
+  std::uint64_t next_reorder_ = 0;
   std::vector<double> mass_, inertia_, last_collision_;
   std::vector<Angular<D>> spin_;
   std::vector<std::uint32_t> count_, cell_;

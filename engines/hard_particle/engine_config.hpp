@@ -27,6 +27,12 @@ struct HardEngineConfig {
   bool neighbour_lists = true;
   double shell = 0.15;
 
+  // Storage re-sort: every reorder_interval collisions per particle (0: never) the particles' storage is
+  // renumbered along the Morton curve of their cells again, as the order the engine starts with decays
+  // by diffusion (a prediction reads ~10-40 partners; scattered, each is a cache miss at large N). It
+  // renames particles only, so the dynamics is bit for bit the same with any interval.
+  double reorder_interval = 10.0;
+
   // Time between measurement samples (each closes a stress window and records temperatures).
   double sample_interval = 1.0;
 

@@ -9,9 +9,16 @@
 // with shell centres and rebuild stamps, the Lees-Edwards clock, the sample clock with the open stress
 // window and the samples so far, event counts and the watchdog's state.
 //
-// Rebuilt deterministically: the heap (its top is the least (time, particle) pair, unique whatever the
-// heap's internal layout, so the pop order is that of the saved times), the cell lattice's geometry and
-// stencils (from the box, the largest radius and the saved integer shift) and the minimum-image helper.
+// Rebuilt deterministically: the heap (its top is the least (time, rank) pair, the rank being the
+// caller's index from hard.order, unique whatever the heap's internal layout, so the pop order is that of
+// the saved times), the cell lattice's geometry and stencils (from the box, the largest radius and the
+// saved integer shift), the minimum-image helper, and the next storage re-sort (a function of the
+// collision count and this run's engine.reorder_interval; re-sorting changes no arithmetic, so the
+// interval need not match).
+//
+// Format (section hard.format): 2 since the calendar breaks ties by the caller's index (format 1, without
+// the section, broke them by the internal index: such a checkpoint is refused rather than continued with
+// another tie rule).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -29,6 +36,7 @@ namespace bagnold::hard {
 
 namespace {
 
+constexpr std::uint64_t hard_format = 2;
 constexpr std::uint64_t u32_max = std::numeric_limits<std::uint32_t>::max();
 
 std::vector<double> f64s(const CheckpointReader& in, const std::string& name, std::size_t count) {
@@ -110,6 +118,7 @@ void same(const CheckpointReader& in, std::string_view field, std::uint64_t save
 template <int D>
 void HardEngine<D>::save(CheckpointWriter& out) const {
   const std::size_t n = body_.size();
+  out.put_u64("hard.format", hard_format);
   // Configuration, checked on restore.
   out.put_u64("hard.dimension", D);
   out.put_u64("hard.count", n);
@@ -245,6 +254,14 @@ template <int D>
 void HardEngine<D>::restore(const CheckpointReader& in) {
   // Read and check everything first; the engine is changed only once nothing can fail.
   if (!in.has("hard.dimension")) in.fail("not a hard-particle engine checkpoint (no section hard.dimension)");
+  const std::uint64_t format = in.has("hard.format") ? in.get_u64("hard.format") : 1;
+  if (format != hard_format)
+    in.fail(fmt::format("hard-particle checkpoint format {} (this build reads format {} only{}): start the run "
+                        "again",
+                        format, hard_format,
+                        format < hard_format ? "; format 1 broke calendar ties by another rule, so the event "
+                                               "sequence would not continue bit for bit"
+                                             : ""));
   const std::uint64_t dimension = in.get_u64("hard.dimension");
   if (dimension != D)
     in.fail(fmt::format("dimension differs: the checkpoint holds a {}D state, this run is {}D", dimension, D));
@@ -420,8 +437,10 @@ void HardEngine<D>::restore(const CheckpointReader& in) {
   mass_ = std::move(mass);
   inertia_ = std::move(inertia);
   last_collision_ = std::move(last_collision);
+  invert_order();
   lattice_ = std::move(lattice);
-  calendar_.reset(n);
+  morton_cells_ = morton_order(lattice_);
+  calendar_.reset(order_);
   for (std::size_t i = 0; i < n; ++i) calendar_.update(i, calendar[i]);
 
   if (lists_) {
@@ -470,6 +489,7 @@ void HardEngine<D>::restore(const CheckpointReader& in) {
   mean_diameter_ = mean_diameter;
   solid_fraction_ = solid_fraction;
   counts_ = {counts[0], counts[1], counts[2], counts[3], counts[4], counts[5], counts[6], counts[7]};
+  next_reorder_ = first_reorder_after(counts_.collisions);
 }
 
 template void HardEngine<2>::save(CheckpointWriter&) const;

@@ -42,6 +42,18 @@ public:
     members[k] = members[last];
   }
   [[nodiscard]] std::size_t bytes() const { return rows_.size() * sizeof(std::uint32_t); }
+  // Particle i becomes to[i] (a permutation; from is its inverse): rows move and members are renamed,
+  // each row keeping its order.
+  void renumber(const std::vector<std::uint32_t>& to, const std::vector<std::uint32_t>& from) {
+    std::vector<std::uint32_t> rows(rows_.size(), 0);
+    for (std::size_t k = 0; k < n_; ++k) {
+      const std::uint32_t* r = &rows_[from[k] * stride_];
+      std::uint32_t* out = &rows[k * stride_];
+      out[0] = r[0];
+      for (std::uint32_t m = 1; m <= r[0]; ++m) out[m] = to[r[m]];
+    }
+    rows_.swap(rows);
+  }
 
 private:
   [[nodiscard]] std::size_t row(std::uint32_t i) const { return static_cast<std::size_t>(i) * stride_; }

@@ -2,7 +2,10 @@
 // (the DynamO habit, STYLE.md): identical pop order, including ties and invalidated particles.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "engines/hard_particle/calendar.hpp"
@@ -13,7 +16,7 @@ using namespace bagnold::hard;
 
 namespace {
 
-enum class Op { push_or_update, invalidate, pop };
+enum class Op { push_or_update, invalidate, pop, renumber };
 
 struct Step {
   Op op;
@@ -34,41 +37,71 @@ std::vector<Step> random_stream(std::size_t n, std::size_t steps, std::uint64_t 
     if (coarse_times) t = std::floor(t * 4.0) / 4.0;
     if (u < 0.4) s.push_back({Op::pop, 0, 0.0});
     else if (u < 0.9) s.push_back({Op::push_or_update, i, t});
-    else s.push_back({Op::invalidate, i, 0.0});
+    else if (u < 0.999) s.push_back({Op::invalidate, i, 0.0});
+    else s.push_back({Op::renumber, 0, rng.uniform()}); // time: the seed of the permutation
     now += 0.01;
   }
   return s;
 }
 
+// A random permutation of 0 .. n-1 (Fisher-Yates).
+std::vector<std::uint32_t> permutation(std::size_t n, std::uint64_t seed) {
+  test::TestRandom rng(seed);
+  std::vector<std::uint32_t> p(n);
+  for (std::size_t i = 0; i < n; ++i) p[i] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = n; i > 1; --i) std::swap(p[i - 1], p[static_cast<std::size_t>(rng.uniform() * i) % i]);
+  return p;
+}
+
+// Replays a stream on particles ranked by `ranks`. Steps name particles by rank-independent labels
+// 0 .. n-1; renumber steps rename the calendar's particles at random, and the replay keeps the map from
+// labels to the present names, so every calendar sees the same events under different names. Returns
+// the pops as {time, label, rank}.
 template <class Calendar>
-std::vector<CalendarEntry> replay(const std::vector<Step>& stream, std::size_t n) {
+std::vector<CalendarEntry> replay(const std::vector<Step>& stream, const std::vector<std::uint32_t>& ranks) {
+  const std::size_t n = ranks.size();
   Calendar c;
-  c.reset(n);
-  std::vector<bool> scheduled(n, false);
+  c.reset(ranks);
+  std::vector<std::uint32_t> name(n), label(n); // label -> present name, and back
+  for (std::size_t i = 0; i < n; ++i) name[i] = label[i] = static_cast<std::uint32_t>(i);
+  std::vector<bool> scheduled(n, false); // by label
   std::vector<CalendarEntry> popped;
+  auto record = [&](CalendarEntry e) {
+    e.particle = label[e.particle];
+    popped.push_back(e);
+  };
   for (const Step& s : stream) {
     switch (s.op) {
     case Op::push_or_update:
-      if (scheduled[s.particle]) c.update(s.particle, s.time);
-      else c.push(s.particle, s.time);
+      if (scheduled[s.particle]) c.update(name[s.particle], s.time);
+      else c.push(name[s.particle], s.time);
       scheduled[s.particle] = true;
       break;
     case Op::invalidate:
-      c.invalidate(s.particle);
+      c.invalidate(name[s.particle]);
       scheduled[s.particle] = false;
       break;
     case Op::pop: {
       const CalendarEntry top = c.top();
       const CalendarEntry e = c.pop_next();
       REQUIRE(top == e);
-      if (e.time != never) scheduled[e.particle] = false;
-      popped.push_back(e);
+      if (e.time != never) scheduled[label[e.particle]] = false;
+      record(e);
+      break;
+    }
+    case Op::renumber: {
+      const std::vector<std::uint32_t> to = permutation(n, static_cast<std::uint64_t>(s.time * 1e9));
+      c.renumber(to);
+      for (std::size_t l = 0; l < n; ++l) {
+        name[l] = to[name[l]];
+        label[name[l]] = static_cast<std::uint32_t>(l);
+      }
       break;
     }
     }
   }
   // Drain.
-  for (CalendarEntry e = c.pop_next(); e.time != never; e = c.pop_next()) popped.push_back(e);
+  for (CalendarEntry e = c.pop_next(); e.time != never; e = c.pop_next()) record(e);
   REQUIRE(c.top().time == never);
   return popped;
 }
@@ -79,9 +112,12 @@ TEMPLATE_TEST_CASE("calendar pops the same order as the reference calendar", "[h
   static_assert(EventCalendar<TestType>);
   const bool coarse = GENERATE(false, true);
   const std::size_t n = GENERATE(1, 2, 7, 100, 1000);
+  const bool ranked = GENERATE(false, true); // ranks: the index, or a permutation of it
   const auto stream = random_stream(n, 20000, 7 + n, coarse);
-  const auto expected = replay<ReferenceCalendar>(stream, n);
-  const auto got = replay<TestType>(stream, n);
+  std::vector<std::uint32_t> ranks = permutation(n, ranked ? 99 + n : 0);
+  if (!ranked) std::sort(ranks.begin(), ranks.end());
+  const auto expected = replay<ReferenceCalendar>(stream, ranks);
+  const auto got = replay<TestType>(stream, ranks);
   REQUIRE(got.size() == expected.size());
   for (std::size_t k = 0; k < got.size(); ++k) {
     INFO("pop " << k);
@@ -99,12 +135,34 @@ TEMPLATE_TEST_CASE("calendar basics: empty, ties by particle index, earlier and 
   c.push(3, 2.0);
   c.push(1, 2.0);
   c.push(4, 5.0);
-  REQUIRE(c.top() == CalendarEntry{2.0, 1});
+  REQUIRE(c.top() == CalendarEntry{2.0, 1, 1});
   c.update(4, 1.0); // earlier
-  REQUIRE(c.pop_next() == CalendarEntry{1.0, 4});
+  REQUIRE(c.pop_next() == CalendarEntry{1.0, 4, 4});
   c.update(1, 3.0); // later
-  REQUIRE(c.pop_next() == CalendarEntry{2.0, 3});
+  REQUIRE(c.pop_next() == CalendarEntry{2.0, 3, 3});
   c.invalidate(1);
   REQUIRE(c.top().time == never);
   REQUIRE(c.time_of(1) == never);
+}
+
+TEMPLATE_TEST_CASE("calendar ties by rank and keeps events and ranks through a renumbering", "[hard][calendar]",
+                   HeapCalendar, ReferenceCalendar) {
+  TestType c;
+  c.reset(std::vector<std::uint32_t>{4, 2, 0, 3, 1}); // particle 2 ranks first, then 4, 1, 3, 0
+  c.push(0, 2.0);
+  c.push(1, 2.0);
+  c.push(3, 2.0);
+  c.push(4, 1.0);
+  REQUIRE(c.top() == CalendarEntry{1.0, 4, 1});
+  REQUIRE(c.pop_next() == CalendarEntry{1.0, 4, 1});
+  REQUIRE(c.top() == CalendarEntry{2.0, 1, 2});          // rank 2 before ranks 3 and 4
+  c.renumber(std::vector<std::uint32_t>{3, 0, 4, 1, 2}); // 0 -> 3, 1 -> 0, 2 -> 4, 3 -> 1, 4 -> 2
+  REQUIRE(c.time_of(0) == 2.0);
+  REQUIRE(c.time_of(2) == never);
+  REQUIRE(c.pop_next() == CalendarEntry{2.0, 0, 2});
+  REQUIRE(c.pop_next() == CalendarEntry{2.0, 1, 3});
+  REQUIRE(c.pop_next() == CalendarEntry{2.0, 3, 4});
+  REQUIRE(c.top().time == never);
+  c.update(4, 0.5); // the old particle 2, rank 0
+  REQUIRE(c.pop_next() == CalendarEntry{0.5, 4, 0});
 }

@@ -205,6 +205,61 @@ TEMPLATE_TEST_CASE_SIG("checkpoint round trip: rough spheres", "[hard][checkpoin
   });
 }
 
+TEMPLATE_TEST_CASE_SIG("checkpoint round trip with storage re-sorts before and after the checkpoint",
+                       "[hard][checkpoint]", ((int D), D), 2, 3) {
+  const std::size_t N = 400;
+  HardEngineConfig config;
+  config.reorder_interval = 3.0; // collisions per particle: re-sorts at 3 N, 6 N, 9 N | 12 N, ...
+  config.sample_interval = 0.25;
+  SECTION("elastic spheres with neighbour lists") {
+    auto s = fluid<D>(N, 0.35, 81);
+    auto other = fluid<D>(N, 0.35, 82);
+    round_trip<D>(s, other, config, by_collisions<D>(10 * N),
+                  [](const HardEngine<D>& b) { REQUIRE(b.counts().list_rebuilds > 0); });
+  }
+  SECTION("inelastic spheres in shear, cells, TC model") {
+    auto s = fluid<D>(N, 0.3, 83, 1.0);
+    auto other = fluid<D>(N, 0.3, 84, 1.0);
+    config.law = CollisionLaw::smooth(0.9);
+    config.tc_duration = 0.02;
+    config.reorder_interval = 1.0;
+    round_trip<D>(s, other, config, by_time<D>(2.3), [&](const HardEngine<D>& b) {
+      REQUIRE(b.counts().collisions > 2 * N); // at least two re-sorts before the checkpoint
+      REQUIRE(b.counts().lees_edwards_crossings > 0);
+    });
+  }
+}
+
+// Re-sorting renames particles only: with and without it the event sequence and every output are the
+// same bit for bit (ties by the caller's index, candidate orders kept, sums in the caller's order).
+TEMPLATE_TEST_CASE_SIG("storage re-sorts do not change the dynamics", "[hard][checkpoint]", ((int D), D), 2, 3) {
+  const std::size_t N = 500;
+  const int mode = GENERATE(0, 1, 2);
+  InitialState<D> s = fluid<D>(N, mode == 0 ? 0.4 : 0.3, 85, mode == 1 ? 1.0 : 0.0);
+  HardEngineConfig config;
+  config.sample_interval = 0.2;
+  if (mode == 1) {
+    config.law = CollisionLaw::smooth(0.9);
+    config.tc_duration = 0.02;
+  } else if (mode == 2) {
+    config.law = CollisionLaw::rough(0.9, 0.5, 0.4);
+    config.tc_duration = 1e-3;
+    config.neighbour_lists = false;
+  }
+  HardEngineConfig never_sorted = config, often_sorted = config;
+  never_sorted.reorder_interval = 0.0;
+  often_sorted.reorder_interval = 0.5;
+  HardEngine<D> a(s.particles, s.box, never_sorted), b(s.particles, s.box, often_sorted);
+  const auto collisions = static_cast<std::uint64_t>(20 * N);
+  REQUIRE(a.advance_collisions(collisions) == RunState::running);
+  REQUIRE(b.advance_collisions(collisions) == RunState::running);
+  require_same(a, b);
+  REQUIRE(a.advance_to(a.time() + 1.0) == RunState::running);
+  REQUIRE(b.advance_to(b.time() + 1.0) == RunState::running);
+  require_same(a, b);
+  REQUIRE(checkpoint_of(a) != checkpoint_of(b)); // the storage orders did differ
+}
+
 TEMPLATE_TEST_CASE_SIG("damaged checkpoints and checkpoints of another configuration are refused", "[hard][checkpoint]",
                        ((int D), D), 2, 3) {
   const std::size_t N = 300;
@@ -231,6 +286,8 @@ TEMPLATE_TEST_CASE_SIG("damaged checkpoints and checkpoints of another configura
     require_input_error([&] { (void)reader(flipped); }, "test checkpoint");
   }
   SECTION("well-formed containers with inconsistent content") {
+    refused(rewrite(bytes, "hard.format", [](CheckpointWriter&) {}), "format 1");
+    refused(rewrite(bytes, "hard.format", [](CheckpointWriter& w) { w.put_u64("hard.format", 3); }), "format 3");
     refused(rewrite(bytes, "hard.calendar.time", [](CheckpointWriter&) {}), "hard.calendar.time");
     refused(rewrite(bytes, "hard.body.time",
                     [](CheckpointWriter& w) { w.put_f64s("hard.body.time", std::vector<double>(3, 0.0)); }),
