@@ -24,6 +24,8 @@
 #include <limits>
 #include <vector>
 
+#include "engines/hard_particle/cache_aligned.hpp"
+
 namespace bagnold::hard {
 
 inline constexpr double never = std::numeric_limits<double>::infinity();
@@ -67,68 +69,94 @@ public:
   }
   void reset(const std::vector<std::uint32_t>& ranks) {
     const std::size_t n = ranks.size();
-    heap_.resize(n);
+    heap_.assign(n + pad, CalendarEntry{});
     position_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) heap_[i] = {never, static_cast<std::uint32_t>(i), ranks[i]};
+    for (std::size_t i = 0; i < n; ++i) at(i) = {never, static_cast<std::uint32_t>(i), ranks[i]};
     // All at +inf: ordered by rank, which a sort makes a valid heap.
-    std::sort(heap_.begin(), heap_.end());
-    for (std::size_t p = 0; p < n; ++p) position_[heap_[p].particle] = static_cast<std::uint32_t>(p);
+    std::sort(heap_.begin() + pad, heap_.end());
+    for (std::size_t p = 0; p < n; ++p) position_[at(p).particle] = static_cast<std::uint32_t>(p);
   }
   void push(std::size_t i, double t) { update(i, t); }
   void update(std::size_t i, double t) {
     const std::uint32_t p = position_[i];
-    const CalendarEntry old = heap_[p];
+    const CalendarEntry old = at(p);
     if (t < old.time) sift_up(p, {t, old.particle, old.rank});
     else if (t > old.time) sift_down(p, {t, old.particle, old.rank});
   }
   // The heap's order is by (time, rank), which renumbering keeps: only the names change.
   void renumber(const std::vector<std::uint32_t>& to) {
-    for (std::size_t p = 0; p < heap_.size(); ++p) {
-      heap_[p].particle = to[heap_[p].particle];
-      position_[heap_[p].particle] = static_cast<std::uint32_t>(p);
+    for (std::size_t p = 0; p < size(); ++p) {
+      at(p).particle = to[at(p).particle];
+      position_[at(p).particle] = static_cast<std::uint32_t>(p);
     }
   }
   void invalidate(std::size_t i) { update(i, never); }
-  [[nodiscard]] CalendarEntry top() const { return heap_.empty() ? CalendarEntry{} : heap_[0]; }
+  [[nodiscard]] CalendarEntry top() const { return size() == 0 ? CalendarEntry{} : at(0); }
   CalendarEntry pop_next() {
     const CalendarEntry e = top();
     if (e.time != never) invalidate(e.particle);
     return e;
   }
-  [[nodiscard]] std::size_t size() const { return heap_.size(); }
-  [[nodiscard]] double time_of(std::size_t i) const { return heap_[position_[i]].time; }
+  [[nodiscard]] std::size_t size() const { return heap_.size() - pad; }
+  [[nodiscard]] double time_of(std::size_t i) const { return at(position_[i]).time; }
+  // The second and third entries (by time, rank): the next events if the top's moves later and nothing
+  // earlier comes in, for prefetching ahead. Both lie among the root's children and the children of the
+  // least of them, two cache lines that every sift passes through.
+  struct Following {
+    CalendarEntry second, third;
+  };
+  [[nodiscard]] Following following() const {
+    const auto n = static_cast<std::uint32_t>(size());
+    Following f;
+    if (n < 2) return f;
+    std::uint32_t b = 1;
+    for (std::uint32_t c = 2; c <= arity && c < n; ++c)
+      if (at(c) < at(b)) b = c;
+    f.second = at(b);
+    for (std::uint32_t c = 1; c <= arity && c < n; ++c)
+      if (c != b && at(c) < f.third) f.third = at(c);
+    for (std::uint32_t c = arity * b + 1; c <= arity * b + arity && c < n; ++c)
+      if (at(c) < f.third) f.third = at(c);
+    return f;
+  }
 
 private:
   static constexpr std::uint32_t arity = 4;
+  // Entry p lives at heap_[p + pad] in a line-aligned block: the children 4p + 1 .. 4p + 4 then fill one
+  // cache line exactly (unpadded they straddled two).
+  static constexpr std::size_t pad = arity - 1;
+  CalendarEntry& at(std::size_t p) { return heap_[p + pad]; }
+  [[nodiscard]] const CalendarEntry& at(std::size_t p) const { return heap_[p + pad]; }
   void place(std::uint32_t p, const CalendarEntry& e) {
-    heap_[p] = e;
+    at(p) = e;
     position_[e.particle] = p;
   }
   void sift_up(std::uint32_t p, const CalendarEntry e) {
     while (p > 0) {
       const std::uint32_t parent = (p - 1) / arity;
-      if (!(e < heap_[parent])) break;
-      place(p, heap_[parent]);
+      if (!(e < at(parent))) break;
+      place(p, at(parent));
       p = parent;
     }
     place(p, e);
   }
   void sift_down(std::uint32_t p, const CalendarEntry e) {
-    const auto n = static_cast<std::uint32_t>(heap_.size());
+    const auto n = static_cast<std::uint32_t>(size());
     for (;;) {
       const std::uint32_t first = arity * p + 1;
       if (first >= n) break;
       std::uint32_t best = first;
       const std::uint32_t last = first + arity < n ? first + arity : n;
       for (std::uint32_t c = first + 1; c < last; ++c)
-        if (heap_[c] < heap_[best]) best = c;
-      if (!(heap_[best] < e)) break;
-      place(p, heap_[best]);
+        if (at(c) < at(best)) best = c;
+      if (!(at(best) < e)) break;
+      place(p, at(best));
       p = best;
     }
     place(p, e);
   }
-  std::vector<CalendarEntry> heap_;
+  using Entries = std::vector<CalendarEntry, CacheAligned<CalendarEntry>>;
+  Entries heap_ = Entries(pad);
   std::vector<std::uint32_t> position_;
 };
 

@@ -317,6 +317,7 @@ void HardEngine<D>::exit_shell(std::uint32_t i) {
   const std::size_t room = cells.size() * lattice_.capacity();
   if (candidates_.size() < room) candidates_.resize(room);
   const std::size_t m = lattice_.gather(cells, candidates_.data());
+  for (std::size_t k = 0; k < m; ++k) __builtin_prefetch(&shells_[candidates_[k]]);
   std::size_t kept = 0;
   const Vec<D> ci = shells_[i].centre;
   for (std::size_t k = 0; k < m; ++k) {
@@ -366,19 +367,65 @@ void HardEngine<D>::predict(std::uint32_t i) {
   schedule(i);
 }
 
+// Prefetching. Beyond the caches an event is a chain of dependent misses (i's prediction, its partner,
+// both lists, the listed bodies, the heap path), each waiting for the one before. What can be named
+// early is asked for early, two events ahead: while an event runs, the particle of the event after next
+// (the calendar's third entry) has its own records asked for, and the next one (the second entry),
+// whose records came in meanwhile, the next level: its listed bodies, its partner's records, or for a
+// shell exit the rows it will edit. At a collision the partner's listed bodies follow once its row is
+// in. So the misses overlap instead of queueing. Hints only: nothing computed depends on them.
+template <int D>
+void HardEngine<D>::prefetch_own(std::uint32_t i) const {
+  __builtin_prefetch(&collision_[i]);
+  __builtin_prefetch(&crossing_[i]);
+  __builtin_prefetch(&body_[i]);
+  if (lists_) {
+    neighbours_.prefetch(i);
+    __builtin_prefetch(&shells_[i]);
+  }
+}
+
+template <int D>
+void HardEngine<D>::prefetch_listed_bodies(std::uint32_t i) const {
+  for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) __builtin_prefetch(&body_[*it]);
+}
+
+template <int D>
+void HardEngine<D>::prefetch_event(std::uint32_t i) const {
+  if (collision_[i].time <= crossing_[i].time) {
+    const std::uint32_t j = collision_[i].partner;
+    prefetch_own(j);
+    __builtin_prefetch(&mass_[j]);
+    __builtin_prefetch(&last_collision_[j]);
+    prefetch_listed_bodies(i);
+  } else {
+    for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) neighbours_.prefetch(*it);
+  }
+}
+
 template <int D>
 void HardEngine<D>::handle(std::uint32_t i) {
   if (collision_[i].time <= crossing_[i].time) {
     const std::uint32_t j = collision_[i].partner;
     if (count_[j] != collision_[i].partner_count) {
       ++counts_.stale;
+      if (lists_) prefetch_listed_bodies(i);
       predict(i);
       return;
     }
+    if (lists_) {
+      prefetch_own(j);
+      __builtin_prefetch(&mass_[j]);
+      __builtin_prefetch(&last_collision_[j]);
+      prefetch_listed_bodies(i);
+    }
     collide(i, j);
+    if (lists_) prefetch_listed_bodies(j);
     predict(i);
     predict(j);
   } else if (lists_) {
+    // The old neighbours' rows, which exit_shell edits first.
+    for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) neighbours_.prefetch(*it);
     exit_shell(i);
   } else {
     cross(i);
@@ -540,6 +587,11 @@ RunState HardEngine<D>::run(double t_end, std::uint64_t collision_target) {
       continue;
     }
     set_clock(top.time);
+    if (lists_) {
+      const HeapCalendar::Following next = calendar_.following();
+      prefetch_own(next.third.particle);
+      prefetch_event(next.second.particle);
+    }
     handle(top.particle);
     if (counts_.collisions >= next_reorder_) {
       reorder();

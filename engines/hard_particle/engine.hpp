@@ -142,6 +142,9 @@ private:
     return collision_[i].time != never && count_[collision_[i].partner] != collision_[i].partner_count;
   }
   void handle(std::uint32_t i);
+  void prefetch_own(std::uint32_t i) const;
+  void prefetch_listed_bodies(std::uint32_t i) const;
+  void prefetch_event(std::uint32_t i) const;
   void collide(std::uint32_t i, std::uint32_t j);
   void cross(std::uint32_t i);
   void shift_stencil();
@@ -177,8 +180,9 @@ private:
   std::vector<std::uint32_t> candidates_;
   std::vector<std::uint32_t> approaching_; // candidates that passed the screen of search_candidates
   // Shell centre and radius of each particle (list mode): a list rebuild reads both for ~40 candidates,
-  // and side by side they are one cache line, not two (the radius otherwise comes from Body).
-  struct Shell {
+  // and side by side they are one cache line, not two (the radius otherwise comes from Body); aligned
+  // to 32 bytes so that none straddles two lines.
+  struct alignas(32) Shell {
     Vec<D> centre;
     double radius;
   };

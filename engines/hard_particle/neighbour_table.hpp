@@ -2,7 +2,7 @@
 // NeighbourTable: the engine's symmetric neighbour lists in one flat array. Particle i owns the row
 // rows_[i * stride_ .. (i + 1) * stride_): its length first, then its members, so a list and its length
 // share a cache line or two (a std::vector per particle was a pointer chase and a heap block each).
-// Rows are fixed-width; a list that outgrows its row doubles the width of every row (rare: the width
+// Rows are fixed-width (16 indices, 64 bytes, or a multiple) and start on cache lines; a list that outgrows its row doubles the width of every row (rare: the width
 // settles at the densest neighbourhood's size). Member order is what push/remove make it, exactly as
 // with push_back / swap-with-back-and-pop on vectors.
 #include <algorithm>
@@ -10,6 +10,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <vector>
+
+#include "engines/hard_particle/cache_aligned.hpp"
 
 namespace bagnold::hard {
 
@@ -26,6 +28,8 @@ public:
   [[nodiscard]] const std::uint32_t* begin(std::uint32_t i) const { return data(i); }
   [[nodiscard]] const std::uint32_t* end(std::uint32_t i) const { return data(i) + size(i); }
   void clear(std::uint32_t i) { rows_[row(i)] = 0; }
+  // Asks for i's row (its first cache line) ahead of use.
+  void prefetch(std::uint32_t i) const { __builtin_prefetch(&rows_[row(i)]); }
   void push(std::uint32_t i, std::uint32_t j) {
     if (size(i) + 1 >= stride_) grow();
     std::uint32_t* r = &rows_[row(i)];
@@ -45,7 +49,7 @@ public:
   // Particle i becomes to[i] (a permutation; from is its inverse): rows move and members are renamed,
   // each row keeping its order.
   void renumber(const std::vector<std::uint32_t>& to, const std::vector<std::uint32_t>& from) {
-    std::vector<std::uint32_t> rows(rows_.size(), 0);
+    Rows rows(rows_.size(), 0);
     for (std::size_t k = 0; k < n_; ++k) {
       const std::uint32_t* r = &rows_[from[k] * stride_];
       std::uint32_t* out = &rows[k * stride_];
@@ -59,13 +63,14 @@ private:
   [[nodiscard]] std::size_t row(std::uint32_t i) const { return static_cast<std::size_t>(i) * stride_; }
   void grow() {
     const std::size_t wider = 2 * stride_;
-    std::vector<std::uint32_t> rows(n_ * wider, 0);
+    Rows rows(n_ * wider, 0);
     for (std::size_t i = 0; i < n_; ++i) std::copy_n(&rows_[i * stride_], rows_[i * stride_] + 1, &rows[i * wider]);
     rows_.swap(rows);
     stride_ = wider;
   }
+  using Rows = std::vector<std::uint32_t, CacheAligned<std::uint32_t>>;
   std::size_t n_ = 0, stride_ = 16;
-  std::vector<std::uint32_t> rows_;
+  Rows rows_;
 };
 
 } // namespace bagnold::hard
