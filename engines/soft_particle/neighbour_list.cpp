@@ -1,6 +1,7 @@
 #include "engines/soft_particle/neighbour_list.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "common/errors.hpp"
@@ -19,7 +20,22 @@ void NeighbourList<D>::build(Box<D>& box, std::vector<Vec<D>>& positions, std::v
   for (std::size_t i = 0; i < positions.size(); ++i) box.wrap(positions[i], velocities[i]);
   const double range = cutoff_ + skin_;
   CellGrid<D> grid(box, range);
-  grid.build(box, positions);
+  grid.build(box, positions); // for the stencils (they depend on the box's offset)
+  // The particles binned by cell, each cell's in increasing order.
+  const std::size_t n = positions.size();
+  const std::size_t cells = grid.cell_count();
+  cell_of_.resize(n);
+  cell_start_.assign(cells + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    cell_of_[i] = static_cast<std::uint32_t>(grid.cell_index(grid.cell_coordinates(positions[i])));
+    ++cell_start_[cell_of_[i] + 1];
+  }
+  for (std::size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_members_.resize(n);
+  {
+    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) cell_members_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+  }
   pairs_.clear();
   const double range2 = range * range;
   // Pairs well inside the box (|x_i - x_j| < 0.49 L in every direction) are their own minimum image:
@@ -27,7 +43,7 @@ void NeighbourList<D>::build(Box<D>& box, std::vector<Vec<D>>& positions, std::v
   // roundings; the list is the same, bit for bit.
   Vec<D> inside;
   for (int a = 0; a < D; ++a) inside[a] = 0.49 * box.length(a);
-  grid.for_each_pair([&](std::size_t i, std::size_t j) {
+  const auto consider = [&](std::size_t i, std::size_t j) {
     const double* xi = positions[i].data();
     const double* xj = positions[j].data();
     bool direct = true;
@@ -39,17 +55,47 @@ void NeighbourList<D>::build(Box<D>& box, std::vector<Vec<D>>& positions, std::v
     }
     if (direct) {
       if (r2 >= range2) return;
-      pairs_.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), 0, Vec<D>::Zero()});
+      pairs_.push_back(
+          NeighbourPair<D>::make(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), 0, Vec<D>::Zero()));
       return;
     }
     const auto sep = box.separation(positions[i], positions[j]);
     if (sep.r.squaredNorm() >= range2) return;
     // r = x_i - x_j - base_shift: the shift is what separation() subtracted beyond x_i - x_j.
     const Vec<D> base_shift = positions[i] - positions[j] - sep.r;
-    pairs_.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), sep.image_y, base_shift});
-  });
-  std::sort(pairs_.begin(), pairs_.end(),
-            [](const auto& a, const auto& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
+    pairs_.push_back(
+        NeighbourPair<D>::make(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), sep.image_y, base_shift));
+  };
+  // Particle by particle, in index order, each with the partners of larger index in the stencil of its
+  // cell (the pairs CellGrid::for_each_pair yields, each once): the rows come out in order of i and
+  // only each short row needs sorting by j. Sorting the whole list was a large part of a rebuild, and
+  // walking the particles in memory order reads their positions in order.
+  std::size_t stencil_cell = cells; // the cell stencil_ is for (none yet)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (cell_of_[i] != stencil_cell) {
+      stencil_cell = cell_of_[i];
+      std::array<int, D> c{};
+      std::size_t rest = stencil_cell;
+      for (int k = D - 1; k >= 0; --k) {
+        c[k] = static_cast<int>(rest % static_cast<std::size_t>(grid.cells_per_side()[k]));
+        rest /= static_cast<std::size_t>(grid.cells_per_side()[k]);
+      }
+      grid.stencil(c, stencil_);
+    }
+    const std::size_t row = pairs_.size();
+    for (std::size_t cell : stencil_)
+      for (std::uint32_t m = cell_start_[cell]; m < cell_start_[cell + 1]; ++m) {
+        const std::size_t j = cell_members_[m];
+        if (i < j) consider(i, j);
+      }
+    // Insertion sort: a row holds a few pairs (4 on average at nu = 0.55).
+    for (std::size_t a = row + 1; a < pairs_.size(); ++a) {
+      const NeighbourPair<D> moving = pairs_[a];
+      std::size_t b = a;
+      for (; b > row && pairs_[b - 1].j > moving.j; --b) pairs_[b] = pairs_[b - 1];
+      pairs_[b] = moving;
+    }
+  }
   displacement_.assign(positions.size(), Vec<D>::Zero());
   max_displacement2_ = 0.0;
   build_time_ = time;

@@ -23,12 +23,22 @@
 
 namespace bagnold::soft {
 
+// 32 bytes in 3D (the image in two bits beside j: 40 with an int of its own), the list being the
+// largest stream the force loop reads. Particle indices below 2^30.
 template <int D>
 struct NeighbourPair {
+  static constexpr std::uint32_t max_particles = 1u << 30;
   std::uint32_t i;
-  std::uint32_t j;
-  int image_y;       // which y-image of j the pair uses (-1, 0, +1)
-  Vec<D> base_shift; // x_j(image) - x_j at the build
+  std::uint32_t j : 30;
+  std::uint32_t image_code : 2; // image_y + 1
+  Vec<D> base_shift;            // x_j(image) - x_j at the build
+
+  static NeighbourPair make(std::uint32_t i, std::uint32_t j, int image_y, const Vec<D>& base_shift) {
+    return {i, j, static_cast<std::uint32_t>(image_y + 1), base_shift};
+  }
+  // Which y-image of j the pair uses (-1, 0, +1).
+  [[nodiscard]] int image_y() const { return static_cast<int>(image_code) - 1; }
+  void set_image_y(int image_y) { image_code = static_cast<std::uint32_t>(image_y + 1); }
 };
 
 template <int D>
@@ -41,12 +51,11 @@ public:
   // closer than cutoff + skin. `time` is the simulation time of the build.
   void build(Box<D>& box, std::vector<Vec<D>>& positions, std::vector<Vec<D>>& velocities, double time);
 
-  // Accumulates the peculiar displacement of each particle over a step.
-  void add_peculiar_displacement(std::size_t i, const Vec<D>& dx) {
-    displacement_[i] += dx;
-    const double d2 = displacement_[i].squaredNorm();
-    if (d2 > max_displacement2_) max_displacement2_ = d2;
-  }
+  // The peculiar displacement of each particle since the build and the largest squared one, which the
+  // engine's drift loop accumulates every step.
+  [[nodiscard]] Vec<D>* displacement_data() { return displacement_.data(); }
+  [[nodiscard]] double max_displacement2() const { return max_displacement2_; }
+  void set_max_displacement2(double d2) { max_displacement2_ = d2; }
   [[nodiscard]] bool needs_rebuild(double shear_rate, double time) const;
 
   [[nodiscard]] const std::vector<NeighbourPair<D>>& pairs() const { return pairs_; }
@@ -78,6 +87,9 @@ private:
   double max_displacement2_ = 0.0;
   double build_time_ = 0.0;
   std::size_t builds_ = 0;
+  // Scratch of build(), kept to avoid reallocating at every build.
+  std::vector<std::uint32_t> cell_of_, cell_start_, cell_members_;
+  std::vector<std::size_t> stencil_;
 };
 
 extern template class NeighbourList<2>;

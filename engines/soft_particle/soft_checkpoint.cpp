@@ -82,7 +82,7 @@ void SoftEngine<D>::save(CheckpointWriter& out) const {
     const auto& pair = list.pairs[k];
     pair_ids.push_back(pair.i);
     pair_ids.push_back(pair.j);
-    pair_ids.push_back(static_cast<std::uint64_t>(pair.image_y + 1));
+    pair_ids.push_back(static_cast<std::uint64_t>(pair.image_y() + 1));
     for (int c = 0; c < D; ++c) shifts.push_back(pair.base_shift[c]);
     for (int c = 0; c < D; ++c) springs.push_back(contacts[k].spring[c]);
     starts.push_back(contacts[k].start);
@@ -121,6 +121,7 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   if (dt != settings_.dt)
     in.fail(fmt::format("the checkpoint was written with time step {}, this run uses {}", dt, settings_.dt));
   const std::size_t n = particles.size();
+  if (n >= NeighbourPair<D>::max_particles) in.fail(fmt::format("{} particles, more than the engine takes", n));
 
   typename NeighbourList<D>::State list;
   const auto ids = in.get_u64s("soft.list.pairs");
@@ -136,8 +137,8 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   for (std::size_t k = 0; k < pairs; ++k) {
     if (ids[3 * k] >= n || ids[3 * k + 1] >= n || ids[3 * k + 2] > 2)
       in.fail(fmt::format("neighbour pair {} refers to particle {} of {}", k, std::max(ids[3 * k], ids[3 * k + 1]), n));
-    NeighbourPair<D> p{static_cast<std::uint32_t>(ids[3 * k]), static_cast<std::uint32_t>(ids[3 * k + 1]),
-                       static_cast<int>(ids[3 * k + 2]) - 1, Vec<D>::Zero()};
+    auto p = NeighbourPair<D>::make(static_cast<std::uint32_t>(ids[3 * k]), static_cast<std::uint32_t>(ids[3 * k + 1]),
+                                    static_cast<int>(ids[3 * k + 2]) - 1, Vec<D>::Zero());
     for (int c = 0; c < D; ++c) {
       p.base_shift[c] = shifts[D * k + c];
       contacts[k].spring[c] = springs[D * k + c];

@@ -47,6 +47,22 @@ const double* components(const Angular<D>& w) {
   else return w.data();
 }
 
+// A hint to fetch the cache line at p for reading or writing (no effect on results).
+inline void prefetch_read(const void* p) {
+#if defined(__GNUC__)
+  __builtin_prefetch(p, 0);
+#else
+  (void)p;
+#endif
+}
+inline void prefetch_write(const void* p) {
+#if defined(__GNUC__)
+  __builtin_prefetch(p, 1);
+#else
+  (void)p;
+#endif
+}
+
 // The contact law over a block of touching candidates in structure-of-arrays form.
 constexpr std::size_t lane_block = 64;
 template <int D>
@@ -205,6 +221,9 @@ SoftEngine<D>::SoftEngine(ParticleSet<D> particles, Box<D> box, const Material& 
   id_.resize(n);
   for (std::size_t i = 0; i < n; ++i) id_[i] = static_cast<std::uint32_t>(i);
   if (settings_.sort_every_builds == 0) throw std::invalid_argument("SoftSettings::sort_every_builds must be >= 1");
+  if (n >= NeighbourPair<D>::max_particles)
+    throw InputError(
+        fmt::format("the soft engine takes fewer than {} particles, not {}", NeighbourPair<D>::max_particles, n));
   monodisperse_ =
       n > 0 &&
       std::all_of(particles_.radius.begin(), particles_.radius.end(),
@@ -274,8 +293,10 @@ void SoftEngine<D>::sort_particles() {
     pair.j = position_of[pair.j];
     if (pair.i > pair.j) {
       // Seen from the other particle: r, the image and the relative tangential displacement flip.
-      std::swap(pair.i, pair.j);
-      pair.image_y = -pair.image_y;
+      const std::uint32_t i = pair.i;
+      pair.i = pair.j;
+      pair.j = i;
+      pair.set_image_y(-pair.image_y());
       pair.base_shift = -pair.base_shift;
       contact.spring = -contact.spring;
     }
@@ -348,11 +369,21 @@ void SoftEngine<D>::step(bool observe) {
   const double half = 0.5 * dt;
   const double shear_rate = box_.shear_rate();
   auto& p = particles_;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  // Local pointers and a local running maximum: with the members the compiler reloaded every array's
+  // address after each store (they might alias), and the maximum went through memory every particle.
+  const std::size_t n = p.size();
+  Vec<D>* position = p.position.data();
+  Vec<D>* velocity = p.velocity.data();
+  Angular<D>* spin = p.spin.data();
+  const Vec<D>* acceleration = acceleration_.data();
+  const Angular<D>* angular_acceleration = angular_acceleration_.data();
+  Vec<D>* displacement = list_.displacement_data();
+  double max_displacement2 = list_.max_displacement2();
+  for (std::size_t i = 0; i < n; ++i) {
     // Written in scalars: Eigen temporaries with one component changed stall store forwarding here.
-    double* v = p.velocity[i].data();
-    double* x = p.position[i].data();
-    const double* a = acceleration_[i].data();
+    double* v = velocity[i].data();
+    double* x = position[i].data();
+    const double* a = acceleration[i].data();
     double peculiar[D];
     for (int k = 0; k < D; ++k) {
       v[k] += half * a[k];
@@ -361,9 +392,12 @@ void SoftEngine<D>::step(bool observe) {
     peculiar[0] -= shear_rate * (x[1] + 0.5 * peculiar[1]) * dt;
     x[0] += dt * v[0];
     for (int k = 1; k < D; ++k) x[k] += peculiar[k];
-    list_.add_peculiar_displacement(i, Eigen::Map<const Vec<D>>(peculiar));
-    p.spin[i] += half * angular_acceleration_[i];
+    displacement[i] += Eigen::Map<const Vec<D>>(peculiar);
+    // The largest peculiar displacement since the build (for the rebuild rule), without a branch.
+    max_displacement2 = std::max(max_displacement2, displacement[i].squaredNorm());
+    spin[i] += half * angular_acceleration[i];
   }
+  list_.set_max_displacement2(max_displacement2);
   time_ += dt;
   ++steps_;
   box_.advance_offset(dt);
@@ -426,7 +460,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
       const double* xi = position[i].data();
       const double* xj = position[j].data();
       const double* shift = pair[k].base_shift.data();
-      double r0 = xi[0] - xj[0] - shift[0] - pair[k].image_y * growth;
+      double r0 = xi[0] - xj[0] - shift[0] - pair[k].image_y() * growth;
       double dist2 = r0 * r0;
       for (int a = 1; a < D; ++a) {
         const double ra = xi[a] - xj[a] - shift[a];
@@ -479,16 +513,56 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   const double enduring_time = settings_.enduring_contact_time;
   double* virial = contact_virial_.data();
   double* enduring_virial = enduring_virial_.data();
+  // Closing a particle: its force becomes its acceleration, written over the previous one (no longer
+  // needed), the force arrays are cleared and (in a step) the half kick follows. A particle is closed
+  // as soon as the loop has passed its last pair: pairs (i, j) have i < j and come sorted by i, so once
+  // every pair before the first one of particle f is done, so are all the pairs of the particles below
+  // f. Their data are then still in cache, and no pass of its own over every particle is needed.
+  std::size_t closed = 0;
+  const auto close = [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      previous_acceleration_[i] = force[i] / p.mass[i];
+      previous_angular_acceleration_[i] = torque[i] / p.inertia[i];
+      force[i] = Vec<D>::Zero();
+      torque[i] = angular_zero<D>();
+      if (kick) {
+        p.velocity[i] += half * previous_acceleration_[i];
+        p.spin[i] += half * previous_angular_acceleration_[i];
+      }
+    }
+  };
   for (std::size_t k0 = 0; k0 < listed; k0 += chunk) {
     const std::size_t k1 = std::min(listed, k0 + chunk);
+    if (k0 > 0) {
+      const std::size_t first = pairs[k0].i; // every pair before k0 is done
+      close(closed, first);
+      closed = first;
+    }
     candidates = 0;
     if (monodisperse_) screen(std::true_type{}, k0, k1);
     else screen(std::false_type{}, k0, k1);
+    // The partner j of a candidate lies up to a cell plane (a cell row in 2D) beyond i in memory (the
+    // particles are in row-by-row cell order), and at large N the gather waited on its data: asked for
+    // 16 candidates ahead, it is there in time.
+    const auto prefetch = [&](std::size_t q) {
+      const std::size_t j = pairs[candidate[q]].j;
+      prefetch_read(p.velocity[j].data());
+      prefetch_read(acceleration_[j].data());
+      prefetch_read(previous_acceleration_[j].data());
+      prefetch_read(components<D>(p.spin[j]));
+      prefetch_read(components<D>(angular_acceleration_[j]));
+      prefetch_read(components<D>(previous_angular_acceleration_[j]));
+      prefetch_write(force[j].data());
+      prefetch_write(components<D>(torque[j]));
+    };
+    constexpr std::size_t ahead = 16;
+    for (std::size_t q = 0; q < std::min(candidates, ahead); ++q) prefetch(q);
     for (std::size_t q0 = 0; q0 < candidates; q0 += block) {
       const std::size_t count = std::min(block, candidates - q0);
       const std::uint32_t* ks_of = candidate + q0;
       std::size_t lane = 0;
       for (std::size_t q = 0; q < count; ++q) {
+        if (q0 + q + ahead < candidates) prefetch(q0 + q + ahead);
         const std::size_t k = ks_of[q];
         const auto& pair = pairs[k];
         const std::size_t i = pair.i, j = pair.j;
@@ -497,7 +571,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         const double* shift = pair.base_shift.data();
         Geometry& geo = geometry[q];
         double* r_c = geo.r.data();
-        r_c[0] = xi[0] - xj[0] - shift[0] - pair.image_y * growth;
+        r_c[0] = xi[0] - xj[0] - shift[0] - pair.image_y() * growth;
         double dist2 = r_c[0] * r_c[0];
         for (int a = 1; a < D; ++a) {
           r_c[a] = xi[a] - xj[a] - shift[a];
@@ -515,14 +589,14 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         // from the last two steps (see the header).
         const Vec<D> vi = p.velocity[i] + half * (2.0 * acceleration_[i] - previous_acceleration_[i]);
         Vec<D> vj = p.velocity[j] + half * (2.0 * acceleration_[j] - previous_acceleration_[j]);
-        vj.x() += pair.image_y * image_velocity;
+        vj.x() += pair.image_y() * image_velocity;
         const Angular<D> wi = p.spin[i] + half * (2.0 * angular_acceleration_[i] - previous_angular_acceleration_[i]);
         const Angular<D> wj = p.spin[j] + half * (2.0 * angular_acceleration_[j] - previous_angular_acceleration_[j]);
         const Vec<D> g = vi - vj;
         // The spring stretches by the contact point's actual displacement over the step, which the
         // half-step velocities made (second order); the dashpots use the predicted velocities.
         Vec<D> g_half = p.velocity[i] - p.velocity[j];
-        g_half.x() -= pair.image_y * image_velocity;
+        g_half.x() -= pair.image_y() * image_velocity;
         for (int a = 0; a < D; ++a) {
           lanes.r[a][lane] = r_c[a];
           lanes.g[a][lane] = g[a];
@@ -563,7 +637,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
           const double reach = monodisperse_ ? pair_reach_ : p.radius[i] + p.radius[j];
           const double dist = std::sqrt(geo.dist2);
           Vec<D> g = p.velocity[i] - p.velocity[j];
-          g.x() -= pair.image_y * box_.image_velocity();
+          g.x() -= pair.image_y() * box_.image_velocity();
           const double separating = g.dot(geo.r) / dist;
           const double end = time_ - (separating > 0.0 ? std::min(dt, (dist - reach) / separating) : half);
           const double duration = end - c.start;
@@ -629,20 +703,11 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
     }
   }
   std::swap(contacts_, next_contacts_);
-  // The accelerations become the previous ones (a swap, no copy), the new ones are written over the
-  // old previous ones, and (in a step) the closing half kick follows in the same pass.
+  close(closed, n);
+  // The new accelerations were written over the previous ones, which become the current ones (a swap,
+  // no copy).
   std::swap(previous_acceleration_, acceleration_);
   std::swap(previous_angular_acceleration_, angular_acceleration_);
-  for (std::size_t i = 0; i < n; ++i) {
-    acceleration_[i] = force[i] / p.mass[i];
-    angular_acceleration_[i] = torque[i] / p.inertia[i];
-    force[i] = Vec<D>::Zero();
-    torque[i] = angular_zero<D>();
-    if (kick) {
-      p.velocity[i] += half * acceleration_[i];
-      p.spin[i] += half * angular_acceleration_[i];
-    }
-  }
 }
 
 template <int D>
