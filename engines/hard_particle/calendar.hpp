@@ -145,6 +145,12 @@ private:
     for (;;) {
       const std::uint32_t first = arity * p + 1;
       if (first >= n) break;
+      // The grandchildren, four adjacent lines, are asked for before the children are compared: the
+      // next level's line is then on its way while this level decides (beyond the caches each level
+      // was a miss waiting for the one before).
+      const std::size_t grand = static_cast<std::size_t>(arity) * first + 1;
+      if (grand < n)
+        for (std::size_t g = 0; g < arity; ++g) __builtin_prefetch(&at(grand + arity * g));
       std::uint32_t best = first;
       const std::uint32_t last = first + arity < n ? first + arity : n;
       for (std::uint32_t c = first + 1; c < last; ++c)
