@@ -148,8 +148,10 @@ private:
       // The grandchildren, four adjacent lines, are asked for before the children are compared: the
       // next level's line is then on its way while this level decides (beyond the caches each level
       // was a miss waiting for the one before).
+      // Only below the levels that stay cached (the first 4096 entries, 64 kB), where it costs more than
+      // it saves.
       const std::size_t grand = static_cast<std::size_t>(arity) * first + 1;
-      if (grand < n)
+      if (grand < n && grand >= 4096)
         for (std::size_t g = 0; g < arity; ++g) __builtin_prefetch(&at(grand + arity * g));
       std::uint32_t best = first;
       const std::uint32_t last = first + arity < n ? first + arity : n;

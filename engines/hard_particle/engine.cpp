@@ -25,6 +25,8 @@ double enskog_collision_rate(double n, double d, double nu, double T) {
 }
 
 namespace {
+constexpr std::size_t prefetch_from = 16384;
+
 template <int D>
 double largest_radius(const ParticleSet<D>& p) {
   double a = 0.0;
@@ -48,8 +50,8 @@ double cell_reach(const ParticleSet<D>& p, const Box<D>& box, const HardEngineCo
 template <int D>
 HardEngine<D>::HardEngine(const ParticleSet<D>& particles, const Box<D>& box, const HardEngineConfig& config)
     : box_(box), image_(box), config_(config), smooth_(config.law.mu == 0.0 || config.law.beta0 == -1.0),
-      lists_(use_lists(box, config)), lattice_(box, cell_reach(particles, box, config), particles.size()),
-      particles_(particles) {
+      lists_(use_lists(box, config)), prefetch_(lists_ && particles.size() >= prefetch_from),
+      lattice_(box, cell_reach(particles, box, config), particles.size()), particles_(particles) {
   const std::size_t n = particles.size();
   if (n < 2) throw InputError("the hard-particle engine needs at least two particles");
   if (config_.uses_tc_model()) tc_ = *config_.tc_duration;
@@ -317,7 +319,8 @@ void HardEngine<D>::exit_shell(std::uint32_t i) {
   const std::size_t room = cells.size() * lattice_.capacity();
   if (candidates_.size() < room) candidates_.resize(room);
   const std::size_t m = lattice_.gather(cells, candidates_.data());
-  for (std::size_t k = 0; k < m; ++k) __builtin_prefetch(&shells_[candidates_[k]]);
+  if (prefetch_)
+    for (std::size_t k = 0; k < m; ++k) __builtin_prefetch(&shells_[candidates_[k]]);
   std::size_t kept = 0;
   const Vec<D> ci = shells_[i].centre;
   for (std::size_t k = 0; k < m; ++k) {
@@ -373,7 +376,9 @@ void HardEngine<D>::predict(std::uint32_t i) {
 // (the calendar's third entry) has its own records asked for, and the next one (the second entry),
 // whose records came in meanwhile, the next level: its listed bodies, its partner's records, or for a
 // shell exit the rows it will edit. At a collision the partner's listed bodies follow once its row is
-// in. So the misses overlap instead of queueing. Hints only: nothing computed depends on them.
+// in. So the misses overlap instead of queueing. Hints only: nothing computed depends on them. Only from
+// prefetch_from particles on (state of several MB, beyond the 1 MB L2): below, the data is cached and
+// the extra instructions cost (N = 4000: -12 %).
 template <int D>
 void HardEngine<D>::prefetch_own(std::uint32_t i) const {
   __builtin_prefetch(&collision_[i]);
@@ -409,23 +414,24 @@ void HardEngine<D>::handle(std::uint32_t i) {
     const std::uint32_t j = collision_[i].partner;
     if (count_[j] != collision_[i].partner_count) {
       ++counts_.stale;
-      if (lists_) prefetch_listed_bodies(i);
+      if (prefetch_) prefetch_listed_bodies(i);
       predict(i);
       return;
     }
-    if (lists_) {
+    if (prefetch_) {
       prefetch_own(j);
       __builtin_prefetch(&mass_[j]);
       __builtin_prefetch(&last_collision_[j]);
       prefetch_listed_bodies(i);
     }
     collide(i, j);
-    if (lists_) prefetch_listed_bodies(j);
+    if (prefetch_) prefetch_listed_bodies(j);
     predict(i);
     predict(j);
   } else if (lists_) {
     // The old neighbours' rows, which exit_shell edits first.
-    for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) neighbours_.prefetch(*it);
+    if (prefetch_)
+      for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) neighbours_.prefetch(*it);
     exit_shell(i);
   } else {
     cross(i);
@@ -587,7 +593,7 @@ RunState HardEngine<D>::run(double t_end, std::uint64_t collision_target) {
       continue;
     }
     set_clock(top.time);
-    if (lists_) {
+    if (prefetch_) {
       const HeapCalendar::Following next = calendar_.following();
       prefetch_own(next.third.particle);
       prefetch_event(next.second.particle);

@@ -161,6 +161,7 @@ private:
   HardEngineConfig config_;
   bool smooth_;
   bool lists_;         // neighbour-list mode
+  bool prefetch_;      // list mode beyond the caches: prefetch two events ahead
   double shell_ = 0.0; // shell radius s
   double tc_ = 0.0;
   std::vector<Body> body_;
