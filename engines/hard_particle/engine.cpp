@@ -25,7 +25,7 @@ double enskog_collision_rate(double n, double d, double nu, double T) {
 }
 
 namespace {
-constexpr std::size_t prefetch_from = 16384;
+constexpr std::size_t prefetch_from = 8192;
 
 template <int D>
 double largest_radius(const ParticleSet<D>& p) {
@@ -378,7 +378,7 @@ void HardEngine<D>::predict(std::uint32_t i) {
 // shell exit the rows it will edit. At a collision the partner's listed bodies follow once its row is
 // in. So the misses overlap instead of queueing. Hints only: nothing computed depends on them. Only from
 // prefetch_from particles on (state of several MB, beyond the 1 MB L2): below, the data is cached and
-// the extra instructions cost (N = 4000: -12 %).
+// the extra instructions cost (N = 4000: -12 %; N = 1e4: +7-12 %).
 template <int D>
 void HardEngine<D>::prefetch_own(std::uint32_t i) const {
   __builtin_prefetch(&collision_[i]);
