@@ -59,3 +59,8 @@ add_test(NAME "install: a consumer project finds the installed bagnold and runs 
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 set_tests_properties("install: a consumer project finds the installed bagnold and runs a collision"
                      PROPERTIES LABELS install TIMEOUT 600)
+
+# The calendar benchmark on a short stream: it runs, and the two calendars pop the same sequence.
+add_test(NAME "calendar bench: HeapCalendar and BoostHeapCalendar pop the same sequence"
+         COMMAND bagnold_calendar_bench 1000 20000)
+set_tests_properties("calendar bench: HeapCalendar and BoostHeapCalendar pop the same sequence" PROPERTIES LABELS unit)

@@ -14,3 +14,7 @@ target_link_libraries(bagnold_hard PUBLIC bagnold::common PRIVATE bagnold_warnin
 # Stand-alone throughput driver (bench.hpp): bagnold_hard_bench [N] [nu] [e] [shear] [coll/particle] [D].
 add_executable(bagnold_hard_bench bench_main.cpp)
 target_link_libraries(bagnold_hard_bench PRIVATE bagnold::hard bagnold_warnings)
+
+# The calendar alone, HeapCalendar against the boost::heap calendar: bagnold_calendar_bench [N] [events].
+add_executable(bagnold_calendar_bench calendar_bench.cpp)
+target_link_libraries(bagnold_calendar_bench PRIVATE bagnold::hard bagnold_warnings)

@@ -1,5 +1,6 @@
-// Every calendar against the brute-force reference calendar on the same random event streams
-// (the DynamO habit, STYLE.md): identical pop order, including ties and invalidated particles.
+// Every calendar (HeapCalendar, the engine's; BoostHeapCalendar, on boost::heap) against the brute-force
+// reference calendar on the same random event streams (the DynamO habit, STYLE.md): identical pop order,
+// including ties and invalidated particles.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -8,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "engines/hard_particle/boost_calendar.hpp"
 #include "engines/hard_particle/calendar.hpp"
 #include "tests/support/test_random.hpp"
 
@@ -108,7 +110,8 @@ std::vector<CalendarEntry> replay(const std::vector<Step>& stream, const std::ve
 
 } // namespace
 
-TEMPLATE_TEST_CASE("calendar pops the same order as the reference calendar", "[hard][calendar]", HeapCalendar) {
+TEMPLATE_TEST_CASE("calendar pops the same order as the reference calendar", "[hard][calendar]", HeapCalendar,
+                   BoostHeapCalendar) {
   static_assert(EventCalendar<TestType>);
   const bool coarse = GENERATE(false, true);
   const std::size_t n = GENERATE(1, 2, 7, 100, 1000);
@@ -126,7 +129,7 @@ TEMPLATE_TEST_CASE("calendar pops the same order as the reference calendar", "[h
 }
 
 TEMPLATE_TEST_CASE("calendar basics: empty, ties by particle index, earlier and later updates", "[hard][calendar]",
-                   HeapCalendar, ReferenceCalendar) {
+                   HeapCalendar, BoostHeapCalendar, ReferenceCalendar) {
   TestType c;
   c.reset(5);
   REQUIRE(c.size() == 5);
@@ -146,7 +149,7 @@ TEMPLATE_TEST_CASE("calendar basics: empty, ties by particle index, earlier and 
 }
 
 TEMPLATE_TEST_CASE("calendar ties by rank and keeps events and ranks through a renumbering", "[hard][calendar]",
-                   HeapCalendar, ReferenceCalendar) {
+                   HeapCalendar, BoostHeapCalendar, ReferenceCalendar) {
   TestType c;
   c.reset(std::vector<std::uint32_t>{4, 2, 0, 3, 1}); // particle 2 ranks first, then 4, 1, 3, 0
   c.push(0, 2.0);
