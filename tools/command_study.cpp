@@ -160,13 +160,16 @@ int bench_hard(const po::variables_map& vm) {
   spec.e = vm["e"].defaulted() ? 1.0 : require_in_range("--e", vm["e"].as<double>(), Range::open_closed(0.0, 1.0));
   spec.shear_rate = vm.count("shear") ? 1.0 : 0.0;
   spec.collisions_per_particle = vm["collisions"].as<double>();
+  const auto calendar = vm["calendar"].as<std::string>();
+  if (calendar != "heap" && calendar != "boost") fail_input("--calendar", calendar, "heap or boost");
+  spec.boost_calendar = calendar == "boost";
   spec.seed = vm["seed"].as<std::uint64_t>();
   const auto r = hard::bench_hard(spec);
-  CsvTable table({"engine", "dimension", "n", "nu", "e", "shear", "collisions", "seconds", "collisions_per_second",
-                  "events_per_second", "cpu_seconds", "cpu_collisions_per_second", "cpu_events_per_second",
-                  "bytes_per_particle", "state"});
+  CsvTable table({"engine", "dimension", "n", "nu", "e", "shear", "calendar", "collisions", "seconds",
+                  "collisions_per_second", "events_per_second", "cpu_seconds", "cpu_collisions_per_second",
+                  "cpu_events_per_second", "bytes_per_particle", "state"});
   table.add_row({"hard", static_cast<long long>(spec.dimension), static_cast<unsigned long long>(spec.N), spec.nu,
-                 spec.e, spec.shear_rate, static_cast<unsigned long long>(r.collisions), r.seconds,
+                 spec.e, spec.shear_rate, calendar, static_cast<unsigned long long>(r.collisions), r.seconds,
                  r.collisions_per_second, r.events_per_second, r.cpu_seconds, r.cpu_collisions_per_second,
                  r.cpu_events_per_second, r.bytes_per_particle, r.collapsed ? "collapsed" : "ok"});
   std::fputs(table.str().c_str(), stdout);
@@ -191,7 +194,9 @@ int bench(const Arguments& args) {
       "dimension", po::value<int>()->default_value(3), "2 or 3")("seed", po::value<std::uint64_t>()->default_value(1),
                                                                  "seed of the packing")(
       "collisions", po::value<double>()->default_value(250.0),
-      "hard: timed collisions per particle")("shear", "hard: impose Lees-Edwards shear (e < 1 then uses the TC model)");
+      "hard: timed collisions per particle")("shear", "hard: impose Lees-Edwards shear (e < 1 then uses the TC model)")(
+      "calendar", po::value<std::string>()->default_value("heap"),
+      "hard: heap (the engine's indexed heap) | boost (boost::heap; the same events)");
   po::positional_options_description positional;
   positional.add("engine", 1);
   const auto vm = parse_options(args, options, positional);

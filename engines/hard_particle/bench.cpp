@@ -17,7 +17,7 @@ double thread_cpu_seconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-template <int D>
+template <int D, class Calendar>
 HardBenchResult run_bench(const HardBenchSpec& spec) {
   Random rng(spec.seed);
   InitialState<D> s = make_packing<D>({spec.N, spec.nu}, rng, spec.shear_rate);
@@ -29,7 +29,7 @@ HardBenchResult run_bench(const HardBenchSpec& spec) {
   config.shell = spec.shell;
   config.reorder_interval = spec.reorder_interval;
   config.sample_interval = 1e3; // sampling is O(N): keep it out of the measurement
-  HardEngine<D> engine(s.particles, s.box, config);
+  HardEngine<D, Calendar> engine(s.particles, s.box, config);
   const auto N = static_cast<double>(spec.N);
   engine.advance_collisions(static_cast<std::uint64_t>(10 * N));
 
@@ -59,7 +59,9 @@ HardBenchResult run_bench(const HardBenchSpec& spec) {
 } // namespace
 
 HardBenchResult bench_hard(const HardBenchSpec& spec) {
-  return spec.dimension == 2 ? run_bench<2>(spec) : run_bench<3>(spec);
+  if (spec.boost_calendar)
+    return spec.dimension == 2 ? run_bench<2, BoostHeapCalendar>(spec) : run_bench<3, BoostHeapCalendar>(spec);
+  return spec.dimension == 2 ? run_bench<2, HeapCalendar>(spec) : run_bench<3, HeapCalendar>(spec);
 }
 
 } // namespace bagnold::hard

@@ -21,6 +21,7 @@ struct HardBenchSpec {
   double collisions_per_particle = 250.0;
   double shell = HardEngineConfig{}.shell;                       // neighbour-list shell (no shear)
   double reorder_interval = HardEngineConfig{}.reorder_interval; // collisions per particle between re-sorts
+  bool boost_calendar = false; // the engine on BoostHeapCalendar instead of HeapCalendar (same events)
   std::uint64_t seed = 1;
 };
 

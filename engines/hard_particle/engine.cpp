@@ -47,8 +47,8 @@ double cell_reach(const ParticleSet<D>& p, const Box<D>& box, const HardEngineCo
 }
 } // namespace
 
-template <int D>
-HardEngine<D>::HardEngine(const ParticleSet<D>& particles, const Box<D>& box, const HardEngineConfig& config)
+template <int D, class Calendar>
+HardEngine<D, Calendar>::HardEngine(const ParticleSet<D>& particles, const Box<D>& box, const HardEngineConfig& config)
     : box_(box), image_(box), config_(config), smooth_(config.law.mu == 0.0 || config.law.beta0 == -1.0),
       lists_(use_lists(box, config)), prefetch_(lists_ && particles.size() >= prefetch_from),
       lattice_(box, cell_reach(particles, box, config), particles.size()), particles_(particles) {
@@ -124,14 +124,14 @@ HardEngine<D>::HardEngine(const ParticleSet<D>& particles, const Box<D>& box, co
   solid_fraction_ = particles.solid_volume() / box_.volume();
 }
 
-template <int D>
-void HardEngine<D>::invert_order() {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::invert_order() {
   index_of_.resize(order_.size());
   for (std::uint32_t k = 0; k < order_.size(); ++k) index_of_[order_[k]] = k;
 }
 
-template <int D>
-std::uint64_t HardEngine<D>::first_reorder_after(std::uint64_t collisions) const {
+template <int D, class Calendar>
+std::uint64_t HardEngine<D, Calendar>::first_reorder_after(std::uint64_t collisions) const {
   // Re-sorts fall on whole multiples of reorder_every_ collisions: a function of the collision count
   // alone, so a restored run re-sorts where the continuous one does.
   return reorder_every_ == 0 ? ~std::uint64_t{0} : (collisions / reorder_every_ + 1) * reorder_every_;
@@ -148,8 +148,8 @@ void permute(std::vector<T>& v, const std::vector<std::uint32_t>& from) {
 }
 } // namespace
 
-template <int D>
-void HardEngine<D>::reorder() {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::reorder() {
   // New internal index: the particles cell by cell along the Morton curve, each cell's in slot order
   // (so slots, neighbour rows and candidate orders keep their order under the new names). Everything
   // indexed by particle moves; everything holding a particle index is renamed; no value changes.
@@ -181,13 +181,13 @@ void HardEngine<D>::reorder() {
   calendar_.renumber(to);
 }
 
-template <int D>
-std::uint32_t HardEngine<D>::cell_of(const Vec<D>& x) const {
+template <int D, class Calendar>
+std::uint32_t HardEngine<D, Calendar>::cell_of(const Vec<D>& x) const {
   return lattice_.index(lattice_.grid().cell_coordinates(x));
 }
 
-template <int D>
-double HardEngine<D>::next_shift_time() const {
+template <int D, class Calendar>
+double HardEngine<D, Calendar>::next_shift_time() const {
   // The unwrapped offset crosses (shift_count_ + 1) w going up, shift_count_ w going down.
   const double u = box_.image_velocity();
   const double w = lattice_.width(0);
@@ -195,8 +195,8 @@ double HardEngine<D>::next_shift_time() const {
   return std::max(now_, t_ref_ + (target - offset_ref_) / u);
 }
 
-template <int D>
-void HardEngine<D>::set_clock(double t) {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::set_clock(double t) {
   now_ = t;
   if (box_.shear_rate() != 0.0) {
     box_.set_offset(offset_ref_ + box_.image_velocity() * (t - t_ref_));
@@ -204,8 +204,8 @@ void HardEngine<D>::set_clock(double t) {
   }
 }
 
-template <int D>
-void HardEngine<D>::advance(std::uint32_t i) {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::advance(std::uint32_t i) {
   Body& b = body_[i];
   const double dt = now_ - b.t;
   if (dt == 0.0) return;
@@ -216,15 +216,15 @@ void HardEngine<D>::advance(std::uint32_t i) {
   b.t = now_;
 }
 
-template <int D>
-void HardEngine<D>::search_cells(std::uint32_t i, const std::vector<std::uint32_t>& cells) {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::search_cells(std::uint32_t i, const std::vector<std::uint32_t>& cells) {
   const std::size_t room = cells.size() * lattice_.capacity();
   if (candidates_.size() < room) candidates_.resize(room);
   search_candidates(i, candidates_.data(), lattice_.gather(cells, candidates_.data()));
 }
 
-template <int D>
-void HardEngine<D>::search_candidates(std::uint32_t i, const std::uint32_t* candidates, std::size_t m) {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::search_candidates(std::uint32_t i, const std::uint32_t* candidates, std::size_t m) {
   const Vec<D> xi = position_now(i);
   const Vec<D> vi = body_[i].v;
   const double ai = body_[i].radius;
@@ -266,8 +266,8 @@ void HardEngine<D>::search_candidates(std::uint32_t i, const std::uint32_t* cand
   if (best_partner != none_) collision_[i] = {best_time, best_partner, count_[best_partner]};
 }
 
-template <int D>
-void HardEngine<D>::build_lists() {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::build_lists() {
   const std::size_t n = body_.size();
   shells_.resize(n);
   neighbours_.reset(n);
@@ -287,14 +287,14 @@ void HardEngine<D>::build_lists() {
       });
 }
 
-template <int D>
-void HardEngine<D>::predict_shell_exit(std::uint32_t i) {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::predict_shell_exit(std::uint32_t i) {
   const double tau = sphere_exit_time(Vec<D>(position_now(i) - shells_[i].centre), body_[i].v, shell_);
   crossing_[i] = {tau == never ? never : now_ + tau, 0, 0};
 }
 
-template <int D>
-void HardEngine<D>::exit_shell(std::uint32_t i) {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::exit_shell(std::uint32_t i) {
   // i leaves its shell: new centre at its position (wrapped into the box), new list. Velocities do not
   // change, so i's collision prediction stays valid; only the new list members are searched.
   advance(i);
@@ -350,15 +350,15 @@ void HardEngine<D>::exit_shell(std::uint32_t i) {
   schedule(i);
 }
 
-template <int D>
-void HardEngine<D>::predict_crossing(std::uint32_t i) {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::predict_crossing(std::uint32_t i) {
   const CellExit e = cell_exit<D>(position_now(i), body_[i].v, lattice_.lower_corner(lattice_.coordinates(cell_[i])),
                                   lattice_.grid().cell_size());
   crossing_[i] = {e.time == never ? never : now_ + e.time, e.axis, e.direction};
 }
 
-template <int D>
-void HardEngine<D>::predict(std::uint32_t i) {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::predict(std::uint32_t i) {
   collision_[i] = {};
   if (lists_) {
     search_candidates(i, neighbours_.data(i), neighbours_.size(i));
@@ -379,8 +379,8 @@ void HardEngine<D>::predict(std::uint32_t i) {
 // in. So the misses overlap instead of queueing. Hints only: nothing computed depends on them. Only from
 // prefetch_from particles on (state of several MB, beyond the 1 MB L2): below, the data is cached and
 // the extra instructions cost (N = 4000: -12 %; N = 1e4: +7-12 %).
-template <int D>
-void HardEngine<D>::prefetch_own(std::uint32_t i) const {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::prefetch_own(std::uint32_t i) const {
   __builtin_prefetch(&collision_[i]);
   __builtin_prefetch(&crossing_[i]);
   __builtin_prefetch(&body_[i]);
@@ -390,13 +390,13 @@ void HardEngine<D>::prefetch_own(std::uint32_t i) const {
   }
 }
 
-template <int D>
-void HardEngine<D>::prefetch_listed_bodies(std::uint32_t i) const {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::prefetch_listed_bodies(std::uint32_t i) const {
   for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) __builtin_prefetch(&body_[*it]);
 }
 
-template <int D>
-void HardEngine<D>::prefetch_event(std::uint32_t i) const {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::prefetch_event(std::uint32_t i) const {
   if (collision_[i].time <= crossing_[i].time) {
     const std::uint32_t j = collision_[i].partner;
     prefetch_own(j);
@@ -408,8 +408,8 @@ void HardEngine<D>::prefetch_event(std::uint32_t i) const {
   }
 }
 
-template <int D>
-void HardEngine<D>::handle(std::uint32_t i) {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::handle(std::uint32_t i) {
   if (collision_[i].time <= crossing_[i].time) {
     const std::uint32_t j = collision_[i].partner;
     if (count_[j] != collision_[i].partner_count) {
@@ -438,8 +438,8 @@ void HardEngine<D>::handle(std::uint32_t i) {
   }
 }
 
-template <int D>
-void HardEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::collide(std::uint32_t i, std::uint32_t j) {
   advance(i);
   advance(j);
   Body& bi = body_[i];
@@ -475,8 +475,8 @@ void HardEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
   ++window_collisions_;
 }
 
-template <int D>
-void HardEngine<D>::cross(std::uint32_t i) {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::cross(std::uint32_t i) {
   advance(i);
   Body& b = body_[i];
   const int axis = crossing_[i].axis, dir = crossing_[i].direction;
@@ -514,8 +514,8 @@ void HardEngine<D>::cross(std::uint32_t i) {
   schedule(i);
 }
 
-template <int D>
-void HardEngine<D>::shift_stencil() {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::shift_stencil() {
   const auto& boundary = lattice_.boundary_cells();
   std::vector<std::vector<std::uint32_t>> before;
   before.reserve(boundary.size());
@@ -541,8 +541,8 @@ void HardEngine<D>::shift_stencil() {
   next_shift_ = next_shift_time();
 }
 
-template <int D>
-void HardEngine<D>::sample() {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::sample() {
   const ParticleSet<D>& p = particles();
   HardSample<D> s;
   s.time = now_;
@@ -558,8 +558,8 @@ void HardEngine<D>::sample() {
   next_sample_ += config_.sample_interval;
 }
 
-template <int D>
-void HardEngine<D>::watchdog() {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::watchdog() {
   // Collision rate per particle over the span since the last check against watchdog_factor times the
   // Enskog rate at the present temperature: a cooling gas slows down with its temperature, a collapsing
   // cluster (McNamara & Young) runs away from it, and a run whose time stands still is collapsed.
@@ -580,8 +580,8 @@ void HardEngine<D>::watchdog() {
   collisions_at_check_ = counts_.collisions;
 }
 
-template <int D>
-RunState HardEngine<D>::run(double t_end, std::uint64_t collision_target) {
+template <int D, class Calendar>
+RunState HardEngine<D, Calendar>::run(double t_end, std::uint64_t collision_target) {
   while (state_ == RunState::running && counts_.collisions < collision_target) {
     const CalendarEntry top = calendar_.top();
     const double t_global = std::min({next_shift_, next_sample_, t_end});
@@ -593,10 +593,13 @@ RunState HardEngine<D>::run(double t_end, std::uint64_t collision_target) {
       continue;
     }
     set_clock(top.time);
-    if (prefetch_) {
-      const HeapCalendar::Following next = calendar_.following();
-      prefetch_own(next.third.particle);
-      prefetch_event(next.second.particle);
+    // The next events are known only to a calendar that can say them cheaply (HeapCalendar).
+    if constexpr (requires(const Calendar& c) { c.following(); }) {
+      if (prefetch_) {
+        const auto next = calendar_.following();
+        prefetch_own(next.third.particle);
+        prefetch_event(next.second.particle);
+      }
     }
     handle(top.particle);
     if (counts_.collisions >= next_reorder_) {
@@ -608,19 +611,19 @@ RunState HardEngine<D>::run(double t_end, std::uint64_t collision_target) {
   return state_;
 }
 
-template <int D>
-RunState HardEngine<D>::advance_to(double t) {
+template <int D, class Calendar>
+RunState HardEngine<D, Calendar>::advance_to(double t) {
   require_in_range("advance_to.t", t, Range{now_, INFINITY, false, true});
   return run(t, ~std::uint64_t{0});
 }
 
-template <int D>
-RunState HardEngine<D>::advance_collisions(std::uint64_t n) {
+template <int D, class Calendar>
+RunState HardEngine<D, Calendar>::advance_collisions(std::uint64_t n) {
   return run(never, counts_.collisions + n);
 }
 
-template <int D>
-const ParticleSet<D>& HardEngine<D>::particles() {
+template <int D, class Calendar>
+const ParticleSet<D>& HardEngine<D, Calendar>::particles() {
   // In the caller's order: advance() adds each flight to the kinetic stress, and that sum's rounding
   // must not depend on where particles are stored.
   for (std::uint32_t i = 0; i < body_.size(); ++i) {
@@ -637,8 +640,8 @@ const ParticleSet<D>& HardEngine<D>::particles() {
   return particles_;
 }
 
-template <int D>
-double HardEngine<D>::min_gap() {
+template <int D, class Calendar>
+double HardEngine<D, Calendar>::min_gap() {
   double gap = never;
   for (std::uint32_t i = 0; i < body_.size(); ++i) {
     const Vec<D> xi = position_now(i);
@@ -652,8 +655,8 @@ double HardEngine<D>::min_gap() {
   return gap;
 }
 
-template <int D>
-double HardEngine<D>::memory_bytes() const {
+template <int D, class Calendar>
+double HardEngine<D, Calendar>::memory_bytes() const {
   const double n = static_cast<double>(body_.size());
   // Per particle: body, mass/inertia/last collision, spin, count and cell, the storage order both ways,
   // two predictions, the calendar entry and its heap position, and the output copy; the neighbour lists
@@ -670,8 +673,8 @@ double HardEngine<D>::memory_bytes() const {
   return n * per_particle + cells + lists;
 }
 
-template <int D>
-HardSummary HardEngine<D>::summary(std::size_t skip) const {
+template <int D, class Calendar>
+HardSummary HardEngine<D, Calendar>::summary(std::size_t skip) const {
   std::vector<double> p, pk, pc, tau, n1, n2, T, Tr, w;
   for (std::size_t k = skip; k < samples_.size(); ++k) {
     const HardSample<D>& s = samples_[k];
@@ -691,6 +694,8 @@ HardSummary HardEngine<D>::summary(std::size_t skip) const {
 
 template class HardEngine<2>;
 template class HardEngine<3>;
+template class HardEngine<2, BoostHeapCalendar>;
+template class HardEngine<3, BoostHeapCalendar>;
 template double enskog_collision_rate<2>(double, double, double, double);
 template double enskog_collision_rate<3>(double, double, double, double);
 template double contact_radial_distribution<2>(double);

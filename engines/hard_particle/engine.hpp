@@ -1,5 +1,5 @@
 #pragma once
-// HardEngine<D>: event-driven dynamics of hard disks (D = 2) and spheres (D = 3) in a periodic box with
+// HardEngine<D, Calendar>: event-driven dynamics of hard disks (D = 2) and spheres (D = 3) in a periodic box with
 // Lees-Edwards shear (DESIGN 4).
 //
 // Delayed states: each particle keeps its position at its own time and is moved only when an event
@@ -29,6 +29,7 @@
 #include "common/observables/block_average.hpp"
 #include "common/observables/stress.hpp"
 #include "common/particles.hpp"
+#include "engines/hard_particle/boost_calendar.hpp"
 #include "engines/hard_particle/calendar.hpp"
 #include "engines/hard_particle/cell_lattice.hpp"
 #include "engines/hard_particle/engine_config.hpp"
@@ -73,8 +74,12 @@ struct HardSummary {
       second_normal_difference, temperature, rotational_temperature, collision_rate;
 };
 
-template <int D>
+// Calendar: any EventCalendar (calendar.hpp). HeapCalendar by default; BoostHeapCalendar (boost::heap)
+// gives the identical event sequence, slower beyond the caches (docs/hard-engine.md).
+template <int D, class Calendar = HeapCalendar>
 class HardEngine {
+  static_assert(EventCalendar<Calendar>);
+
 public:
   // Particles must lie in the box without overlap (InputError otherwise); velocities are lab-frame.
   HardEngine(const ParticleSet<D>& particles, const Box<D>& box, const HardEngineConfig& config);
@@ -176,7 +181,7 @@ private:
   std::vector<CollisionPrediction> collision_;
   std::vector<CrossingPrediction> crossing_;
   CellLattice<D> lattice_;
-  HeapCalendar calendar_;
+  Calendar calendar_;
   std::vector<std::uint32_t> scratch_cells_;
   std::vector<std::uint32_t> candidates_;
   std::vector<std::uint32_t> approaching_; // candidates that passed the screen of search_candidates
@@ -223,5 +228,7 @@ double contact_radial_distribution(double nu);
 
 extern template class HardEngine<2>;
 extern template class HardEngine<3>;
+extern template class HardEngine<2, BoostHeapCalendar>;
+extern template class HardEngine<3, BoostHeapCalendar>;
 
 } // namespace bagnold::hard

@@ -115,8 +115,8 @@ void same(const CheckpointReader& in, std::string_view field, std::uint64_t save
 }
 } // namespace
 
-template <int D>
-void HardEngine<D>::save(CheckpointWriter& out) const {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::save(CheckpointWriter& out) const {
   const std::size_t n = body_.size();
   out.put_u64("hard.format", hard_format);
   // Configuration, checked on restore.
@@ -250,8 +250,8 @@ void HardEngine<D>::save(CheckpointWriter& out) const {
                                                          counts_.list_rebuilds, counts_.stale, counts_.samples});
 }
 
-template <int D>
-void HardEngine<D>::restore(const CheckpointReader& in) {
+template <int D, class Calendar>
+void HardEngine<D, Calendar>::restore(const CheckpointReader& in) {
   // Read and check everything first; the engine is changed only once nothing can fail.
   if (!in.has("hard.dimension")) in.fail("not a hard-particle engine checkpoint (no section hard.dimension)");
   const std::uint64_t format = in.has("hard.format") ? in.get_u64("hard.format") : 1;
@@ -496,5 +496,9 @@ template void HardEngine<2>::save(CheckpointWriter&) const;
 template void HardEngine<3>::save(CheckpointWriter&) const;
 template void HardEngine<2>::restore(const CheckpointReader&);
 template void HardEngine<3>::restore(const CheckpointReader&);
+template void HardEngine<2, BoostHeapCalendar>::save(CheckpointWriter&) const;
+template void HardEngine<3, BoostHeapCalendar>::save(CheckpointWriter&) const;
+template void HardEngine<2, BoostHeapCalendar>::restore(const CheckpointReader&);
+template void HardEngine<3, BoostHeapCalendar>::restore(const CheckpointReader&);
 
 } // namespace bagnold::hard

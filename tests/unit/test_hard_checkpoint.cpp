@@ -27,8 +27,8 @@ InitialState<D> fluid(std::size_t N, double nu, std::uint64_t seed, double shear
   return s;
 }
 
-template <int D>
-std::string checkpoint_of(const HardEngine<D>& engine) {
+template <int D, class Calendar>
+std::string checkpoint_of(const HardEngine<D, Calendar>& engine) {
   CheckpointWriter out;
   engine.save(out);
   return out.bytes();
@@ -85,8 +85,8 @@ std::string rewrite(const std::string& bytes, const std::string& name,
   return out.bytes();
 }
 
-template <int D>
-void require_same(HardEngine<D>& a, HardEngine<D>& b) {
+template <int D, class CalendarA, class CalendarB>
+void require_same(HardEngine<D, CalendarA>& a, HardEngine<D, CalendarB>& b) {
   REQUIRE(a.time() == b.time());
   REQUIRE(a.state() == b.state());
   const EventCounts &ca = a.counts(), &cb = b.counts();
@@ -228,6 +228,42 @@ TEMPLATE_TEST_CASE_SIG("checkpoint round trip with storage re-sorts before and a
       REQUIRE(b.counts().lees_edwards_crossings > 0);
     });
   }
+}
+
+// The calendar decides only which event is next, and every calendar pops the same order (ties by rank):
+// the engine on boost::heap repeats the engine on its indexed heap bit for bit, and their checkpoints
+// (the calendar saved as each particle's time) are the same bytes and restore into each other.
+TEMPLATE_TEST_CASE_SIG("the engine on BoostHeapCalendar repeats the engine on HeapCalendar", "[hard][checkpoint]",
+                       ((int D), D), 2, 3) {
+  const std::size_t N = 400;
+  const int mode = GENERATE(0, 1, 2);
+  InitialState<D> s = fluid<D>(N, mode == 0 ? 0.4 : 0.3, 91, mode == 1 ? 1.0 : 0.0);
+  HardEngineConfig config;
+  config.sample_interval = 0.2;
+  config.reorder_interval = 2.0;
+  if (mode == 1) {
+    config.law = CollisionLaw::smooth(0.9);
+    config.tc_duration = 0.02;
+  } else if (mode == 2) {
+    config.law = CollisionLaw::rough(0.9, 0.5, 0.4);
+    config.tc_duration = 1e-3;
+    config.neighbour_lists = false;
+  }
+  HardEngine<D, HeapCalendar> a(s.particles, s.box, config);
+  HardEngine<D, BoostHeapCalendar> b(s.particles, s.box, config);
+  REQUIRE(a.advance_collisions(static_cast<std::uint64_t>(15 * N)) == RunState::running);
+  REQUIRE(b.advance_collisions(static_cast<std::uint64_t>(15 * N)) == RunState::running);
+  require_same(a, b);
+  REQUIRE(a.counts().collisions > 15 * N / 2);
+  REQUIRE(checkpoint_of(a) == checkpoint_of(b));
+  // Each restores the other's checkpoint and both go on alike.
+  HardEngine<D, HeapCalendar> c(s.particles, s.box, config);
+  c.restore(reader(checkpoint_of(b)));
+  REQUIRE(a.advance_to(a.time() + 1.0) == RunState::running);
+  REQUIRE(b.advance_to(b.time() + 1.0) == RunState::running);
+  REQUIRE(c.advance_to(c.time() + 1.0) == RunState::running);
+  require_same(a, b);
+  require_same(a, c);
 }
 
 // Re-sorting renames particles only: with and without it the event sequence and every output are the
