@@ -18,11 +18,7 @@ namespace bagnold::hard {
 
 class BoostHeapCalendar {
 public:
-  void reset(std::size_t n) {
-    std::vector<std::uint32_t> ranks(n);
-    for (std::size_t i = 0; i < n; ++i) ranks[i] = static_cast<std::uint32_t>(i);
-    reset(ranks);
-  }
+  void reset(std::size_t n) { reset(ranks_by_index(n)); }
   // Every particle stays in the heap (an unscheduled one at +inf), as in HeapCalendar, so update() is
   // the only operation of an event.
   void reset(const std::vector<std::uint32_t>& ranks) {

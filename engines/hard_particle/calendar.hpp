@@ -42,6 +42,13 @@ struct CalendarEntry {
   friend bool operator==(const CalendarEntry&, const CalendarEntry&) = default;
 };
 
+// Ranks 0 .. n-1: each particle ranked by its index (reset(n) of every calendar).
+inline std::vector<std::uint32_t> ranks_by_index(std::size_t n) {
+  std::vector<std::uint32_t> ranks(n);
+  for (std::size_t i = 0; i < n; ++i) ranks[i] = static_cast<std::uint32_t>(i);
+  return ranks;
+}
+
 template <class C>
 concept EventCalendar = requires(C c, const C cc, std::size_t i, double t, const std::vector<std::uint32_t>& v) {
   c.reset(i);
@@ -62,11 +69,7 @@ concept EventCalendar = requires(C c, const C cc, std::size_t i, double t, const
 // comparison that dominated at large N. The order is total, so every heap pops the same sequence.
 class HeapCalendar {
 public:
-  void reset(std::size_t n) {
-    std::vector<std::uint32_t> ranks(n);
-    for (std::size_t i = 0; i < n; ++i) ranks[i] = static_cast<std::uint32_t>(i);
-    reset(ranks);
-  }
+  void reset(std::size_t n) { reset(ranks_by_index(n)); }
   void reset(const std::vector<std::uint32_t>& ranks) {
     const std::size_t n = ranks.size();
     heap_.assign(n + pad, CalendarEntry{});
@@ -171,11 +174,7 @@ private:
 // Linear scan over all particles: the reference every calendar is tested against.
 class ReferenceCalendar {
 public:
-  void reset(std::size_t n) {
-    times_.assign(n, never);
-    ranks_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) ranks_[i] = static_cast<std::uint32_t>(i);
-  }
+  void reset(std::size_t n) { reset(ranks_by_index(n)); }
   void reset(const std::vector<std::uint32_t>& ranks) {
     times_.assign(ranks.size(), never);
     ranks_ = ranks;

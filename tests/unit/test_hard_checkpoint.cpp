@@ -230,17 +230,11 @@ TEMPLATE_TEST_CASE_SIG("checkpoint round trip with storage re-sorts before and a
   }
 }
 
-// The calendar decides only which event is next, and every calendar pops the same order (ties by rank):
-// the engine on boost::heap repeats the engine on its indexed heap bit for bit, and their checkpoints
-// (the calendar saved as each particle's time) are the same bytes and restore into each other.
-TEMPLATE_TEST_CASE_SIG("the engine on BoostHeapCalendar repeats the engine on HeapCalendar", "[hard][checkpoint]",
-                       ((int D), D), 2, 3) {
-  const std::size_t N = 400;
-  const int mode = GENERATE(0, 1, 2);
-  InitialState<D> s = fluid<D>(N, mode == 0 ? 0.4 : 0.3, 91, mode == 1 ? 1.0 : 0.0);
+// The three search modes the bit-for-bit comparisons cover: 0 elastic with neighbour lists, 1 inelastic
+// sheared with cells and the TC model, 2 rough spheres with cells.
+HardEngineConfig search_mode_config(int mode) {
   HardEngineConfig config;
   config.sample_interval = 0.2;
-  config.reorder_interval = 2.0;
   if (mode == 1) {
     config.law = CollisionLaw::smooth(0.9);
     config.tc_duration = 0.02;
@@ -249,6 +243,19 @@ TEMPLATE_TEST_CASE_SIG("the engine on BoostHeapCalendar repeats the engine on He
     config.tc_duration = 1e-3;
     config.neighbour_lists = false;
   }
+  return config;
+}
+
+// The calendar decides only which event is next, and every calendar pops the same order (ties by rank):
+// the engine on boost::heap repeats the engine on its indexed heap bit for bit, and their checkpoints
+// (the calendar saved as each particle's time) are the same bytes and restore into each other.
+TEMPLATE_TEST_CASE_SIG("the engine on BoostHeapCalendar repeats the engine on HeapCalendar", "[hard][checkpoint]",
+                       ((int D), D), 2, 3) {
+  const std::size_t N = 400;
+  const int mode = GENERATE(0, 1, 2);
+  InitialState<D> s = fluid<D>(N, mode == 0 ? 0.4 : 0.3, 91, mode == 1 ? 1.0 : 0.0);
+  HardEngineConfig config = search_mode_config(mode);
+  config.reorder_interval = 2.0;
   HardEngine<D, HeapCalendar> a(s.particles, s.box, config);
   HardEngine<D, BoostHeapCalendar> b(s.particles, s.box, config);
   REQUIRE(a.advance_collisions(static_cast<std::uint64_t>(15 * N)) == RunState::running);
@@ -272,16 +279,7 @@ TEMPLATE_TEST_CASE_SIG("storage re-sorts do not change the dynamics", "[hard][ch
   const std::size_t N = 500;
   const int mode = GENERATE(0, 1, 2);
   InitialState<D> s = fluid<D>(N, mode == 0 ? 0.4 : 0.3, 85, mode == 1 ? 1.0 : 0.0);
-  HardEngineConfig config;
-  config.sample_interval = 0.2;
-  if (mode == 1) {
-    config.law = CollisionLaw::smooth(0.9);
-    config.tc_duration = 0.02;
-  } else if (mode == 2) {
-    config.law = CollisionLaw::rough(0.9, 0.5, 0.4);
-    config.tc_duration = 1e-3;
-    config.neighbour_lists = false;
-  }
+  HardEngineConfig config = search_mode_config(mode);
   HardEngineConfig never_sorted = config, often_sorted = config;
   never_sorted.reorder_interval = 0.0;
   often_sorted.reorder_interval = 0.5;
