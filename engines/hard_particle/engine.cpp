@@ -236,7 +236,30 @@ void HardEngine<D, Calendar>::search_candidates(std::uint32_t i, const std::uint
   if (approaching_.size() < m) approaching_.resize(m);
   std::uint32_t* approaching = approaching_.data();
   std::size_t hits = 0;
-  for (std::size_t k = 0; k < m; ++k) {
+  // Two candidates at a time in the lanes of a vector register: half the instructions (the scalar loop
+  // ran out of registers and spilled), each lane's numbers those of the scalar screen bit for bit.
+  std::size_t k = 0;
+  for (; k + 1 < m; k += 2) {
+    const std::uint32_t j0 = candidates[k], j1 = candidates[k + 1];
+    const Body& b0 = body_[j0];
+    const Body& b1 = body_[j1];
+    Lanes xj[D], vj[D];
+    for (int a = 0; a < D; ++a) {
+      xj[a] = Lanes{b0.x[a], b1.x[a]};
+      vj[a] = Lanes{b0.v[a], b1.v[a]};
+    }
+    const Lanes dt = Lanes{now_, now_} - Lanes{b0.t, b1.t};
+    const typename MinimumImage<D>::template PairOf<Lanes> p = image_.pair(xi, vi, xj, vj, dt);
+    const Lanes sigma = ai + Lanes{b0.radius, b1.radius};
+    const Lanes b = p.rg();
+    // Lane masks (all bits set where true): approaching and not passing by.
+    const auto hit = (b < 0.0) & (b * b > p.gg() * (p.rr() - sigma * sigma));
+    approaching[hits] = j0;
+    hits += static_cast<std::size_t>(hit[0] & 1);
+    approaching[hits] = j1;
+    hits += static_cast<std::size_t>(hit[1] & 1);
+  }
+  for (; k < m; ++k) {
     const std::uint32_t j = candidates[k];
     const Body& bj = body_[j];
     const typename MinimumImage<D>::Pair p = image_.pair(xi, vi, bj.x, bj.v, now_ - bj.t);
@@ -323,7 +346,23 @@ void HardEngine<D, Calendar>::exit_shell(std::uint32_t i) {
     for (std::size_t k = 0; k < m; ++k) __builtin_prefetch(&shells_[candidates_[k]]);
   std::size_t kept = 0;
   const Vec<D> ci = shells_[i].centre;
-  for (std::size_t k = 0; k < m; ++k) {
+  // Two candidates at a time, as in search_candidates (each lane bit for bit the scalar test); every write
+  // goes to a position at most that of the candidates just read.
+  std::size_t k = 0;
+  for (; k + 1 < m; k += 2) {
+    const std::uint32_t j0 = candidates_[k], j1 = candidates_[k + 1];
+    const Shell& s0 = shells_[j0];
+    const Shell& s1 = shells_[j1];
+    Lanes cj[D];
+    for (int a = 0; a < D; ++a) cj[a] = Lanes{s0.centre[a], s1.centre[a]};
+    const Lanes reach = (b.radius + Lanes{s0.radius, s1.radius}) + 2.0 * shell_;
+    const auto within = image_.squared_distance(ci, cj) < reach * reach;
+    candidates_[kept] = j0;
+    kept += (within[0] != 0 && j0 != i) ? 1 : 0;
+    candidates_[kept] = j1;
+    kept += (within[1] != 0 && j1 != i) ? 1 : 0;
+  }
+  for (; k < m; ++k) {
     const std::uint32_t j = candidates_[k];
     const Shell& sj = shells_[j];
     const double reach = b.radius + sj.radius + 2.0 * shell_;

@@ -213,6 +213,30 @@ TEMPLATE_TEST_CASE_SIG("the engine's inline minimum image and its division-free 
     REQUIRE(p.rr() == r_then.squaredNorm());
     REQUIRE(p.gg() == g_then.squaredNorm());
     REQUIRE(image.squared_distance(xi, xj) == r.squaredNorm());
+    // Two at once in vector lanes (the engine's screen): each lane bit for bit the scalar result, here with
+    // this pair in one lane and its mirror image (j's position and velocity reflected) in the other.
+    {
+      const Vec<D> xk = 2.0 * xi - xj_then, vk = -vj;
+      Lanes xl[D], vl[D];
+      for (int a = 0; a < D; ++a) {
+        xl[a] = Lanes{xj_then[a], xk[a]};
+        vl[a] = Lanes{vj[a], vk[a]};
+      }
+      const auto lanes = image.pair(xi, vi, xl, vl, Lanes{dt, dt});
+      const typename MinimumImage<D>::Pair mirror = image.pair(xi, vi, xk, vk, dt);
+      for (int a = 0; a < D; ++a) {
+        REQUIRE(lanes.r[a][0] == p.r[a]);
+        REQUIRE(lanes.g[a][0] == p.g[a]);
+        REQUIRE(lanes.r[a][1] == mirror.r[a]);
+        REQUIRE(lanes.g[a][1] == mirror.g[a]);
+      }
+      REQUIRE(lanes.rg()[0] == p.rg());
+      REQUIRE(lanes.rr()[1] == mirror.rr());
+      REQUIRE(lanes.gg()[1] == mirror.gg());
+      const Lanes d2 = image.squared_distance(xi, xl);
+      REQUIRE(d2[0] == image.squared_distance(xi, xj_then));
+      REQUIRE(d2[1] == image.squared_distance(xi, xk));
+    }
     // The engine skips a candidate unless b < 0 and b^2 > a c: it must never skip a colliding pair
     // (grazes within round-off of the contact distance aside).
     const double sigma = rng.uniform(0.8, 1.2);
