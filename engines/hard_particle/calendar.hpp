@@ -128,6 +128,12 @@ private:
   // Entry p lives at heap_[p + pad] in a line-aligned block: the children 4p + 1 .. 4p + 4 then fill one
   // cache line exactly (unpadded they straddled two).
   static constexpr std::size_t pad = arity - 1;
+  static constexpr std::uint32_t branchless_below = 16384; // children within the first 256 kB of entries
+  // a < b (operator<) without short-circuit branches: both comparisons made, combined bitwise.
+  static bool earlier(const CalendarEntry& a, const CalendarEntry& b) {
+    return static_cast<bool>(static_cast<int>(a.time < b.time) |
+                             (static_cast<int>(a.time == b.time) & static_cast<int>(a.rank < b.rank)));
+  }
   CalendarEntry& at(std::size_t p) { return heap_[p + pad]; }
   [[nodiscard]] const CalendarEntry& at(std::size_t p) const { return heap_[p + pad]; }
   void place(std::uint32_t p, const CalendarEntry& e) {
@@ -157,9 +163,19 @@ private:
       if (grand < n && grand >= 4096)
         for (std::size_t g = 0; g < arity; ++g) __builtin_prefetch(&at(grand + arity * g));
       std::uint32_t best = first;
-      const std::uint32_t last = first + arity < n ? first + arity : n;
-      for (std::uint32_t c = first + 1; c < last; ++c)
-        if (at(c) < at(best)) best = c;
+      if (first + arity <= n && first < branchless_below) {
+        // The least of four children without a branch on the data: which child wins is a coin toss that
+        // a branch mispredicted about every other level. The order is total, so it is the same child.
+        // Only in the cached levels: below them a correctly guessed branch lets the next level's load
+        // start early, which a data dependence would not (calendar bench, N = 1e6).
+        const std::uint32_t a = first + (earlier(at(first + 1), at(first)) ? 1u : 0u);
+        const std::uint32_t b = first + 2 + (earlier(at(first + 3), at(first + 2)) ? 1u : 0u);
+        best = earlier(at(b), at(a)) ? b : a;
+      } else {
+        const std::uint32_t last = first + arity < n ? first + arity : n;
+        for (std::uint32_t c = first + 1; c < last; ++c)
+          if (at(c) < at(best)) best = c;
+      }
       if (!(at(best) < e)) break;
       place(p, at(best));
       p = best;
