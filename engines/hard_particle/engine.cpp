@@ -274,8 +274,34 @@ void HardEngine<D, Calendar>::search_candidates(std::uint32_t i, const std::uint
   // first of equal times wins, as before).
   double best_time = collision_[i].time;
   std::uint32_t best_partner = none_;
+  // Two at a time in lanes again (the divisions and the root of both in flight together), then the times
+  // taken in the candidates' order.
+  k = 0;
+  for (; k + 1 < hits; k += 2) {
+    const std::uint32_t j0 = approaching[k], j1 = approaching[k + 1];
+    const Body& b0 = body_[j0];
+    const Body& b1 = body_[j1];
+    Lanes xj[D], vj[D];
+    for (int a = 0; a < D; ++a) {
+      xj[a] = Lanes{b0.x[a], b1.x[a]};
+      vj[a] = Lanes{b0.v[a], b1.v[a]};
+    }
+    const Lanes dt = Lanes{now_, now_} - Lanes{b0.t, b1.t};
+    double tau[2];
+    pair_collision_times(image_.pair(xi, vi, xj, vj, dt), ai + Lanes{b0.radius, b1.radius}, tau);
+    const double t0 = now_ + tau[0];
+    if (t0 < best_time) {
+      best_time = t0;
+      best_partner = j0;
+    }
+    const double t1 = now_ + tau[1];
+    if (t1 < best_time) {
+      best_time = t1;
+      best_partner = j1;
+    }
+  }
   Vec<D> r, g;
-  for (std::size_t k = 0; k < hits; ++k) {
+  for (; k < hits; ++k) {
     const std::uint32_t j = approaching[k];
     const Body& bj = body_[j];
     const int image_y = image_.separation(xi, bj.x + bj.v * (now_ - bj.t), r);

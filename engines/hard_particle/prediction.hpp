@@ -31,6 +31,29 @@ inline double pair_collision_time(const auto& r, const auto& g, double sigma) {
   return c / (std::sqrt(a * miss) - b);
 }
 
+// pair_collision_time of several pairs at once (T = Lanes, see minimum_image.hpp), lane by lane bit for bit:
+// p holds r and g per lane as MinimumImage::PairOf, whose rg(), rr(), gg() sum in the order of Eigen's
+// dot and squaredNorm. Every lane's arithmetic is done; the cases are chosen afterwards, so no lane's
+// branch stalls the other. Returns the times through `out` (one double per lane).
+template <class P, class T>
+void pair_collision_times(const P& p, T sigma, double* out) {
+  constexpr int lanes = sizeof(T) / sizeof(double);
+  constexpr int D = sizeof(p.r) / sizeof(T);
+  const T b = p.rg();
+  const T c = p.rr() - sigma * sigma;
+  const T a = p.gg();
+  const T q = b / a;
+  T h[D];
+  for (int k = 0; k < D; ++k) h[k] = p.r[k] - q * p.g[k];
+  const T hh = D == 3 ? h[0] * h[0] + h[1] * h[1] + h[2] * h[2] : h[0] * h[0] + h[1] * h[1];
+  const T miss = sigma * sigma - hh;
+  const T am = a * miss;
+  T root;
+  for (int l = 0; l < lanes; ++l) root[l] = std::sqrt(am[l] > 0.0 ? am[l] : 0.0); // lanes without a root: unused
+  const T t = c / (root - b);
+  for (int l = 0; l < lanes; ++l) out[l] = !(b[l] < 0.0) ? never : c[l] <= 0.0 ? 0.0 : miss[l] <= 0.0 ? never : t[l];
+}
+
 // The same across the periodic, sheared box: r from Box::separation at the time both positions refer
 // to, g with the velocity of the image that separation chose. The image moves rigidly (position
 // +offset(t), velocity +gammadot L_y), so the prediction stays exact however long the flight.

@@ -233,6 +233,23 @@ TEMPLATE_TEST_CASE_SIG("the engine's inline minimum image and its division-free 
       REQUIRE(lanes.rg()[0] == p.rg());
       REQUIRE(lanes.rr()[1] == mirror.rr());
       REQUIRE(lanes.gg()[1] == mirror.gg());
+      // The roots of both lanes at once: this pair (approaching or not, grazing, at contact) and the same
+      // with the relative velocity reversed, each exactly pair_collision_time.
+      typename MinimumImage<D>::template PairOf<Lanes> two;
+      for (int a = 0; a < D; ++a) {
+        two.r[a] = Lanes{p.r[a], p.r[a]};
+        two.g[a] = Lanes{p.g[a], -p.g[a]};
+      }
+      const double sigma_two = trial % 5 == 0 ? std::sqrt(p.rr()) : rng.uniform(0.8, 1.2);
+      double tau[2];
+      pair_collision_times(two, Lanes{sigma_two, sigma_two}, tau);
+      Vec<D> r_one, g_one;
+      for (int a = 0; a < D; ++a) {
+        r_one[a] = p.r[a];
+        g_one[a] = p.g[a];
+      }
+      REQUIRE(tau[0] == pair_collision_time(r_one, g_one, sigma_two));
+      REQUIRE(tau[1] == pair_collision_time(r_one, Vec<D>(-g_one), sigma_two));
       const Lanes d2 = image.squared_distance(xi, xl);
       REQUIRE(d2[0] == image.squared_distance(xi, xj_then));
       REQUIRE(d2[1] == image.squared_distance(xi, xk));
