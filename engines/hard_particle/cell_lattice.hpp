@@ -19,6 +19,7 @@
 // fewer, one column would be in every stencil, a pair could meet through another periodic image
 // without either particle entering a new cell, and that collision would be missed.
 #include <array>
+#include <cassert>
 #include <cstdint>
 #include <cstring>
 #include <vector>
@@ -80,6 +81,43 @@ public:
     return n;
   }
   [[nodiscard]] std::uint32_t capacity() const { return capacity_; }
+
+  // gather(stencil(index(c)), out) of an unsheared lattice, without reading the stored stencil: its 3^D
+  // cells are the products of each axis's three neighbour coordinates, and sorted by index they are
+  // those coordinates sorted per axis, taken in index order (the index is lexicographic in x, y, z; at
+  // least 4 cells per side, so no repeats). The stored list was a dependent load (its header, then its
+  // data, a few hundred kB in all) on the way to every shell exit's candidates.
+  std::size_t gather_around(const std::array<int, D>& c, std::uint32_t* out) const {
+    assert(!sheared_ && "a sheared lattice's boundary stencils are not products");
+    std::array<std::array<std::uint32_t, 3>, D> axis{};
+    for (int k = 0; k < D; ++k) {
+      const int n = cells(k), x = c[k];
+      const std::array<int, 3> sorted = x == 0       ? std::array<int, 3>{0, 1, n - 1}
+                                        : x == n - 1 ? std::array<int, 3>{0, n - 2, n - 1}
+                                                     : std::array<int, 3>{x - 1, x, x + 1};
+      for (int m = 0; m < 3; ++m) axis[k][m] = static_cast<std::uint32_t>(sorted[m]);
+    }
+    const std::size_t cap = capacity_;
+    const std::uint32_t* slots = slots_.data();
+    const std::uint32_t* count = count_.data();
+    std::size_t n = 0;
+    auto take = [&](std::uint32_t cell) {
+      const std::uint32_t* from = slots + cell * cap;
+      for (std::size_t k = 0; k < cap; k += 4) std::memcpy(out + n + k, from + k, 4 * sizeof(std::uint32_t));
+      n += count[cell];
+    };
+    const auto ny = static_cast<std::uint32_t>(cells(1));
+    for (std::uint32_t x : axis[0])
+      for (std::uint32_t y : axis[1]) {
+        if constexpr (D == 3) {
+          const auto nz = static_cast<std::uint32_t>(cells(2));
+          for (std::uint32_t z : axis[2]) take((x * ny + y) * nz + z);
+        } else {
+          take(x * ny + y);
+        }
+      }
+    return n;
+  }
 
   // Neighbour cells of a cell (sorted, no repeats), valid for the current integer shift.
   [[nodiscard]] const std::vector<std::uint32_t>& stencil(std::uint32_t cell) const { return stencil_[cell]; }

@@ -356,7 +356,8 @@ void HardEngine<D, Calendar>::exit_shell(std::uint32_t i) {
     neighbours_.remove(*it, i);
   }
   neighbours_.clear(i);
-  const std::uint32_t cell = cell_of(b.x);
+  const std::array<int, D> coordinates = lattice_.grid().cell_coordinates(b.x);
+  const std::uint32_t cell = lattice_.index(coordinates);
   if (cell != cell_[i]) {
     lattice_.remove(i, cell_[i]);
     lattice_.insert(i, cell);
@@ -364,10 +365,10 @@ void HardEngine<D, Calendar>::exit_shell(std::uint32_t i) {
   }
   // The centres of the stencil's particles, gathered and filtered in place in a straight loop (every
   // candidate is written, the write position advances only for the ones within reach).
-  const auto& cells = lattice_.stencil(cell);
-  const std::size_t room = cells.size() * lattice_.capacity();
+  constexpr std::size_t around = D == 3 ? 27 : 9; // cells of an unsheared stencil
+  const std::size_t room = around * lattice_.capacity();
   if (candidates_.size() < room) candidates_.resize(room);
-  const std::size_t m = lattice_.gather(cells, candidates_.data());
+  const std::size_t m = lattice_.gather_around(coordinates, candidates_.data());
   if (prefetch_)
     for (std::size_t k = 0; k < m; ++k) __builtin_prefetch(&shells_[candidates_[k]]);
   std::size_t kept = 0;

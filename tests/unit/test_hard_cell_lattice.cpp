@@ -77,6 +77,24 @@ TEST_CASE("cell membership lists and new cells after a move", "[hard][cells]") {
   REQUIRE(lattice.stencil(0).size() == 27);
 }
 
+TEMPLATE_TEST_CASE_SIG("an unsheared lattice gathers around a cell exactly what its stored stencil gathers",
+                       "[hard][cells]", ((int D), D), 2, 3) {
+  // Cells on every face and corner of the lattice (the wrapped neighbours sort differently), with
+  // occupancies up to and beyond the first capacity (slots grow), in the order of the stored stencil.
+  test::TestRandom rng(302);
+  const Box<D> box(lengths<D>());
+  CellLattice<D> lattice(box, 1.0, 0);
+  for (std::uint32_t p = 0; p < 40 * lattice.cell_count(); ++p)
+    if (rng.uniform() < 0.15) lattice.insert(p, static_cast<std::uint32_t>(rng.uniform() * lattice.cell_count()));
+  const std::size_t room = lattice.stencil(0).size() * lattice.capacity();
+  std::vector<std::uint32_t> stored(room), around(room);
+  for (std::uint32_t c = 0; c < lattice.cell_count(); ++c) {
+    const std::size_t m = lattice.gather(lattice.stencil(c), stored.data());
+    REQUIRE(lattice.gather_around(lattice.coordinates(c), around.data()) == m);
+    REQUIRE(std::equal(stored.begin(), stored.begin() + static_cast<std::ptrdiff_t>(m), around.begin()));
+  }
+}
+
 TEST_CASE("too few cells is an input error", "[hard][cells]") {
   REQUIRE_THROWS_AS(CellLattice<3>(Box<3>(Vec<3>::Constant(3.5)), 1.0, 1), InputError);
   REQUIRE_THROWS_WITH(CellLattice<2>(Box<2>(Vec<2>(4.5, 8.0), 1.0), 1.0, 1), Catch::Contains("at least 5 cells"));
