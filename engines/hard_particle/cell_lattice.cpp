@@ -25,7 +25,9 @@ CellLattice<D>::CellLattice(const Box<D>& box, double min_cell_size, std::size_t
   count_.assign(grid_.cell_count(), 0);
   slots_.assign(grid_.cell_count() * capacity_, none);
   stencil_.resize(grid_.cell_count());
+  coordinates_.resize(grid_.cell_count());
   for (std::uint32_t c = 0; c < cell_count(); ++c) {
+    coordinates_[c] = coordinates(c);
     build_stencil(c);
     const int row = coordinates(c)[1];
     if (row == 0 || row == cells(1) - 1) boundary_cells_.push_back(c);

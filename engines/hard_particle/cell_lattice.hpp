@@ -81,14 +81,22 @@ public:
     return n;
   }
   [[nodiscard]] std::uint32_t capacity() const { return capacity_; }
+  // coordinates(cell) from a table (no divisions).
+  [[nodiscard]] const std::array<int, D>& coordinates_of(std::uint32_t cell) const { return coordinates_[cell]; }
+  // Whether the stencil of the cell at c is the plain 3^D product that gather_around walks: always without
+  // shear, and under shear off the top and bottom rows.
+  [[nodiscard]] bool plain_stencil(const std::array<int, D>& c) const {
+    return !sheared_ || (c[1] != 0 && c[1] != cells(1) - 1);
+  }
 
   // gather(stencil(index(c)), out) of an unsheared lattice, without reading the stored stencil: its 3^D
   // cells are the products of each axis's three neighbour coordinates, and sorted by index they are
   // those coordinates sorted per axis, taken in index order (the index is lexicographic in x, y, z; at
   // least 4 cells per side, so no repeats). The stored list was a dependent load (its header, then its
   // data, a few hundred kB in all) on the way to every shell exit's candidates.
+  // Also valid on a sheared lattice away from its boundary rows (see plain_stencil).
   std::size_t gather_around(const std::array<int, D>& c, std::uint32_t* out) const {
-    assert(!sheared_ && "a sheared lattice's boundary stencils are not products");
+    assert(plain_stencil(c) && "a sheared lattice's boundary stencils are not products");
     std::array<std::array<std::uint32_t, 3>, D> axis{};
     for (int k = 0; k < D; ++k) {
       const int n = cells(k), x = c[k];
@@ -140,6 +148,7 @@ private:
   std::vector<std::uint32_t> count_;
   std::vector<std::uint32_t> slots_; // cell c owns slots_[c * capacity_ .. (c + 1) * capacity_)
   std::vector<std::vector<std::uint32_t>> stencil_;
+  std::vector<std::array<int, D>> coordinates_;
   std::vector<std::uint32_t> boundary_cells_;
 };
 

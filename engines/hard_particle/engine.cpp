@@ -418,7 +418,7 @@ void HardEngine<D, Calendar>::exit_shell(std::uint32_t i) {
 
 template <int D, class Calendar>
 void HardEngine<D, Calendar>::predict_crossing(std::uint32_t i) {
-  const CellExit e = cell_exit<D>(position_now(i), body_[i].v, lattice_.lower_corner(lattice_.coordinates(cell_[i])),
+  const CellExit e = cell_exit<D>(position_now(i), body_[i].v, lattice_.lower_corner(lattice_.coordinates_of(cell_[i])),
                                   lattice_.grid().cell_size());
   crossing_[i] = {e.time == never ? never : now_ + e.time, e.axis, e.direction};
 }
@@ -430,7 +430,16 @@ void HardEngine<D, Calendar>::predict(std::uint32_t i) {
     search_candidates(i, neighbours_.data(i), neighbours_.size(i));
     predict_shell_exit(i);
   } else {
-    search_cells(i, lattice_.stencil(cell_[i]));
+    // Off the sheared boundary rows the stencil is a plain product: gathered without the stored list.
+    const std::array<int, D>& c = lattice_.coordinates_of(cell_[i]);
+    if (lattice_.plain_stencil(c)) {
+      constexpr std::size_t around = D == 3 ? 27 : 9;
+      const std::size_t room = around * lattice_.capacity();
+      if (candidates_.size() < room) candidates_.resize(room);
+      search_candidates(i, candidates_.data(), lattice_.gather_around(c, candidates_.data()));
+    } else {
+      search_cells(i, lattice_.stencil(cell_[i]));
+    }
     predict_crossing(i);
   }
   schedule(i);
@@ -547,7 +556,7 @@ void HardEngine<D, Calendar>::cross(std::uint32_t i) {
   Body& b = body_[i];
   const int axis = crossing_[i].axis, dir = crossing_[i].direction;
   const std::uint32_t old_cell = cell_[i];
-  std::array<int, D> c = lattice_.coordinates(old_cell);
+  std::array<int, D> c = lattice_.coordinates_of(old_cell);
   c[axis] += dir;
   const int n = lattice_.cells(axis);
   if (c[axis] == n || c[axis] == -1) {
@@ -731,8 +740,9 @@ double HardEngine<D, Calendar>::memory_bytes() const {
                               sizeof(CollisionPrediction) + sizeof(CrossingPrediction) +
                               (sizeof(CalendarEntry) + sizeof(std::uint32_t)) +
                               (2 * sizeof(Vec<D>) + sizeof(Angular<D>) + 3 * sizeof(double));
-  const double cells = static_cast<double>(lattice_.cell_count()) *
-                       (sizeof(std::uint32_t) * (2.0 + lattice_.capacity()) + 30 * sizeof(std::uint32_t) + 24);
+  const double cells =
+      static_cast<double>(lattice_.cell_count()) * (sizeof(std::uint32_t) * (2.0 + lattice_.capacity()) +
+                                                    30 * sizeof(std::uint32_t) + 24 + sizeof(std::array<int, D>));
   const double lists = lists_ ? static_cast<double>(neighbours_.bytes() + shells_.size() * sizeof(Shell) +
                                                     mark_.size() * sizeof(std::uint32_t))
                               : 0.0;

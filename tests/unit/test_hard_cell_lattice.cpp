@@ -89,10 +89,35 @@ TEMPLATE_TEST_CASE_SIG("an unsheared lattice gathers around a cell exactly what 
   const std::size_t room = lattice.stencil(0).size() * lattice.capacity();
   std::vector<std::uint32_t> stored(room), around(room);
   for (std::uint32_t c = 0; c < lattice.cell_count(); ++c) {
+    REQUIRE(lattice.coordinates_of(c) == lattice.coordinates(c));
+    REQUIRE(lattice.plain_stencil(lattice.coordinates(c)));
     const std::size_t m = lattice.gather(lattice.stencil(c), stored.data());
     REQUIRE(lattice.gather_around(lattice.coordinates(c), around.data()) == m);
     REQUIRE(std::equal(stored.begin(), stored.begin() + static_cast<std::ptrdiff_t>(m), around.begin()));
   }
+}
+
+TEMPLATE_TEST_CASE_SIG("a sheared lattice gathers around its interior cells what their stencils gather",
+                       "[hard][cells]", ((int D), D), 2, 3) {
+  test::TestRandom rng(303);
+  Box<D> box(lengths<D>(), 0.8, 1e-3);
+  CellLattice<D> lattice(box, 1.0, 0);
+  lattice.set_shift(2);
+  for (std::uint32_t p = 0; p < 40 * lattice.cell_count(); ++p)
+    if (rng.uniform() < 0.15) lattice.insert(p, static_cast<std::uint32_t>(rng.uniform() * lattice.cell_count()));
+  std::vector<std::uint32_t> stored(64 * lattice.capacity()), around(64 * lattice.capacity());
+  int interior = 0;
+  for (std::uint32_t c = 0; c < lattice.cell_count(); ++c) {
+    const auto& xyz = lattice.coordinates_of(c);
+    const bool boundary = xyz[1] == 0 || xyz[1] == lattice.cells(1) - 1;
+    REQUIRE(lattice.plain_stencil(xyz) == !boundary);
+    if (boundary) continue;
+    ++interior;
+    const std::size_t m = lattice.gather(lattice.stencil(c), stored.data());
+    REQUIRE(lattice.gather_around(xyz, around.data()) == m);
+    REQUIRE(std::equal(stored.begin(), stored.begin() + static_cast<std::ptrdiff_t>(m), around.begin()));
+  }
+  REQUIRE(interior > 0);
 }
 
 TEST_CASE("too few cells is an input error", "[hard][cells]") {
