@@ -48,14 +48,22 @@ const double* components(const Angular<D>& w) {
 }
 
 // A hint to fetch the cache line at p for reading or writing (no effect on results).
-inline void prefetch_read(const void* p) {
+// These, and the force loop's lambda that calls them, are always inlined: without it GCC 12 (-O2 and
+// -O3) dropped the lambda's calls with every prefetch in them during its interprocedural passes, and the
+// object had not one prefetch instruction (check: objdump -d soft_engine.cpp.o | grep prefetch).
+#if defined(__GNUC__)
+#define BAGNOLD_SOFT_ALWAYS_INLINE __attribute__((always_inline))
+#else
+#define BAGNOLD_SOFT_ALWAYS_INLINE
+#endif
+BAGNOLD_SOFT_ALWAYS_INLINE inline void prefetch_read(const void* p) {
 #if defined(__GNUC__)
   __builtin_prefetch(p, 0);
 #else
   (void)p;
 #endif
 }
-inline void prefetch_write(const void* p) {
+BAGNOLD_SOFT_ALWAYS_INLINE inline void prefetch_write(const void* p) {
 #if defined(__GNUC__)
   __builtin_prefetch(p, 1);
 #else
@@ -412,11 +420,21 @@ void SoftEngine<D>::advance_to(double t) {
 
 template <int D>
 void SoftEngine<D>::compute_forces(bool kick) {
-  std::visit([this, kick](const auto& law) { this->contact_loop(law, kick); }, law_);
+  // Below this many particles their data stay in cache, and the loop with the prefetches was slower
+  // (4 % at N = 1000 and 2000, 1.5 % with them only branched around); from it (about 480 bytes a
+  // particle: 15 MB) they win (+11 % at N = 1e5).
+  constexpr std::size_t prefetch_from = 32768;
+  const bool prefetch = particles_.size() >= prefetch_from;
+  std::visit(
+      [this, kick, prefetch](const auto& law) {
+        if (prefetch) this->template contact_loop<true>(law, kick);
+        else this->template contact_loop<false>(law, kick);
+      },
+      law_);
 }
 
 template <int D>
-template <class Law>
+template <bool Prefetch, class Law>
 void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   auto& p = particles_;
   const std::size_t n = p.size();
@@ -544,7 +562,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
     // The partner j of a candidate lies up to a cell plane (a cell row in 2D) beyond i in memory (the
     // particles are in row-by-row cell order), and at large N the gather waited on its data: asked for
     // 16 candidates ahead, it is there in time.
-    const auto prefetch = [&](std::size_t q) {
+    const auto prefetch = [&](std::size_t q) BAGNOLD_SOFT_ALWAYS_INLINE {
       const std::size_t j = pairs[candidate[q]].j;
       prefetch_read(p.velocity[j].data());
       prefetch_read(acceleration_[j].data());
@@ -556,13 +574,15 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
       prefetch_write(components<D>(torque[j]));
     };
     constexpr std::size_t ahead = 16;
-    for (std::size_t q = 0; q < std::min(candidates, ahead); ++q) prefetch(q);
+    if constexpr (Prefetch)
+      for (std::size_t q = 0; q < std::min(candidates, ahead); ++q) prefetch(q);
     for (std::size_t q0 = 0; q0 < candidates; q0 += block) {
       const std::size_t count = std::min(block, candidates - q0);
       const std::uint32_t* ks_of = candidate + q0;
       std::size_t lane = 0;
       for (std::size_t q = 0; q < count; ++q) {
-        if (q0 + q + ahead < candidates) prefetch(q0 + q + ahead);
+        if constexpr (Prefetch)
+          if (q0 + q + ahead < candidates) prefetch(q0 + q + ahead);
         const std::size_t k = ks_of[q];
         const auto& pair = pairs[k];
         const std::size_t i = pair.i, j = pair.j;

@@ -115,7 +115,8 @@ private:
   [[nodiscard]] std::vector<Contact> contacts_per_pair() const;
   void set_contacts_per_pair(std::vector<Contact> per_pair);
   void compute_forces(bool kick); // kick: finish the step's velocity Verlet with the half kick
-  template <class Law>
+  // Prefetch: ask for the partners' data ahead (large N only; compute_forces chooses).
+  template <bool Prefetch, class Law>
   void contact_loop(const Law& law, bool kick);
 
   ParticleSet<D> particles_;
