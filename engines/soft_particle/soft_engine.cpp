@@ -442,11 +442,9 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   const double half = 0.5 * dt;
   // Forces accumulate here and become accelerations at the end; the predicted velocities use the
   // previous accelerations, which are still in acceleration_ until then.
-  auto& force = force_;
-  auto& torque = torque_;
   // Zero between evaluations: the closing loop clears them as it reads them.
-  if (force.size() != n) force.assign(n, Vec<D>::Zero());
-  if (torque.size() != n) torque.assign(n, angular_zero<D>());
+  if (load_.size() != n) load_.assign(n, Load{});
+  Load* load = load_.data();
   const bool observe = observe_;
   if (observe) std::fill(contacts_per_particle_.begin(), contacts_per_particle_.end(), 0u);
   ++virial_evaluations_;
@@ -539,10 +537,9 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   std::size_t closed = 0;
   const auto close = [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
-      previous_acceleration_[i] = force[i] / p.mass[i];
-      previous_angular_acceleration_[i] = torque[i] / p.inertia[i];
-      force[i] = Vec<D>::Zero();
-      torque[i] = angular_zero<D>();
+      previous_acceleration_[i] = load[i].force / p.mass[i];
+      previous_angular_acceleration_[i] = load[i].torque / p.inertia[i];
+      load[i] = Load{};
       if (kick) {
         p.velocity[i] += half * previous_acceleration_[i];
         p.spin[i] += half * previous_angular_acceleration_[i];
@@ -570,8 +567,8 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
       prefetch_read(components<D>(p.spin[j]));
       prefetch_read(components<D>(angular_acceleration_[j]));
       prefetch_read(components<D>(previous_angular_acceleration_[j]));
-      prefetch_write(force[j].data());
-      prefetch_write(components<D>(torque[j]));
+      prefetch_write(&load[j]);
+      prefetch_write(reinterpret_cast<const char*>(&load[j]) + sizeof(Load) - 1);
     };
     constexpr std::size_t ahead = 16;
     if constexpr (Prefetch)
@@ -715,10 +712,10 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
       }
       for (std::size_t q = 0; q < pushes; ++q) {
         const Push& in = push[q];
-        force[in.i] += in.f;
-        force[in.j] -= in.f;
-        torque[in.i] += in.arm_i * in.tau;
-        torque[in.j] += in.arm_j * in.tau;
+        load[in.i].force += in.f;
+        load[in.j].force -= in.f;
+        load[in.i].torque += in.arm_i * in.tau;
+        load[in.j].torque += in.arm_j * in.tau;
       }
     }
   }

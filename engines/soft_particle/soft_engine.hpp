@@ -134,8 +134,15 @@ private:
   std::vector<Contact> next_contacts_;
   std::vector<std::uint8_t> touching_flag_; // parallel to list_.pairs(): the pair touched at the last evaluation
   std::vector<Vec<D>> acceleration_;
-  std::vector<Vec<D>> force_; // scratch of the force loop, kept to avoid reallocating every step
-  std::vector<Angular<D>> torque_;
+  // What the force loop adds to a particle, force and torque, in one record: the scatter onto a
+  // partner a cell plane ahead then touches one array, and the prefetch asks for one record (+4.5 % at
+  // N = 1e5; with the prefetches missing from the binary it was 2 % slower). Scratch of the force loop
+  // (zero between evaluations), kept to avoid reallocating every step.
+  struct Load {
+    Vec<D> force = Vec<D>::Zero();
+    Angular<D> torque = angular_zero<D>();
+  };
+  std::vector<Load> load_;
   std::vector<std::uint32_t> id_; // constructor index of each particle
   bool monodisperse_ = false;     // all particles alike: one reduced mass and radius for every pair
   double pair_mass_ = 0.0;
