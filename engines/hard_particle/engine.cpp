@@ -224,6 +224,21 @@ void HardEngine<D, Calendar>::search_cells(std::uint32_t i, const std::vector<st
 }
 
 template <int D, class Calendar>
+inline typename HardEngine<D, Calendar>::PairLanes
+HardEngine<D, Calendar>::pair_lanes(const Vec<D>& xi, const Vec<D>& vi, double ai, std::uint32_t j0,
+                                    std::uint32_t j1) const {
+  const Body& b0 = body_[j0];
+  const Body& b1 = body_[j1];
+  Lanes xj[D], vj[D];
+  for (int a = 0; a < D; ++a) {
+    xj[a] = Lanes{b0.x[a], b1.x[a]};
+    vj[a] = Lanes{b0.v[a], b1.v[a]};
+  }
+  const Lanes dt = Lanes{now_, now_} - Lanes{b0.t, b1.t};
+  return {image_.pair(xi, vi, xj, vj, dt), ai + Lanes{b0.radius, b1.radius}};
+}
+
+template <int D, class Calendar>
 void HardEngine<D, Calendar>::search_candidates(std::uint32_t i, const std::uint32_t* candidates, std::size_t m) {
   const Vec<D> xi = position_now(i);
   const Vec<D> vi = body_[i].v;
@@ -241,16 +256,7 @@ void HardEngine<D, Calendar>::search_candidates(std::uint32_t i, const std::uint
   std::size_t k = 0;
   for (; k + 1 < m; k += 2) {
     const std::uint32_t j0 = candidates[k], j1 = candidates[k + 1];
-    const Body& b0 = body_[j0];
-    const Body& b1 = body_[j1];
-    Lanes xj[D], vj[D];
-    for (int a = 0; a < D; ++a) {
-      xj[a] = Lanes{b0.x[a], b1.x[a]};
-      vj[a] = Lanes{b0.v[a], b1.v[a]};
-    }
-    const Lanes dt = Lanes{now_, now_} - Lanes{b0.t, b1.t};
-    const typename MinimumImage<D>::template PairOf<Lanes> p = image_.pair(xi, vi, xj, vj, dt);
-    const Lanes sigma = ai + Lanes{b0.radius, b1.radius};
+    const auto [p, sigma] = pair_lanes(xi, vi, ai, j0, j1);
     const Lanes b = p.rg();
     // Lane masks (all bits set where true): approaching and not passing by.
     const auto hit = (b < 0.0) & (b * b > p.gg() * (p.rr() - sigma * sigma));
@@ -279,16 +285,9 @@ void HardEngine<D, Calendar>::search_candidates(std::uint32_t i, const std::uint
   k = 0;
   for (; k + 1 < hits; k += 2) {
     const std::uint32_t j0 = approaching[k], j1 = approaching[k + 1];
-    const Body& b0 = body_[j0];
-    const Body& b1 = body_[j1];
-    Lanes xj[D], vj[D];
-    for (int a = 0; a < D; ++a) {
-      xj[a] = Lanes{b0.x[a], b1.x[a]};
-      vj[a] = Lanes{b0.v[a], b1.v[a]};
-    }
-    const Lanes dt = Lanes{now_, now_} - Lanes{b0.t, b1.t};
+    const auto [p, sigma] = pair_lanes(xi, vi, ai, j0, j1);
     double tau[2];
-    pair_collision_times(image_.pair(xi, vi, xj, vj, dt), ai + Lanes{b0.radius, b1.radius}, tau);
+    pair_collision_times(p, sigma, tau);
     const double t0 = now_ + tau[0];
     if (t0 < best_time) {
       best_time = t0;

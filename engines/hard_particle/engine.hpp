@@ -139,6 +139,14 @@ private:
   void predict_crossing(std::uint32_t i);
   void search_cells(std::uint32_t i, const std::vector<std::uint32_t>& cells);
   void search_candidates(std::uint32_t i, const std::uint32_t* candidates, std::size_t m);
+  // Candidates j0 and j1 against i (at xi with vi and radius ai) in the two lanes of a vector register:
+  // relative position and velocity now, and the contact distance; each lane bit for bit the scalar pair.
+  struct PairLanes {
+    typename MinimumImage<D>::template PairOf<Lanes> pair;
+    Lanes sigma;
+  };
+  [[nodiscard]] PairLanes pair_lanes(const Vec<D>& xi, const Vec<D>& vi, double ai, std::uint32_t j0,
+                                     std::uint32_t j1) const;
   void build_lists();
   void exit_shell(std::uint32_t i);
   void predict_shell_exit(std::uint32_t i);
