@@ -605,11 +605,22 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         // Predicted velocities at the end of the drift, with the acceleration extrapolated linearly
         // from the last two steps (see the header).
         const Vec<D> vi = p.velocity[i] + half * (2.0 * acceleration_[i] - previous_acceleration_[i]);
-        Vec<D> vj = p.velocity[j] + half * (2.0 * acceleration_[j] - previous_acceleration_[j]);
-        vj.x() += pair.image_y() * image_velocity;
+        // Component by component: as a vector expression followed by vj.x() += image velocity, GCC stored
+        // vj's x and y as one 16-byte pair, then x alone, and read the pair back for vi - vj, a load that
+        // no single store can forward (about 14 % of the time at N = 2000). Same arithmetic, same bits.
+        Vec<D> g;
+        {
+          const double* v = p.velocity[j].data();
+          const double* a_now = acceleration_[j].data();
+          const double* a_before = previous_acceleration_[j].data();
+          for (int a = 0; a < D; ++a) {
+            double vj = v[a] + half * (2.0 * a_now[a] - a_before[a]);
+            if (a == 0) vj += pair.image_y() * image_velocity;
+            g[a] = vi[a] - vj;
+          }
+        }
         const Angular<D> wi = p.spin[i] + half * (2.0 * angular_acceleration_[i] - previous_angular_acceleration_[i]);
         const Angular<D> wj = p.spin[j] + half * (2.0 * angular_acceleration_[j] - previous_angular_acceleration_[j]);
-        const Vec<D> g = vi - vj;
         // The spring stretches by the contact point's actual displacement over the step, which the
         // half-step velocities made (second order); the dashpots use the predicted velocities.
         Vec<D> g_half = p.velocity[i] - p.velocity[j];
