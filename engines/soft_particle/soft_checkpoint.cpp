@@ -174,6 +174,8 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   previous_acceleration_ = std::move(previous);
   angular_acceleration_ = std::move(angular);
   previous_angular_acceleration_ = std::move(previous_angular);
+  // Not saved: the next step's drift predicts them again from the state restored here.
+  predicted_.assign(particles_.size(), Predicted{});
   tallies_ = {counts[0], counts[1], sums[0], sums[1], sums[2], sums[3]};
   contact_virial_ = unflatten_matrix<D>(in, "soft.sample.contact_virial");
   enduring_virial_ = unflatten_matrix<D>(in, "soft.sample.enduring_virial");

@@ -225,6 +225,7 @@ SoftEngine<D>::SoftEngine(ParticleSet<D> particles, Box<D> box, const Material& 
   angular_acceleration_.assign(n, angular_zero<D>());
   previous_acceleration_.assign(n, Vec<D>::Zero());
   previous_angular_acceleration_.assign(n, angular_zero<D>());
+  predicted_.assign(n, Predicted{});
   contacts_per_particle_.assign(n, 0);
   id_.resize(n);
   for (std::size_t i = 0; i < n; ++i) id_[i] = static_cast<std::uint32_t>(i);
@@ -349,6 +350,9 @@ void SoftEngine<D>::rebuild() {
     }
   }
   contacts_.resize(kept);
+  // The build wrapped particles back into the box (under shear a wrap across y changes v_x by the
+  // image velocity) and the sort may have renumbered them: predict from the velocities as they are now.
+  predict_end_of_drift();
 }
 
 template <int D>
@@ -384,7 +388,10 @@ void SoftEngine<D>::step(bool observe) {
   Vec<D>* velocity = p.velocity.data();
   Angular<D>* spin = p.spin.data();
   const Vec<D>* acceleration = acceleration_.data();
+  const Vec<D>* previous_acceleration = previous_acceleration_.data();
   const Angular<D>* angular_acceleration = angular_acceleration_.data();
+  const Angular<D>* previous_angular_acceleration = previous_angular_acceleration_.data();
+  Predicted* predicted = predicted_.data();
   Vec<D>* displacement = list_.displacement_data();
   double max_displacement2 = list_.max_displacement2();
   for (std::size_t i = 0; i < n; ++i) {
@@ -392,9 +399,12 @@ void SoftEngine<D>::step(bool observe) {
     double* v = velocity[i].data();
     double* x = position[i].data();
     const double* a = acceleration[i].data();
+    const double* a_before = previous_acceleration[i].data();
+    double* v_end = predicted[i].velocity.data();
     double peculiar[D];
     for (int k = 0; k < D; ++k) {
       v[k] += half * a[k];
+      v_end[k] = v[k] + half * (2.0 * a[k] - a_before[k]);
       peculiar[k] = dt * v[k];
     }
     peculiar[0] -= shear_rate * (x[1] + 0.5 * peculiar[1]) * dt;
@@ -404,6 +414,7 @@ void SoftEngine<D>::step(bool observe) {
     // The largest peculiar displacement since the build (for the rebuild rule), without a branch.
     max_displacement2 = std::max(max_displacement2, displacement[i].squaredNorm());
     spin[i] += half * angular_acceleration[i];
+    predicted[i].spin = spin[i] + half * (2.0 * angular_acceleration[i] - previous_angular_acceleration[i]);
   }
   list_.set_max_displacement2(max_displacement2);
   time_ += dt;
@@ -411,6 +422,17 @@ void SoftEngine<D>::step(bool observe) {
   box_.advance_offset(dt);
   if (list_.needs_rebuild(shear_rate, time_)) rebuild();
   compute_forces(true); // with the closing half kick
+}
+
+template <int D>
+void SoftEngine<D>::predict_end_of_drift() {
+  // The same expressions as the drift loop's, for a state that did not come from one.
+  const auto& p = particles_;
+  const double half = 0.5 * settings_.dt;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    predicted_[i].velocity = p.velocity[i] + half * (2.0 * acceleration_[i] - previous_acceleration_[i]);
+    predicted_[i].spin = p.spin[i] + half * (2.0 * angular_acceleration_[i] - previous_angular_acceleration_[i]);
+  }
 }
 
 template <int D>
@@ -562,11 +584,9 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
     const auto prefetch = [&](std::size_t q) BAGNOLD_SOFT_ALWAYS_INLINE {
       const std::size_t j = pairs[candidate[q]].j;
       prefetch_read(p.velocity[j].data());
-      prefetch_read(acceleration_[j].data());
-      prefetch_read(previous_acceleration_[j].data());
       prefetch_read(components<D>(p.spin[j]));
-      prefetch_read(components<D>(angular_acceleration_[j]));
-      prefetch_read(components<D>(previous_angular_acceleration_[j]));
+      prefetch_read(&predicted_[j]);
+      prefetch_read(reinterpret_cast<const char*>(&predicted_[j]) + sizeof(Predicted) - 1);
       prefetch_write(&load[j]);
       prefetch_write(reinterpret_cast<const char*>(&load[j]) + sizeof(Load) - 1);
     };
@@ -602,25 +622,22 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         // Only loads here: the square roots and divisions of the geometry (|r|, n, the spring's
         // rotation into the tangent plane, the lever arms) follow in the law loop, where they vectorise.
         const Contact& c = geo.old != none ? contacts_[geo.old] : fresh;
-        // Predicted velocities at the end of the drift, with the acceleration extrapolated linearly
-        // from the last two steps (see the header).
-        const Vec<D> vi = p.velocity[i] + half * (2.0 * acceleration_[i] - previous_acceleration_[i]);
+        // Predicted velocities at the end of the drift (predicted_, see the header).
         // Component by component: as a vector expression followed by vj.x() += image velocity, GCC stored
         // vj's x and y as one 16-byte pair, then x alone, and read the pair back for vi - vj, a load that
         // no single store can forward (about 14 % of the time at N = 2000). Same arithmetic, same bits.
         Vec<D> g;
         {
-          const double* v = p.velocity[j].data();
-          const double* a_now = acceleration_[j].data();
-          const double* a_before = previous_acceleration_[j].data();
+          const double* vi = predicted_[i].velocity.data();
+          const double* v = predicted_[j].velocity.data();
           for (int a = 0; a < D; ++a) {
-            double vj = v[a] + half * (2.0 * a_now[a] - a_before[a]);
+            double vj = v[a];
             if (a == 0) vj += pair.image_y() * image_velocity;
             g[a] = vi[a] - vj;
           }
         }
-        const Angular<D> wi = p.spin[i] + half * (2.0 * angular_acceleration_[i] - previous_angular_acceleration_[i]);
-        const Angular<D> wj = p.spin[j] + half * (2.0 * angular_acceleration_[j] - previous_angular_acceleration_[j]);
+        const Angular<D>& wi = predicted_[i].spin;
+        const Angular<D>& wj = predicted_[j].spin;
         // The spring stretches by the contact point's actual displacement over the step, which the
         // half-step velocities made (second order); the dashpots use the predicted velocities.
         Vec<D> g_half = p.velocity[i] - p.velocity[j];

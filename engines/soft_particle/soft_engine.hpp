@@ -143,6 +143,16 @@ private:
     Angular<D> torque = angular_zero<D>();
   };
   std::vector<Load> load_;
+  // Velocity and spin predicted for the end of the drift (the dashpots' velocities, see the header),
+  // v_half + (2 a_n - a_(n-1)) dt/2, worked out once per particle in the drift loop. The force loop
+  // then reads one record of a partner instead of the velocity's and spin's two accelerations each
+  // (four arrays, four cache lines a cell plane ahead), and works it out once, not once per contact.
+  struct Predicted {
+    Vec<D> velocity = Vec<D>::Zero();
+    Angular<D> spin = angular_zero<D>();
+  };
+  std::vector<Predicted> predicted_;
+  void predict_end_of_drift();    // predicted_ for every particle (the constructor's first evaluation)
   std::vector<std::uint32_t> id_; // constructor index of each particle
   bool monodisperse_ = false;     // all particles alike: one reduced mass and radius for every pair
   double pair_mass_ = 0.0;
