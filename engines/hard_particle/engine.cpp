@@ -27,6 +27,16 @@ double enskog_collision_rate(double n, double d, double nu, double T) {
 namespace {
 constexpr std::size_t prefetch_from = 8192;
 
+// Brings the line at p in ahead of use by reading one byte of it and dropping the value (volatile: the
+// load is kept though nothing uses it). A software prefetch (__builtin_prefetch) was mostly lost here
+// beyond the caches: timed with rdtscp at N = 1e5, the row of the calendar's third entry, "prefetched" an
+// event earlier, still took ~450 cycles to read in 4 of 5 events (a read of a cached line: ~55), and
+// after a plain load of it ~110 (missing only where the guess was wrong). Presumably the prefetch is
+// dropped when its page misses the TLB, which a random particle's page mostly does (~47 MB of state at
+// N = 1e5), where a load walks the page table. Nothing waits for the value, so the load only holds its
+// place in the reorder buffer until the line is in.
+inline void touch(const void* p) { (void)*static_cast<const volatile unsigned char*>(p); }
+
 template <int D>
 double largest_radius(const ParticleSet<D>& p) {
   double a = 0.0;
@@ -369,7 +379,7 @@ void HardEngine<D, Calendar>::exit_shell(std::uint32_t i) {
   if (candidates_.size() < room) candidates_.resize(room);
   const std::size_t m = lattice_.gather_around(coordinates, candidates_.data());
   if (prefetch_)
-    for (std::size_t k = 0; k < m; ++k) __builtin_prefetch(&shells_[candidates_[k]]);
+    for (std::size_t k = 0; k < m; ++k) touch(&shells_[candidates_[k]]);
   std::size_t kept = 0;
   const Vec<D> ci = shells_[i].centre;
   // Two candidates at a time, as in search_candidates (each lane bit for bit the scalar test); every write
@@ -450,23 +460,28 @@ void HardEngine<D, Calendar>::predict(std::uint32_t i) {
 // (the calendar's third entry) has its own records asked for, and the next one (the second entry),
 // whose records came in meanwhile, the next level: its listed bodies, its partner's records, or for a
 // shell exit the rows it will edit. At a collision the partner's listed bodies follow once its row is
-// in. So the misses overlap instead of queueing. Hints only: nothing computed depends on them. Only from
-// prefetch_from particles on (state of several MB, beyond the 1 MB L2): below, the data is cached and
-// the extra instructions cost (N = 4000: -12 %; N = 1e4: +7-12 %).
+// in. So the misses overlap instead of queueing. Hints only: nothing computed depends on them. The
+// records of one particle, its listed bodies and a shell exit's candidate shells are read with touch(),
+// not prefetched: the prefetches were mostly dropped (see touch; N = 1e5 +16 % for the own records,
+// +19 % more for the bodies and shells). The rows a shell exit edits, the partner's mass and last
+// collision time and the heap's lower levels stay prefetches: as loads they cost 2-4 % (neighbours lie
+// in nearby pages, the heap's 1.6 MB is few pages). Only from prefetch_from particles on (state of
+// several MB, beyond the 1 MB L2): below, the data is cached and the extra instructions cost
+// (N = 4000: -12 %; N = 1e4: +7-12 %).
 template <int D, class Calendar>
 void HardEngine<D, Calendar>::prefetch_own(std::uint32_t i) const {
-  __builtin_prefetch(&collision_[i]);
-  __builtin_prefetch(&crossing_[i]);
-  __builtin_prefetch(&body_[i]);
+  touch(&collision_[i]);
+  touch(&crossing_[i]);
+  touch(&body_[i]);
   if (lists_) {
-    neighbours_.prefetch(i);
-    __builtin_prefetch(&shells_[i]);
+    touch(neighbours_.data(i)); // the row's first line, with its length
+    touch(&shells_[i]);
   }
 }
 
 template <int D, class Calendar>
 void HardEngine<D, Calendar>::prefetch_listed_bodies(std::uint32_t i) const {
-  for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) __builtin_prefetch(&body_[*it]);
+  for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) touch(&body_[*it]);
 }
 
 template <int D, class Calendar>
