@@ -14,6 +14,7 @@
 // cutoff + skin and has itself changed by at most 2 delta. So |r| cannot have fallen below the cutoff
 // while
 //   2 delta (1 + strain) + strain (cutoff + skin) < skin    (strain since the build).
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -40,6 +41,13 @@ struct NeighbourPair {
   [[nodiscard]] int image_y() const { return static_cast<int>(image_code) - 1; }
   void set_image_y(int image_y) { image_code = static_cast<std::uint32_t>(image_y + 1); }
 };
+
+// The largest contact distance a_i + a_j of a set of radii: twice the largest (a list's cutoff).
+inline double largest_contact_distance(const std::vector<double>& radius) {
+  double a = 0.0;
+  for (double r : radius) a = std::max(a, r);
+  return 2.0 * a;
+}
 
 template <int D>
 class NeighbourList {

@@ -165,9 +165,12 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
 
   // Everything read and checked: now replace the state.
   particles_ = std::move(particles);
+  set_pair_constants();
   box_ = box;
   time_ = in.get_f64("soft.time");
   steps_ = in.get_u64("soft.steps");
+  // The list's reach follows the restored particles (the engine may have been built with others).
+  list_ = NeighbourList<D>(largest_contact_distance(particles_.radius), settings_.skin);
   list_.set_state(std::move(list));
   set_contacts_per_pair(std::move(contacts));
   acceleration_ = std::move(acceleration);

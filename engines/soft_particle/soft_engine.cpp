@@ -12,12 +12,6 @@
 namespace bagnold::soft {
 
 namespace {
-double largest_contact_distance(const std::vector<double>& radius) {
-  double a = 0.0;
-  for (double r : radius) a = std::max(a, r);
-  return 2.0 * a;
-}
-
 // out = g - w x n (component-wise as Eigen's cross).
 template <int D>
 inline void cross_into(const double* w, const double* n, const double* g, double* out) {
@@ -233,22 +227,26 @@ SoftEngine<D>::SoftEngine(ParticleSet<D> particles, Box<D> box, const Material& 
   if (n >= NeighbourPair<D>::max_particles)
     throw InputError(
         fmt::format("the soft engine takes fewer than {} particles, not {}", NeighbourPair<D>::max_particles, n));
-  monodisperse_ =
-      n > 0 &&
-      std::all_of(particles_.radius.begin(), particles_.radius.end(),
-                  [&](double a) { return a == particles_.radius[0]; }) &&
-      std::all_of(particles_.mass.begin(), particles_.mass.end(), [&](double m) { return m == particles_.mass[0]; });
-  if (monodisperse_) {
-    pair_mass_ = particles_.mass[0] * particles_.mass[0] / (2.0 * particles_.mass[0]);
-    pair_radius_ = particles_.radius[0] * particles_.radius[0] / (2.0 * particles_.radius[0]);
-    pair_reach_ = 2.0 * particles_.radius[0];
-  }
+  set_pair_constants();
   rebuild();
   observe_ = true;
   compute_forces(false);
   // The state starts at rest in time: no acceleration history to extrapolate from.
   previous_acceleration_ = acceleration_;
   previous_angular_acceleration_ = angular_acceleration_;
+}
+
+template <int D>
+void SoftEngine<D>::set_pair_constants() {
+  const auto& p = particles_;
+  monodisperse_ = !p.radius.empty() &&
+                  std::all_of(p.radius.begin(), p.radius.end(), [&](double a) { return a == p.radius[0]; }) &&
+                  std::all_of(p.mass.begin(), p.mass.end(), [&](double m) { return m == p.mass[0]; });
+  if (!monodisperse_) return;
+  pair_mass_ = p.mass[0] * p.mass[0] / (2.0 * p.mass[0]);
+  pair_radius_ = p.radius[0] * p.radius[0] / (2.0 * p.radius[0]);
+  pair_reach_ = 2.0 * p.radius[0];
+  particle_radius_ = p.radius[0];
 }
 
 namespace {
@@ -660,8 +658,9 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         }
         lanes.dist2[lane] = dist2;
         lanes.reach[lane] = reach;
-        lanes.radius_i[lane] = p.radius[i];
-        lanes.radius_j[lane] = p.radius[j];
+        // Equal particles: the radius without a load (at large N, radius[j] a cell plane ahead missed).
+        lanes.radius_i[lane] = monodisperse_ ? particle_radius_ : p.radius[i];
+        lanes.radius_j[lane] = monodisperse_ ? particle_radius_ : p.radius[j];
         // Equal particles share one reduced mass and radius: skip two divisions per contact.
         lanes.m_eff[lane] = monodisperse_ ? pair_mass_ : p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
         lanes.r_eff[lane] = monodisperse_ ? pair_radius_ : p.radius[i] * p.radius[j] / reach;

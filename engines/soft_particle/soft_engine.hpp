@@ -111,6 +111,8 @@ private:
 
   void rebuild();
   void sort_particles();
+  // monodisperse_ and the shared pair values, from the particles (constructor and restore).
+  void set_pair_constants();
   // The contact of every listed pair (Contact{} where not touching), for checkpoints; and back.
   [[nodiscard]] std::vector<Contact> contacts_per_pair() const;
   void set_contacts_per_pair(std::vector<Contact> per_pair);
@@ -158,6 +160,7 @@ private:
   double pair_mass_ = 0.0;
   double pair_radius_ = 0.0;
   double pair_reach_ = 0.0;
+  double particle_radius_ = 0.0;
   bool observe_ = false;  // record observables in the next force evaluation
   bool observed_ = false; // the last force evaluation recorded them
   std::vector<Angular<D>> angular_acceleration_;

@@ -16,6 +16,7 @@ namespace {
 struct Setup {
   double nu = 0.5, e = 0.7, mu = 0.5, kstar = 1e4, shear_rate = 1.0, temperature = 0.1, dt_fraction = 0.02;
   double tangential_damping = 0.0;
+  double polydispersity = 0.0;
   std::size_t N = 300;
   std::uint64_t seed = 3;
 };
@@ -34,7 +35,9 @@ Material material_of(const Setup& s, int dimension) {
 template <int D>
 InitialState<D> initial_state(const Setup& s) {
   Random rng(s.seed);
-  auto state = make_packing<D>({s.N, s.nu}, rng, s.shear_rate);
+  PackingSpec spec{s.N, s.nu};
+  spec.polydispersity = s.polydispersity;
+  auto state = make_packing<D>(spec, rng, s.shear_rate);
   Random velocities(s.seed, 1);
   set_maxwellian_velocities(state.particles, velocities, s.temperature);
   add_shear_profile(state.particles, state.box);
@@ -88,6 +91,30 @@ TEMPLATE_TEST_CASE_SIG("2n steps equal n steps, a checkpoint, a restore and n st
   CHECK(restored.box().offset() == straight.box().offset());
   CHECK(identical(restored.particles(), straight.particles()));
   CHECK(restored.tallies().new_contacts == straight.tallies().new_contacts);
+  CHECK(restored.sample().stress.total() == straight.sample().stress.total());
+}
+
+// The engine takes shortcuts for equal particles (one reduced mass and radius for every pair); they
+// must follow the restored particles, not the ones the engine was built with.
+TEMPLATE_TEST_CASE_SIG("a polydisperse checkpoint restored into an engine built with equal particles runs on "
+                       "bit for bit",
+                       "[soft][checkpoint]", ((int D), D), 2, 3) {
+  Setup s;
+  s.polydispersity = 0.3;
+  auto straight = make_engine<D>(s, initial_state<D>(s));
+  const int n = 300;
+  for (int k = 0; k < n; ++k) straight.step();
+  CheckpointWriter out;
+  straight.save(out);
+  Setup equal = s;
+  equal.polydispersity = 0.0;
+  auto restored = make_engine<D>(equal, initial_state<D>(equal));
+  restored.restore(CheckpointReader::from_bytes(out.bytes(), "test"));
+  for (int k = 0; k < n; ++k) {
+    straight.step(k + 1 == n);
+    restored.step(k + 1 == n);
+  }
+  CHECK(identical(restored.particles(), straight.particles()));
   CHECK(restored.sample().stress.total() == straight.sample().stress.total());
 }
 
