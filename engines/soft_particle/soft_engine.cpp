@@ -492,6 +492,12 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
     const double* radius = p.radius.data();
     const double mono_reach = pair_reach_;
     for (std::size_t k = begin; k < end; ++k) {
+      // The list is read in order, yet perf put 7 % of the force loop at N = 1e5 on loading its
+      // entries (presumably the hardware's stream prefetch, which stays within a 4 kB page of 128
+      // entries, starting over late on every page). Asked for a page ahead they are in: +5 % at 1e5
+      // for 64 entries ahead, about as much again for 128; 256 the same as 128.
+      if constexpr (Prefetch)
+        if (k + 128 < listed) prefetch_read(pair + k + 128);
       const std::size_t i = pair[k].i, j = pair[k].j;
       const double* xi = position[i].data();
       const double* xj = position[j].data();
