@@ -46,17 +46,17 @@ void CellGrid<D>::build(const Box<D>& box, const std::vector<Vec<D>>& positions)
   assert((box.lengths() - lengths_).norm() == 0.0);
   offset_ = box.offset();
   const std::size_t ncell = cell_count();
-  std::vector<std::uint32_t> cell_of(positions.size());
+  cell_of_.resize(positions.size());
   std::fill(start_.begin(), start_.end(), 0u);
   for (std::size_t i = 0; i < positions.size(); ++i) {
     assert(box.contains(positions[i]));
-    cell_of[i] = static_cast<std::uint32_t>(cell_index(cell_coordinates(positions[i])));
-    ++start_[cell_of[i] + 1];
+    cell_of_[i] = static_cast<std::uint32_t>(cell_index(cell_coordinates(positions[i])));
+    ++start_[cell_of_[i] + 1];
   }
   for (std::size_t c = 0; c < ncell; ++c) start_[c + 1] += start_[c];
   sorted_.resize(positions.size());
   std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
-  for (std::size_t i = 0; i < positions.size(); ++i) sorted_[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = 0; i < positions.size(); ++i) sorted_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
 }
 
 namespace {
@@ -91,7 +91,10 @@ void shifted_neighbours_x(int c, int n, double shift, std::vector<int>& out) {
 template <int D>
 void CellGrid<D>::stencil(const std::array<int, D>& c, std::vector<std::size_t>& out) const {
   out.clear();
-  std::vector<int> xs, xs_plain, zs{0};
+  std::vector<int>& xs = xs_;
+  std::vector<int>& xs_plain = xs_plain_;
+  std::vector<int>& zs = zs_;
+  zs.assign(1, 0);
   neighbours_1d(c[0], n_[0], xs_plain);
   if constexpr (D == 3) neighbours_1d(c[2], n_[2], zs);
 
@@ -112,7 +115,8 @@ void CellGrid<D>::stencil(const std::array<int, D>& c, std::vector<std::size_t>&
   if (ny < 3) {
     // Every row is a neighbour row and a pair may meet through any y-image: search x whole when the
     // images are shifted.
-    std::vector<int> xs_all = xs_plain;
+    std::vector<int>& xs_all = xs_all_;
+    xs_all = xs_plain;
     if (sheared_images) {
       xs_all.clear();
       for (int k = 0; k < n_[0]; ++k) xs_all.push_back(k);

@@ -9,6 +9,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "common/box.hpp"
@@ -39,6 +40,11 @@ public:
   [[nodiscard]] std::size_t cell_count() const { return start_.size() - 1; }
   [[nodiscard]] std::array<int, D> cell_coordinates(const Vec<D>& x) const;
   [[nodiscard]] std::size_t cell_index(const std::array<int, D>& c) const;
+  // After build(): the cell of particle i, and the particles of a cell in increasing order.
+  [[nodiscard]] std::uint32_t cell_of(std::size_t i) const { return cell_of_[i]; }
+  [[nodiscard]] std::span<const std::uint32_t> members(std::size_t cell) const {
+    return {sorted_.data() + start_[cell], sorted_.data() + start_[cell + 1]};
+  }
 
   // Cells whose particles may lie within range of a point in cell c (sorted, no repeats).
   void stencil(const std::array<int, D>& c, std::vector<std::size_t>& out) const;
@@ -55,7 +61,11 @@ private:
   double offset_ = 0.0;
   std::vector<std::uint32_t> start_;  // particles of cell c are sorted_[start_[c] .. start_[c+1])
   std::vector<std::uint32_t> sorted_; // particle indices ordered by cell
+  std::vector<std::uint32_t> cell_of_;
   mutable std::vector<std::size_t> scratch_;
+  // stencil()'s per-axis cell lists, kept so that a stencil per cell allocates nothing (a list build
+  // asks for one per occupied cell).
+  mutable std::vector<int> xs_, xs_plain_, zs_, xs_all_;
 };
 
 template <int D>

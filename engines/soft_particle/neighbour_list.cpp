@@ -20,22 +20,10 @@ void NeighbourList<D>::build(Box<D>& box, std::vector<Vec<D>>& positions, std::v
   for (std::size_t i = 0; i < positions.size(); ++i) box.wrap(positions[i], velocities[i]);
   const double range = cutoff_ + skin_;
   CellGrid<D> grid(box, range);
-  grid.build(box, positions); // for the stencils (they depend on the box's offset)
-  // The particles binned by cell, each cell's in increasing order.
+  // The particles binned by cell, each cell's in increasing order, and the box's offset for the stencils.
+  grid.build(box, positions);
   const std::size_t n = positions.size();
   const std::size_t cells = grid.cell_count();
-  cell_of_.resize(n);
-  cell_start_.assign(cells + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    cell_of_[i] = static_cast<std::uint32_t>(grid.cell_index(grid.cell_coordinates(positions[i])));
-    ++cell_start_[cell_of_[i] + 1];
-  }
-  for (std::size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
-  cell_members_.resize(n);
-  {
-    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) cell_members_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
-  }
   pairs_.clear();
   const double range2 = range * range;
   // Pairs well inside the box (|x_i - x_j| < 0.49 L in every direction) are their own minimum image:
@@ -72,8 +60,8 @@ void NeighbourList<D>::build(Box<D>& box, std::vector<Vec<D>>& positions, std::v
   // walking the particles in memory order reads their positions in order.
   std::size_t stencil_cell = cells; // the cell stencil_ is for (none yet)
   for (std::size_t i = 0; i < n; ++i) {
-    if (cell_of_[i] != stencil_cell) {
-      stencil_cell = cell_of_[i];
+    if (grid.cell_of(i) != stencil_cell) {
+      stencil_cell = grid.cell_of(i);
       std::array<int, D> c{};
       std::size_t rest = stencil_cell;
       for (int k = D - 1; k >= 0; --k) {
@@ -84,10 +72,8 @@ void NeighbourList<D>::build(Box<D>& box, std::vector<Vec<D>>& positions, std::v
     }
     const std::size_t row = pairs_.size();
     for (std::size_t cell : stencil_)
-      for (std::uint32_t m = cell_start_[cell]; m < cell_start_[cell + 1]; ++m) {
-        const std::size_t j = cell_members_[m];
+      for (const std::uint32_t j : grid.members(cell))
         if (i < j) consider(i, j);
-      }
     // Insertion sort: a row holds a few pairs (4 on average at nu = 0.55).
     for (std::size_t a = row + 1; a < pairs_.size(); ++a) {
       const NeighbourPair<D> moving = pairs_[a];

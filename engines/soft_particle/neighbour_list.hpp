@@ -96,7 +96,6 @@ private:
   double build_time_ = 0.0;
   std::size_t builds_ = 0;
   // Scratch of build(), kept to avoid reallocating at every build.
-  std::vector<std::uint32_t> cell_of_, cell_start_, cell_members_;
   std::vector<std::size_t> stencil_;
 };
 
