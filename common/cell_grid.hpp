@@ -62,6 +62,8 @@ private:
   std::vector<std::uint32_t> start_;  // particles of cell c are sorted_[start_[c] .. start_[c+1])
   std::vector<std::uint32_t> sorted_; // particle indices ordered by cell
   std::vector<std::uint32_t> cell_of_;
+  // Scratch of the const queries: a CellGrid is not to be shared between threads (none is; each list
+  // build, packing and engine has its own).
   mutable std::vector<std::size_t> scratch_;
   // stencil()'s per-axis cell lists, kept so that a stencil per cell allocates nothing (a list build
   // asks for one per occupied cell).

@@ -61,11 +61,13 @@ BenchResult run(const BenchSpec& spec) {
   // Per particle: position, velocity, two linear and two angular accelerations, spin, the predicted
   // velocity and spin, radius, mass, inertia, list displacement, force and torque scratch, contact count
   // and id, and the list build's cell of each particle and particles by cell (its 4 bytes per cell,
-  // about 0.6 cells per particle at nu = 0.55, are left out); per listed pair: the list entry and its touching flag; per touching
-  // contact: its history (spring, start, spring energy), twice (the force loop writes the step's
-  // contacts into a second array).
+  // about 0.6 cells per particle at nu = 0.55, are left out); per listed pair: the list entry and its
+  // touching flag; per touching contact: its history (spring, start, spring energy), twice (the force
+  // loop writes the step's contacts into a second array). In 2D the force-torque and predicted records
+  // ({Vector2d, double}) are padded to 32 bytes by the vector's 16-byte alignment.
   const double angular = D == 2 ? 1 : 3;
-  const double per_particle = sizeof(double) * (D * 7 + angular * 5 + 3) + 4 * sizeof(std::uint32_t);
+  const double record_padding = D == 2 ? 2 * sizeof(double) : 0.0;
+  const double per_particle = sizeof(double) * (D * 7 + angular * 5 + 3) + record_padding + 4 * sizeof(std::uint32_t);
   const double per_pair = sizeof(NeighbourPair<D>) + sizeof(std::uint8_t);
   const double per_contact = 2 * sizeof(double) * (D + 2);
   r.bytes_per_particle = per_particle + r.pairs_per_particle * per_pair + r.contacts_per_particle * per_contact;

@@ -162,16 +162,27 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   const auto energies = in.get_f64s("soft.sample.elastic_energy");
   if (counts.size() != 2 || sums.size() != 4 || per_particle.size() != n || energies.size() != 2)
     in.fail("the tally sections have the wrong length");
+  const double time = in.get_f64("soft.time");
+  const std::uint64_t steps = in.get_u64("soft.steps");
+  const Mat<D> contact_virial = unflatten_matrix<D>(in, "soft.sample.contact_virial");
+  const Mat<D> enduring_virial = unflatten_matrix<D>(in, "soft.sample.enduring_virial");
+  const std::uint64_t virial_evaluations = in.get_u64("soft.sample.virial_evaluations");
+  const std::uint64_t touching = in.get_u64("soft.sample.touching");
+  const bool observed = in.get_u64("soft.sample.observed") == 1;
+  const auto original_index = in.get_u64s("soft.ids");
+  if (original_index.size() != n) in.fail("section soft.ids has the wrong length");
+  // The list's reach follows the restored particles (the engine may have been built with others); made
+  // here, where a bad radius still leaves the engine untouched.
+  NeighbourList<D> restored_list(largest_contact_distance(particles.radius), settings_.skin);
+  restored_list.set_state(std::move(list));
 
   // Everything read and checked: now replace the state.
   particles_ = std::move(particles);
   set_pair_constants();
   box_ = box;
-  time_ = in.get_f64("soft.time");
-  steps_ = in.get_u64("soft.steps");
-  // The list's reach follows the restored particles (the engine may have been built with others).
-  list_ = NeighbourList<D>(largest_contact_distance(particles_.radius), settings_.skin);
-  list_.set_state(std::move(list));
+  time_ = time;
+  steps_ = steps;
+  list_ = std::move(restored_list);
   set_contacts_per_pair(std::move(contacts));
   acceleration_ = std::move(acceleration);
   previous_acceleration_ = std::move(previous);
@@ -180,14 +191,12 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   // Not saved: the next step's drift predicts them again from the state restored here.
   predicted_.assign(particles_.size(), Predicted{});
   tallies_ = {counts[0], counts[1], sums[0], sums[1], sums[2], sums[3]};
-  contact_virial_ = unflatten_matrix<D>(in, "soft.sample.contact_virial");
-  enduring_virial_ = unflatten_matrix<D>(in, "soft.sample.enduring_virial");
-  virial_evaluations_ = in.get_u64("soft.sample.virial_evaluations");
+  contact_virial_ = contact_virial;
+  enduring_virial_ = enduring_virial;
+  virial_evaluations_ = virial_evaluations;
   contacts_per_particle_.assign(per_particle.begin(), per_particle.end());
-  touching_ = in.get_u64("soft.sample.touching");
-  observed_ = in.get_u64("soft.sample.observed") == 1;
-  const auto original_index = in.get_u64s("soft.ids");
-  if (original_index.size() != particles_.size()) in.fail("section soft.ids has the wrong length");
+  touching_ = touching;
+  observed_ = observed;
   id_.assign(original_index.begin(), original_index.end());
   normal_elastic_energy_ = energies[0];
   tangential_elastic_energy_ = energies[1];

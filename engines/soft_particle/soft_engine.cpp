@@ -460,8 +460,8 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   const std::size_t n = p.size();
   const double dt = settings_.dt;
   const double half = 0.5 * dt;
-  // Forces accumulate here and become accelerations at the end; the predicted velocities use the
-  // previous accelerations, which are still in acceleration_ until then.
+  // Forces accumulate here and become accelerations at the end (the predicted velocities were worked
+  // out from the accelerations before, in the drift).
   // Zero between evaluations: the closing loop clears them as it reads them.
   if (load_.size() != n) load_.assign(n, Load{});
   Load* load = load_.data();

@@ -154,7 +154,7 @@ private:
     Angular<D> spin = angular_zero<D>();
   };
   std::vector<Predicted> predicted_;
-  void predict_end_of_drift();    // predicted_ for every particle (the constructor's first evaluation)
+  void predict_end_of_drift();    // predicted_ for every particle (at the end of every rebuild)
   std::vector<std::uint32_t> id_; // constructor index of each particle
   bool monodisperse_ = false;     // all particles alike: one reduced mass and radius for every pair
   double pair_mass_ = 0.0;
