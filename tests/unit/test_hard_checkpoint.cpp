@@ -12,7 +12,9 @@
 #include "common/io/checkpoint.hpp"
 #include "common/packing.hpp"
 #include "engines/hard_particle/engine.hpp"
+#include "tests/support/checkpoint_edit.hpp"
 
+using bagnold::test::rewrite_section;
 using namespace bagnold;
 using namespace bagnold::hard;
 
@@ -46,43 +48,6 @@ void require_input_error(F&& f, const std::string& part) {
     return;
   }
   FAIL("no InputError (expected one mentioning '" << part << "')");
-}
-
-// Copies one section of any type.
-void copy_section(const CheckpointReader& in, const std::string& name, CheckpointWriter& out) {
-  try {
-    out.put_u64(name, in.get_u64(name));
-    return;
-  } catch (const InputError&) {}
-  try {
-    out.put_f64(name, in.get_f64(name));
-    return;
-  } catch (const InputError&) {}
-  try {
-    out.put_u64s(name, in.get_u64s(name));
-    return;
-  } catch (const InputError&) {}
-  try {
-    out.put_f64s(name, in.get_f64s(name));
-    return;
-  } catch (const InputError&) {}
-  try {
-    out.put_string(name, in.get_string(name));
-    return;
-  } catch (const InputError&) {}
-  out.put_bytes(name, in.get_bytes(name));
-}
-
-// A well-formed container with section `name` replaced by what `edit` writes (nothing: removed).
-std::string rewrite(const std::string& bytes, const std::string& name,
-                    const std::function<void(CheckpointWriter&)>& edit) {
-  const CheckpointReader in = reader(bytes);
-  CheckpointWriter out;
-  for (const std::string& s : in.names()) {
-    if (s == name) edit(out);
-    else copy_section(in, s, out);
-  }
-  return out.bytes();
 }
 
 template <int D, class CalendarA, class CalendarB>
@@ -320,27 +285,29 @@ TEMPLATE_TEST_CASE_SIG("damaged checkpoints and checkpoints of another configura
     require_input_error([&] { (void)reader(flipped); }, "test checkpoint");
   }
   SECTION("well-formed containers with inconsistent content") {
-    refused(rewrite(bytes, "hard.format", [](CheckpointWriter&) {}), "format 1");
-    refused(rewrite(bytes, "hard.format", [](CheckpointWriter& w) { w.put_u64("hard.format", 3); }), "format 3");
-    refused(rewrite(bytes, "hard.calendar.time", [](CheckpointWriter&) {}), "hard.calendar.time");
-    refused(rewrite(bytes, "hard.body.time",
-                    [](CheckpointWriter& w) { w.put_f64s("hard.body.time", std::vector<double>(3, 0.0)); }),
+    refused(rewrite_section(bytes, "hard.format", [](CheckpointWriter&) {}), "format 1");
+    refused(rewrite_section(bytes, "hard.format", [](CheckpointWriter& w) { w.put_u64("hard.format", 3); }),
+            "format 3");
+    refused(rewrite_section(bytes, "hard.calendar.time", [](CheckpointWriter&) {}), "hard.calendar.time");
+    refused(rewrite_section(bytes, "hard.body.time",
+                            [](CheckpointWriter& w) { w.put_f64s("hard.body.time", std::vector<double>(3, 0.0)); }),
             "hard.body.time");
-    refused(rewrite(bytes, "hard.collision.partner",
-                    [&](CheckpointWriter& w) {
-                      w.put_u64s("hard.collision.partner", std::vector<std::uint64_t>(N, N + 5));
-                    }),
+    refused(rewrite_section(bytes, "hard.collision.partner",
+                            [&](CheckpointWriter& w) {
+                              w.put_u64s("hard.collision.partner", std::vector<std::uint64_t>(N, N + 5));
+                            }),
             "hard.collision.partner");
-    refused(rewrite(bytes, "hard.order",
-                    [&](CheckpointWriter& w) { w.put_u64s("hard.order", std::vector<std::uint64_t>(N, 1)); }),
+    refused(rewrite_section(bytes, "hard.order",
+                            [&](CheckpointWriter& w) { w.put_u64s("hard.order", std::vector<std::uint64_t>(N, 1)); }),
             "hard.order");
-    refused(rewrite(bytes, "hard.lattice.members",
-                    [&](CheckpointWriter& w) { w.put_u64s("hard.lattice.members", std::vector<std::uint64_t>(N, 0)); }),
+    refused(rewrite_section(
+                bytes, "hard.lattice.members",
+                [&](CheckpointWriter& w) { w.put_u64s("hard.lattice.members", std::vector<std::uint64_t>(N, 0)); }),
             "hard.lattice.members");
-    refused(
-        rewrite(bytes, "hard.calendar.time",
+    refused(rewrite_section(
+                bytes, "hard.calendar.time",
                 [&](CheckpointWriter& w) { w.put_f64s("hard.calendar.time", std::vector<double>(N, std::nan(""))); }),
-        "NaN");
+            "NaN");
     {
       // Neighbour lists that are not symmetric (lengths consistent).
       const CheckpointReader in = reader(bytes);
@@ -353,8 +320,8 @@ TEMPLATE_TEST_CASE_SIG("damaged checkpoints and checkpoints of another configura
       std::uint64_t j = (i + 1) % N;
       while (j == members[0] || j == i) j = (j + 1) % N;
       members[0] = j;
-      std::string asym =
-          rewrite(bytes, "hard.lists.members", [&](CheckpointWriter& w) { w.put_u64s("hard.lists.members", members); });
+      std::string asym = rewrite_section(bytes, "hard.lists.members",
+                                         [&](CheckpointWriter& w) { w.put_u64s("hard.lists.members", members); });
       refused(asym, "symmetric");
     }
     CheckpointWriter foreign; // e.g. a soft-engine checkpoint

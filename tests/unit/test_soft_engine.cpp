@@ -1,15 +1,15 @@
 // The soft engine on many particles: restart, conservation, Lees-Edwards consistency.
 #include <cmath>
-#include <string>
 
 #include <catch2/catch.hpp>
 
-#include "common/errors.hpp"
 #include "common/io/checkpoint.hpp"
 #include "common/packing.hpp"
 #include "common/random.hpp"
 #include "engines/soft_particle/soft_engine.hpp"
+#include "tests/support/checkpoint_edit.hpp"
 
+using bagnold::test::rewrite_section;
 using namespace bagnold;
 using soft::SoftEngine;
 using soft::SoftSettings;
@@ -120,34 +120,6 @@ TEMPLATE_TEST_CASE_SIG("a polydisperse checkpoint restored into an engine built 
   CHECK(restored.sample().stress.total() == straight.sample().stress.total());
 }
 
-namespace {
-// The checkpoint without one section (each copied with the getter its type answers to).
-CheckpointReader without_section(const CheckpointReader& in, const std::string& dropped) {
-  CheckpointWriter out;
-  for (const std::string& name : in.names()) {
-    if (name == dropped) continue;
-    try {
-      out.put_f64s(name, in.get_f64s(name));
-      continue;
-    } catch (const InputError&) {}
-    try {
-      out.put_u64s(name, in.get_u64s(name));
-      continue;
-    } catch (const InputError&) {}
-    try {
-      out.put_f64(name, in.get_f64(name));
-      continue;
-    } catch (const InputError&) {}
-    try {
-      out.put_u64(name, in.get_u64(name));
-      continue;
-    } catch (const InputError&) {}
-    out.put_string(name, in.get_string(name));
-  }
-  return CheckpointReader::from_bytes(out.bytes(), "test");
-}
-} // namespace
-
 // The last section restore() reads is soft.ids: without it the restore fails after reading everything
 // else, and must still leave the engine as it was.
 TEST_CASE("a restore that fails on its last section leaves the engine untouched", "[soft][checkpoint][input]") {
@@ -156,7 +128,8 @@ TEST_CASE("a restore that fails on its last section leaves the engine untouched"
   for (int k = 0; k < 200; ++k) source.step();
   CheckpointWriter out;
   source.save(out);
-  const auto broken = without_section(CheckpointReader::from_bytes(out.bytes(), "test"), "soft.ids");
+  const auto broken =
+      CheckpointReader::from_bytes(rewrite_section(out.bytes(), "soft.ids", [](CheckpointWriter&) {}), "test");
   Setup other = s;
   other.seed = 99;
   auto target = make_engine<3>(other, initial_state<3>(other));
