@@ -26,33 +26,37 @@ void NeighbourList<D>::build(Box<D>& box, std::vector<Vec<D>>& positions, std::v
   const std::size_t cells = grid.cell_count();
   pairs_.clear();
   const double range2 = range * range;
-  // Pairs well inside the box (|x_i - x_j| < 0.49 L in every direction) are their own minimum image:
-  // separation() would return x_i - x_j itself, with no shift. Those (most) skip its divisions and
-  // roundings; the list is the same, bit for bit.
+  box_lengths_ = box.lengths();
+  build_offset_ = box.offset();
+  // Pairs well inside the box (|x_i - x_j| < 0.49 L in every direction) are their own minimum image
+  // (image 0, no shift), and skip the roundings of choosing one.
   Vec<D> inside;
   for (int a = 0; a < D; ++a) inside[a] = 0.49 * box.length(a);
+  constexpr std::uint32_t direct_image = ImageCode<D>::encode(0, 0, 0);
   const auto consider = [&](std::size_t i, std::size_t j) {
     const double* xi = positions[i].data();
     const double* xj = positions[j].data();
     bool direct = true;
     double r2 = 0.0;
+    Vec<D> r;
     for (int a = 0; a < D; ++a) {
-      const double ra = xi[a] - xj[a];
-      direct = direct && std::abs(ra) < inside[a];
-      r2 += ra * ra;
+      r[a] = xi[a] - xj[a];
+      direct = direct && std::abs(r[a]) < inside[a];
+      r2 += r[a] * r[a];
     }
-    if (direct) {
-      if (r2 >= range2) return;
-      pairs_.push_back(
-          NeighbourPair<D>::make(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), 0, Vec<D>::Zero()));
-      return;
+    std::uint32_t image = direct_image;
+    if (!direct) {
+      // The nearest image as Box::separation chooses it (y first: the y-images are displaced by the
+      // offset), and the separation through it as the force loop will compute it.
+      const int ny = static_cast<int>(std::round(r.y() / box_lengths_.y()));
+      const int nx = static_cast<int>(std::round((r.x() - ny * build_offset_) / box_lengths_.x()));
+      const int nz = D == 3 ? static_cast<int>(std::round(r[D - 1] / box_lengths_[D - 1])) : 0;
+      image = ImageCode<D>::encode(nx, ny, nz);
+      r -= image_shift(image);
+      r2 = r.squaredNorm();
     }
-    const auto sep = box.separation(positions[i], positions[j]);
-    if (sep.r.squaredNorm() >= range2) return;
-    // r = x_i - x_j - base_shift: the shift is what separation() subtracted beyond x_i - x_j.
-    const Vec<D> base_shift = positions[i] - positions[j] - sep.r;
-    pairs_.push_back(
-        NeighbourPair<D>::make(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), sep.image_y, base_shift));
+    if (r2 >= range2) return;
+    pairs_.push_back(NeighbourPair<D>::make(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), image));
   };
   // Particle by particle, in index order, each with the partners of larger index in the stencil of its
   // cell (the pairs CellGrid::for_each_pair yields, each once): the rows come out in order of i and
@@ -89,6 +93,26 @@ void NeighbourList<D>::build(Box<D>& box, std::vector<Vec<D>>& positions, std::v
 }
 
 template <int D>
+Vec<D> NeighbourList<D>::image_shift(std::uint32_t code) const {
+  const int ny = ImageCode<D>::image_y(code);
+  Vec<D> shift;
+  shift.x() = ImageCode<D>::image_x(code) * box_lengths_.x() + ny * build_offset_;
+  shift.y() = ny * box_lengths_.y();
+  if constexpr (D == 3) shift.z() = ImageCode<D>::image_z(code) * box_lengths_.z();
+  return shift;
+}
+
+template <int D>
+void NeighbourList<D>::image_terms(double image_velocity, double time, ImageTerms* out) const {
+  const double growth = image_velocity * (time - build_time_);
+  for (std::uint32_t code = 0; code < ImageCode<D>::count; ++code) {
+    const Vec<D> shift = image_shift(code);
+    const int ny = ImageCode<D>::image_y(code);
+    out[code] = ImageTerms{{shift.x() + ny * growth, shift.y(), D == 3 ? shift[D - 1] : 0.0}, ny * image_velocity};
+  }
+}
+
+template <int D>
 bool NeighbourList<D>::needs_rebuild(double shear_rate, double time) const {
   const double strain = std::abs(shear_rate) * (time - build_time_);
   const double moved = std::sqrt(max_displacement2_);
@@ -102,6 +126,8 @@ void NeighbourList<D>::set_state(State s) {
   max_displacement2_ = s.max_displacement2;
   build_time_ = s.build_time;
   builds_ = s.builds;
+  box_lengths_ = s.box_lengths;
+  build_offset_ = s.build_offset;
 }
 
 template class NeighbourList<2>;

@@ -1,10 +1,11 @@
 #pragma once
 // Verlet neighbour list with a skin, over the shared cell grid, Lees-Edwards aware.
 //
-// Between rebuilds particles are NOT wrapped back into the box: each listed pair keeps the image
-// shift it was built with, so r_ij = x_i - x_j - shift_ij(t) needs no rounding in the force loop.
-// For a pair seen through a y-image (image_y = +-1) the shift grows with the Lees-Edwards offset:
-//   shift_ij(t) = base_shift_ij + image_y * shear_rate * L_y * (t - t_build) e_x.
+// Between rebuilds particles are NOT wrapped back into the box: each listed pair keeps the periodic
+// image it was built with, so r_ij = x_i - x_j - shift_ij(t) needs no rounding in the force loop.
+// The shift of image n = (n_x, n_y, n_z) is the same for every pair using it (the list keeps a table
+// of them); for a y-image (n_y = +-1) it grows with the Lees-Edwards offset:
+//   shift_n(t) = (n_x L_x + n_y offset_build, n_y L_y, n_z L_z) + n_y * shear_rate * L_y * (t - t_build) e_x.
 // The peculiar velocity C = v - shear_rate y e_x is the same for an unwrapped particle and its
 // wrapped image, so observables need no wrapping either.
 //
@@ -24,22 +25,46 @@
 
 namespace bagnold::soft {
 
-// 32 bytes in 3D (the image in two bits beside j: 40 with an int of its own), the list being the
-// largest stream the force loop reads. Particle indices below 2^30.
+// Which periodic image of j a listed pair uses: the image n = (n_x, n_y[, n_z]) boxes away, with
+// n_y, n_z in {-1, 0, 1} and n_x in {-2, ..., 2} (under Lees-Edwards the y-images are displaced by the
+// offset, in [0, L_x), which can take the nearest x-image one box further). One small number, so that
+// a listed pair needs no shift of its own: the list's image table holds each image's shift.
+template <int D>
+struct ImageCode {
+  static constexpr std::uint32_t count = D == 2 ? 15 : 45;
+  static constexpr std::uint32_t encode(int nx, int ny, int nz = 0) {
+    const auto x = static_cast<std::uint32_t>(nx + 2), y = static_cast<std::uint32_t>(ny + 1);
+    if constexpr (D == 2) return x * 3 + y;
+    else return (x * 3 + y) * 3 + static_cast<std::uint32_t>(nz + 1);
+  }
+  static constexpr int image_x(std::uint32_t code) { return static_cast<int>(code / (D == 2 ? 3 : 9)) - 2; }
+  static constexpr int image_y(std::uint32_t code) { return static_cast<int>((D == 2 ? code : code / 3) % 3) - 1; }
+  static constexpr int image_z(std::uint32_t code) { return D == 2 ? 0 : static_cast<int>(code % 3) - 1; }
+  // The image -n (the pair seen from j): every digit d of the code becomes its largest value minus d.
+  static constexpr std::uint32_t opposite(std::uint32_t code) { return count - 1 - code; }
+};
+
+// 8 bytes: the list is the largest stream the force loop reads (it was 32 with a shift of its own per
+// pair: 4.3 pairs a particle at nu = 0.55 made it five times the positions). Particle indices below 2^26.
 template <int D>
 struct NeighbourPair {
-  static constexpr std::uint32_t max_particles = 1u << 30;
+  static constexpr std::uint32_t max_particles = 1u << 26;
   std::uint32_t i;
-  std::uint32_t j : 30;
-  std::uint32_t image_code : 2; // image_y + 1
-  Vec<D> base_shift;            // x_j(image) - x_j at the build
+  std::uint32_t j : 26;
+  std::uint32_t image : 6; // ImageCode
 
-  static NeighbourPair make(std::uint32_t i, std::uint32_t j, int image_y, const Vec<D>& base_shift) {
-    return {i, j, static_cast<std::uint32_t>(image_y + 1), base_shift};
-  }
+  static NeighbourPair make(std::uint32_t i, std::uint32_t j, std::uint32_t image) { return {i, j, image}; }
   // Which y-image of j the pair uses (-1, 0, +1).
-  [[nodiscard]] int image_y() const { return static_cast<int>(image_code) - 1; }
-  void set_image_y(int image_y) { image_code = static_cast<std::uint32_t>(image_y + 1); }
+  [[nodiscard]] int image_y() const { return ImageCode<D>::image_y(image); }
+};
+static_assert(ImageCode<3>::count <= 64 && sizeof(NeighbourPair<3>) == 8);
+
+// What the force loop needs of an image at one instant: the shift of j's image, x_j(image) - x_j (its
+// x part grown with the Lees-Edwards offset since the build), and the image's extra velocity in x.
+// 32 bytes, so that an entry is one aligned load away.
+struct alignas(32) ImageTerms {
+  double shift[3];
+  double velocity_x;
 };
 
 // The largest contact distance a_i + a_j of a set of radii: twice the largest (a list's cutoff).
@@ -67,10 +92,13 @@ public:
   [[nodiscard]] bool needs_rebuild(double shear_rate, double time) const;
 
   [[nodiscard]] const std::vector<NeighbourPair<D>>& pairs() const { return pairs_; }
-  // Extra x-shift of image_y = +1 pairs since the build: shear_rate * L_y * (t - t_build).
-  [[nodiscard]] double offset_growth(double image_velocity, double time) const {
-    return image_velocity * (time - build_time_);
-  }
+  // The shift x_j(image) - x_j of an image at the build: (n_x L_x + n_y offset, n_y L_y, n_z L_z) with
+  // the box's offset at the build.
+  [[nodiscard]] Vec<D> image_shift(std::uint32_t code) const;
+  // Every image's terms at `time` (ImageCode<D>::count entries): the shift's x part grows by
+  // n_y * image_velocity * (time - t_build), the image moves faster by n_y * image_velocity.
+  void image_terms(double image_velocity, double time, ImageTerms* out) const;
+  [[nodiscard]] double build_offset() const { return build_offset_; }
   [[nodiscard]] double build_time() const { return build_time_; }
   [[nodiscard]] double cutoff() const { return cutoff_; }
   [[nodiscard]] double skin() const { return skin_; }
@@ -83,8 +111,12 @@ public:
     double max_displacement2;
     double build_time;
     std::size_t builds;
+    Vec<D> box_lengths; // the box and its offset at the build, which make the image shifts
+    double build_offset;
   };
-  [[nodiscard]] State state() const { return {pairs_, displacement_, max_displacement2_, build_time_, builds_}; }
+  [[nodiscard]] State state() const {
+    return {pairs_, displacement_, max_displacement2_, build_time_, builds_, box_lengths_, build_offset_};
+  }
   void set_state(State s);
 
 private:
@@ -95,6 +127,8 @@ private:
   double max_displacement2_ = 0.0;
   double build_time_ = 0.0;
   std::size_t builds_ = 0;
+  Vec<D> box_lengths_ = Vec<D>::Zero();
+  double build_offset_ = 0.0;
   // Scratch of build(), kept to avoid reallocating at every build.
   std::vector<std::size_t> stencil_;
 };

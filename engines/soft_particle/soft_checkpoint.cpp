@@ -1,6 +1,8 @@
 // SoftEngine::save / restore: the complete state, so that a restored engine continues bit for bit.
 // Positions are saved unwrapped, with the neighbour list that refers to them, the acceleration
 // history of the velocity predictor, every contact's tangential spring and the tallies.
+#include <cmath>
+
 #include <fmt/format.h>
 
 #include "common/errors.hpp"
@@ -60,10 +62,50 @@ Mat<D> unflatten_matrix(const CheckpointReader& in, const std::string& name) {
   for (int k = 0; k < D * D; ++k) m.data()[k] = flat[k];
   return m;
 }
+// Format 2: a listed pair names its periodic image by a code (ImageCode) and the list saves the box's
+// offset at its build, from which every image's shift follows. Format 1 saved each pair's shift.
+constexpr std::uint64_t soft_format = 2;
+
+// Format 1 did not save the offset at the build: it is the offset now, taken back by the offset's
+// growth since (to round-off, which the image codes below do not feel).
+template <int D>
+double format1_build_offset(const Box<D>& box, double time, double build_time) {
+  const double offset = box.offset() - box.image_velocity() * (time - build_time);
+  if (!std::isfinite(offset)) return offset; // refused by the caller
+  return Box<D>(box.lengths(), box.shear_rate(), offset).offset();
+}
+
+// A format-1 pair's image from its y-image and shift: n_z = s_z / L_z, n_x = (s_x - n_y offset) / L_x,
+// each a whole number to round-off, else the file is damaged. The pairs' separations then differ from
+// the ones format 1 used by round-off: the run continues, though not bit for bit as it would have.
+template <int D>
+std::vector<std::uint32_t> format1_images(const CheckpointReader& in, const std::vector<std::uint64_t>& ids,
+                                          const Box<D>& box, double build_offset) {
+  const std::vector<double> shifts = in.get_f64s("soft.list.shifts");
+  const std::size_t pairs = ids.size() / 3;
+  if (shifts.size() != D * pairs) in.fail("the neighbour-list sections disagree in length");
+  std::vector<std::uint32_t> images(pairs);
+  for (std::size_t k = 0; k < pairs; ++k) {
+    if (ids[3 * k + 2] > 2) in.fail(fmt::format("neighbour pair {} has y-image code {}, beyond 2", k, ids[3 * k + 2]));
+    const int ny = static_cast<int>(ids[3 * k + 2]) - 1;
+    const double* s = shifts.data() + D * k;
+    const double fx = (s[0] - ny * build_offset) / box.length(0);
+    const double fy = s[1] / box.length(1) - ny;
+    const double fz = D == 3 ? s[D - 1] / box.length(D - 1) : 0.0;
+    const double nx = std::round(fx), nz = std::round(fz);
+    const double tolerance = 1e-9;
+    if (!(std::abs(fx - nx) < tolerance && std::abs(fy) < tolerance && std::abs(fz - nz) < tolerance &&
+          std::abs(nx) <= 2 && std::abs(nz) <= 1))
+      in.fail(fmt::format("neighbour pair {}'s shift is not a periodic image of the box", k));
+    images[k] = ImageCode<D>::encode(static_cast<int>(nx), ny, static_cast<int>(nz));
+  }
+  return images;
+}
 } // namespace
 
 template <int D>
 void SoftEngine<D>::save(CheckpointWriter& out) const {
+  out.put_u64("soft.format", soft_format);
   save_particles(out, particles_, "soft.particles");
   save_box(out, box_, "soft.box");
   out.put_f64("soft.time", time_);
@@ -77,19 +119,18 @@ void SoftEngine<D>::save(CheckpointWriter& out) const {
   const auto list = list_.state();
   const auto contacts = contacts_per_pair();
   std::vector<std::uint64_t> pair_ids;
-  std::vector<double> shifts, springs, starts, energies;
+  std::vector<double> springs, starts, energies;
   for (std::size_t k = 0; k < list.pairs.size(); ++k) {
     const auto& pair = list.pairs[k];
     pair_ids.push_back(pair.i);
     pair_ids.push_back(pair.j);
-    pair_ids.push_back(static_cast<std::uint64_t>(pair.image_y() + 1));
-    for (int c = 0; c < D; ++c) shifts.push_back(pair.base_shift[c]);
+    pair_ids.push_back(pair.image);
     for (int c = 0; c < D; ++c) springs.push_back(contacts[k].spring[c]);
     starts.push_back(contacts[k].start);
     energies.push_back(contacts[k].spring_energy);
   }
   out.put_u64s("soft.list.pairs", pair_ids);
-  out.put_f64s("soft.list.shifts", shifts);
+  out.put_f64("soft.list.build_offset", list.build_offset);
   out.put_f64s("soft.list.displacement", flatten<D>(list.displacement));
   out.put_f64("soft.list.max_displacement2", list.max_displacement2);
   out.put_f64("soft.list.build_time", list.build_time);
@@ -123,33 +164,48 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   const std::size_t n = particles.size();
   if (n >= NeighbourPair<D>::max_particles) in.fail(fmt::format("{} particles, more than the engine takes", n));
 
+  const std::uint64_t format = in.has("soft.format") ? in.get_u64("soft.format") : 1;
+  if (format != 1 && format != soft_format)
+    in.fail(fmt::format("soft-particle checkpoint format {} (this build reads formats 1 and {})", format, soft_format));
+  const double time = in.get_f64("soft.time");
   typename NeighbourList<D>::State list;
+  list.build_time = in.get_f64("soft.list.build_time");
+  list.box_lengths = box.lengths();
   const auto ids = in.get_u64s("soft.list.pairs");
-  const auto shifts = in.get_f64s("soft.list.shifts");
   const auto springs = in.get_f64s("soft.contacts.spring");
   const auto starts = in.get_f64s("soft.contacts.start");
   const auto spring_energies = in.get_f64s("soft.contacts.spring_energy");
   const std::size_t pairs = starts.size();
-  if (ids.size() != 3 * pairs || shifts.size() != D * pairs || springs.size() != D * pairs ||
-      spring_energies.size() != pairs)
+  if (ids.size() != 3 * pairs || springs.size() != D * pairs || spring_energies.size() != pairs)
     in.fail("the neighbour-list sections disagree in length");
+  // Each pair's image code (format 2), or (format 1) its image found again from its own shift.
+  std::vector<std::uint32_t> images(pairs);
+  if (format == soft_format) {
+    list.build_offset = in.get_f64("soft.list.build_offset");
+    for (std::size_t k = 0; k < pairs; ++k) {
+      if (ids[3 * k + 2] >= ImageCode<D>::count)
+        in.fail(fmt::format("neighbour pair {} names image {}, beyond the {} there are", k, ids[3 * k + 2],
+                            ImageCode<D>::count));
+      images[k] = static_cast<std::uint32_t>(ids[3 * k + 2]);
+    }
+  } else {
+    list.build_offset = format1_build_offset(box, time, list.build_time);
+    images = format1_images<D>(in, ids, box, list.build_offset);
+  }
+  if (!std::isfinite(list.build_offset)) in.fail("section soft.list.build_offset is not finite");
   std::vector<Contact> contacts(pairs);
   for (std::size_t k = 0; k < pairs; ++k) {
-    if (ids[3 * k] >= n || ids[3 * k + 1] >= n || ids[3 * k + 2] > 2)
+    if (ids[3 * k] >= n || ids[3 * k + 1] >= n)
       in.fail(fmt::format("neighbour pair {} refers to particle {} of {}", k, std::max(ids[3 * k], ids[3 * k + 1]), n));
-    auto p = NeighbourPair<D>::make(static_cast<std::uint32_t>(ids[3 * k]), static_cast<std::uint32_t>(ids[3 * k + 1]),
-                                    static_cast<int>(ids[3 * k + 2]) - 1, Vec<D>::Zero());
-    for (int c = 0; c < D; ++c) {
-      p.base_shift[c] = shifts[D * k + c];
-      contacts[k].spring[c] = springs[D * k + c];
-    }
+    const auto p = NeighbourPair<D>::make(static_cast<std::uint32_t>(ids[3 * k]),
+                                          static_cast<std::uint32_t>(ids[3 * k + 1]), images[k]);
+    for (int c = 0; c < D; ++c) contacts[k].spring[c] = springs[D * k + c];
     contacts[k].start = starts[k];
     contacts[k].spring_energy = spring_energies[k];
     list.pairs.push_back(p);
   }
   list.displacement = unflatten<D>(in, "soft.list.displacement", n);
   list.max_displacement2 = in.get_f64("soft.list.max_displacement2");
-  list.build_time = in.get_f64("soft.list.build_time");
   list.builds = in.get_u64("soft.list.builds");
 
   auto acceleration = unflatten<D>(in, "soft.acceleration", n);
@@ -162,7 +218,6 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   const auto energies = in.get_f64s("soft.sample.elastic_energy");
   if (counts.size() != 2 || sums.size() != 4 || per_particle.size() != n || energies.size() != 2)
     in.fail("the tally sections have the wrong length");
-  const double time = in.get_f64("soft.time");
   const std::uint64_t steps = in.get_u64("soft.steps");
   const Mat<D> contact_virial = unflatten_matrix<D>(in, "soft.sample.contact_virial");
   const Mat<D> enduring_virial = unflatten_matrix<D>(in, "soft.sample.enduring_virial");

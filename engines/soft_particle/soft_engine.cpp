@@ -303,8 +303,7 @@ void SoftEngine<D>::sort_particles() {
       const std::uint32_t i = pair.i;
       pair.i = pair.j;
       pair.j = i;
-      pair.set_image_y(-pair.image_y());
-      pair.base_shift = -pair.base_shift;
+      pair.image = ImageCode<D>::opposite(pair.image);
       contact.spring = -contact.spring;
     }
     touching.emplace_back(pair, contact);
@@ -474,7 +473,9 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   tangential_elastic_energy_ = 0.0;
 
   const double image_velocity = box_.image_velocity();
-  const double growth = list_.offset_growth(image_velocity, time_);
+  // Every periodic image's shift and extra velocity now (a pair names its image by a code).
+  ImageTerms images[ImageCode<D>::count];
+  list_.image_terms(image_velocity, time_, images);
   const auto& pairs = list_.pairs();
   // Pass 1: most listed pairs do not touch. A branch-free distance pass lists the pairs that touch
   // now or touched at the last evaluation (whose contact may just have ended); only those go on to
@@ -493,16 +494,17 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
     const double mono_reach = pair_reach_;
     for (std::size_t k = begin; k < end; ++k) {
       // The list is read in order, yet perf put 7 % of the force loop at N = 1e5 on loading its
-      // entries (presumably the hardware's stream prefetch, which stays within a 4 kB page of 128
-      // entries, starting over late on every page). Asked for a page ahead they are in: +5 % at 1e5
-      // for 64 entries ahead, about as much again for 128; 256 the same as 128.
+      // entries when they were 32 bytes (presumably the hardware's stream prefetch, which stays within
+      // a 4 kB page, starting over late on every page). Asked for a page ahead they were in: +5 % at
+      // 1e5 for 2 kB ahead, about as much again for 4 kB. Now 8-byte entries: one request per 64-byte
+      // line, a page (512 entries) ahead; at 1e5 the same as 1 kB ahead, every entry.
       if constexpr (Prefetch)
-        if (k + 128 < listed) prefetch_read(pair + k + 128);
+        if ((k & 7) == 0 && k + 512 < listed) prefetch_read(pair + k + 512);
       const std::size_t i = pair[k].i, j = pair[k].j;
       const double* xi = position[i].data();
       const double* xj = position[j].data();
-      const double* shift = pair[k].base_shift.data();
-      double r0 = xi[0] - xj[0] - shift[0] - pair[k].image_y() * growth;
+      const double* shift = images[pair[k].image].shift;
+      double r0 = xi[0] - xj[0] - shift[0];
       double dist2 = r0 * r0;
       for (int a = 1; a < D; ++a) {
         const double ra = xi[a] - xj[a] - shift[a];
@@ -609,10 +611,11 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         const std::size_t i = pair.i, j = pair.j;
         const double* xi = p.position[i].data();
         const double* xj = p.position[j].data();
-        const double* shift = pair.base_shift.data();
+        const ImageTerms& image = images[pair.image];
+        const double* shift = image.shift;
         Geometry& geo = geometry[q];
         double* r_c = geo.r.data();
-        r_c[0] = xi[0] - xj[0] - shift[0] - pair.image_y() * growth;
+        r_c[0] = xi[0] - xj[0] - shift[0];
         double dist2 = r_c[0] * r_c[0];
         for (int a = 1; a < D; ++a) {
           r_c[a] = xi[a] - xj[a] - shift[a];
@@ -636,7 +639,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
           const double* v = predicted_[j].velocity.data();
           for (int a = 0; a < D; ++a) {
             double vj = v[a];
-            if (a == 0) vj += pair.image_y() * image_velocity;
+            if (a == 0) vj += image.velocity_x;
             g[a] = vi[a] - vj;
           }
         }
@@ -645,7 +648,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         // The spring stretches by the contact point's actual displacement over the step, which the
         // half-step velocities made (second order); the dashpots use the predicted velocities.
         Vec<D> g_half = p.velocity[i] - p.velocity[j];
-        g_half.x() -= pair.image_y() * image_velocity;
+        g_half.x() -= image.velocity_x;
         for (int a = 0; a < D; ++a) {
           lanes.r[a][lane] = r_c[a];
           lanes.g[a][lane] = g[a];
@@ -687,7 +690,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
           const double reach = monodisperse_ ? pair_reach_ : p.radius[i] + p.radius[j];
           const double dist = std::sqrt(geo.dist2);
           Vec<D> g = p.velocity[i] - p.velocity[j];
-          g.x() -= pair.image_y() * box_.image_velocity();
+          g.x() -= images[pair.image].velocity_x;
           const double separating = g.dot(geo.r) / dist;
           const double end = time_ - (separating > 0.0 ? std::min(dt, (dist - reach) / separating) : half);
           const double duration = end - c.start;

@@ -143,6 +143,66 @@ TEST_CASE("a restore that fails on its last section leaves the engine untouched"
   CHECK(target.sample().stress.total() == twin.sample().stress.total());
 }
 
+// Format 1 (before image codes) saved each pair's shift and its y-image, not the offset at the build.
+// Made here from a format-2 file, with each shift off by a round-off as format 1's were.
+namespace {
+std::string as_format1(const std::string& format2, double shift_error) {
+  const auto in = CheckpointReader::from_bytes(format2, "format 2");
+  const double build_offset = in.get_f64("soft.list.build_offset");
+  const std::vector<double> box = in.get_f64s("soft.box.lengths");
+  std::vector<std::uint64_t> ids = in.get_u64s("soft.list.pairs");
+  std::vector<double> shifts;
+  for (std::size_t k = 0; k < ids.size(); k += 3) {
+    const auto image = static_cast<std::uint32_t>(ids[k + 2]);
+    const int ny = soft::ImageCode<3>::image_y(image);
+    shifts.push_back(soft::ImageCode<3>::image_x(image) * box[0] + ny * build_offset + shift_error);
+    shifts.push_back(ny * box[1] - shift_error);
+    shifts.push_back(soft::ImageCode<3>::image_z(image) * box[2] + shift_error);
+    ids[k + 2] = static_cast<std::uint64_t>(ny + 1);
+  }
+  std::string bytes = rewrite_section(format2, "soft.format", [](CheckpointWriter&) {});
+  bytes =
+      rewrite_section(bytes, "soft.list.pairs", [&](CheckpointWriter& out) { out.put_u64s("soft.list.pairs", ids); });
+  return rewrite_section(bytes, "soft.list.build_offset",
+                         [&](CheckpointWriter& out) { out.put_f64s("soft.list.shifts", shifts); });
+}
+} // namespace
+
+TEST_CASE("a format-1 checkpoint (a shift per pair) restores and runs on as its format-2 twin does",
+          "[soft][checkpoint]") {
+  const Setup s;
+  auto source = make_engine<3>(s, initial_state<3>(s));
+  for (int k = 0; k < 700; ++k) source.step(); // past list builds with the offset away from 0
+  CheckpointWriter out;
+  source.save(out);
+  Setup other = s;
+  other.seed = 99;
+  auto twin = make_engine<3>(other, initial_state<3>(other));
+  auto old = make_engine<3>(other, initial_state<3>(other));
+  twin.restore(CheckpointReader::from_bytes(out.bytes(), "format 2"));
+  old.restore(CheckpointReader::from_bytes(as_format1(out.bytes(), 1e-15), "format 1"));
+  const int n = 50; // short of the next list build: the same pairs through the same images
+  for (int k = 0; k < n; ++k) {
+    twin.step(k + 1 == n);
+    old.step(k + 1 == n);
+  }
+  // Format 1's build offset is found again to round-off (about 1e-16 of L_x), so the separations, and
+  // after 50 steps the positions, differ by round-off only; a wrong image would move a particle by a box.
+  double largest = 0.0;
+  for (std::size_t i = 0; i < twin.particles().size(); ++i)
+    largest = std::max(largest, (twin.particles().position[i] - old.particles().position[i]).norm());
+  CHECK(largest < 1e-10);
+  CHECK(twin.tallies().new_contacts == old.tallies().new_contacts);
+  // A shift that is no periodic image is a damaged file.
+  auto target = make_engine<3>(other, initial_state<3>(other));
+  REQUIRE_THROWS_WITH(target.restore(CheckpointReader::from_bytes(as_format1(out.bytes(), 0.25), "damaged")),
+                      Catch::Contains("not a periodic image"));
+  // A later format is refused by name.
+  const auto later =
+      rewrite_section(out.bytes(), "soft.format", [](CheckpointWriter& w) { w.put_u64("soft.format", 3); });
+  REQUIRE_THROWS_WITH(target.restore(CheckpointReader::from_bytes(later, "later")), Catch::Contains("format 3"));
+}
+
 TEST_CASE("a checkpoint of another time step is refused", "[soft][checkpoint][input]") {
   Setup s;
   auto a = make_engine<3>(s, initial_state<3>(s));

@@ -32,7 +32,7 @@ void check_list(const Vec<D>& L, double offset, std::size_t n, std::uint64_t see
   for (const auto& pair : list.pairs()) {
     listed.emplace_back(pair.i, pair.j);
     const auto sep = box.separation(x[pair.i], x[pair.j]);
-    const Vec<D> r = x[pair.i] - x[pair.j] - pair.base_shift;
+    const Vec<D> r = x[pair.i] - x[pair.j] - list.image_shift(pair.image);
     REQUIRE((r - sep.r).norm() < 1e-12 * L.norm());
     REQUIRE(pair.image_y() == sep.image_y);
   }
