@@ -82,7 +82,7 @@ void NeighbourList<D>::build(Box<D>& box, std::vector<Vec<D>>& positions, std::v
     for (std::size_t a = row + 1; a < pairs_.size(); ++a) {
       const NeighbourPair<D> moving = pairs_[a];
       std::size_t b = a;
-      for (; b > row && pairs_[b - 1].j > moving.j; --b) pairs_[b] = pairs_[b - 1];
+      for (; b > row && pairs_[b - 1].j() > moving.j(); --b) pairs_[b] = pairs_[b - 1];
       pairs_[b] = moving;
     }
   }
@@ -103,12 +103,16 @@ Vec<D> NeighbourList<D>::image_shift(std::uint32_t code) const {
 }
 
 template <int D>
-void NeighbourList<D>::image_terms(double image_velocity, double time, ImageTerms* out) const {
+void NeighbourList<D>::image_terms(double image_velocity, double time, double* out) const {
   const double growth = image_velocity * (time - build_time_);
   for (std::uint32_t code = 0; code < ImageCode<D>::count; ++code) {
     const Vec<D> shift = image_shift(code);
     const int ny = ImageCode<D>::image_y(code);
-    out[code] = ImageTerms{{shift.x() + ny * growth, shift.y(), D == 3 ? shift[D - 1] : 0.0}, ny * image_velocity};
+    double* terms = out + image_terms_stride * code;
+    terms[0] = shift.x() + ny * growth;
+    terms[1] = shift.y();
+    terms[2] = D == 3 ? shift[D - 1] : 0.0;
+    terms[3] = ny * image_velocity;
   }
 }
 

@@ -46,26 +46,30 @@ struct ImageCode {
 
 // 8 bytes: the list is the largest stream the force loop reads (it was 32 with a shift of its own per
 // pair: 4.3 pairs a particle at nu = 0.55 made it five times the positions). Particle indices below 2^26.
+// j and the image share a word by hand, not as bit-fields: GCC vectorises no loop that reads a
+// bit-field. (A screen vectorised with gathers was tried: 0.93 at N = 2000, the gathers being slow.)
 template <int D>
 struct NeighbourPair {
-  static constexpr std::uint32_t max_particles = 1u << 26;
+  static constexpr int j_bits = 26;
+  static constexpr std::uint32_t max_particles = 1u << j_bits;
   std::uint32_t i;
-  std::uint32_t j : 26;
-  std::uint32_t image : 6; // ImageCode
+  std::uint32_t j_image; // j in the low 26 bits, the ImageCode above them
 
-  static NeighbourPair make(std::uint32_t i, std::uint32_t j, std::uint32_t image) { return {i, j, image}; }
+  static NeighbourPair make(std::uint32_t i, std::uint32_t j, std::uint32_t image) {
+    return {i, j | (image << j_bits)};
+  }
+  [[nodiscard]] std::uint32_t j() const { return j_image & (max_particles - 1); }
+  [[nodiscard]] std::uint32_t image() const { return j_image >> j_bits; }
   // Which y-image of j the pair uses (-1, 0, +1).
-  [[nodiscard]] int image_y() const { return ImageCode<D>::image_y(image); }
+  [[nodiscard]] int image_y() const { return ImageCode<D>::image_y(image()); }
 };
 static_assert(ImageCode<3>::count <= 64 && sizeof(NeighbourPair<3>) == 8);
 
-// What the force loop needs of an image at one instant: the shift of j's image, x_j(image) - x_j (its
-// x part grown with the Lees-Edwards offset since the build), and the image's extra velocity in x.
-// 32 bytes, so that an entry is one aligned load away.
-struct alignas(32) ImageTerms {
-  double shift[3];
-  double velocity_x;
-};
+// What the force loop needs of an image at one instant, four numbers from image_terms + 4 * code: the
+// shift of j's image x_j(image) - x_j (its x part grown with the Lees-Edwards offset since the build;
+// the third number 0 in 2D) and the image's extra velocity in x. A flat array of doubles, not
+// structures, so that a vectorised loop can gather from it.
+constexpr std::size_t image_terms_stride = 4;
 
 // The largest contact distance a_i + a_j of a set of radii: twice the largest (a list's cutoff).
 inline double largest_contact_distance(const std::vector<double>& radius) {
@@ -95,9 +99,9 @@ public:
   // The shift x_j(image) - x_j of an image at the build: (n_x L_x + n_y offset, n_y L_y, n_z L_z) with
   // the box's offset at the build.
   [[nodiscard]] Vec<D> image_shift(std::uint32_t code) const;
-  // Every image's terms at `time` (ImageCode<D>::count entries): the shift's x part grows by
-  // n_y * image_velocity * (time - t_build), the image moves faster by n_y * image_velocity.
-  void image_terms(double image_velocity, double time, ImageTerms* out) const;
+  // Every image's terms at `time` (image_terms_stride * ImageCode<D>::count numbers): the shift's x part
+  // grows by n_y * image_velocity * (time - t_build), the image moves faster by n_y * image_velocity.
+  void image_terms(double image_velocity, double time, double* out) const;
   [[nodiscard]] double build_offset() const { return build_offset_; }
   [[nodiscard]] double build_time() const { return build_time_; }
   [[nodiscard]] double cutoff() const { return cutoff_; }

@@ -123,8 +123,8 @@ void SoftEngine<D>::save(CheckpointWriter& out) const {
   for (std::size_t k = 0; k < list.pairs.size(); ++k) {
     const auto& pair = list.pairs[k];
     pair_ids.push_back(pair.i);
-    pair_ids.push_back(pair.j);
-    pair_ids.push_back(pair.image);
+    pair_ids.push_back(pair.j());
+    pair_ids.push_back(pair.image());
     for (int c = 0; c < D; ++c) springs.push_back(contacts[k].spring[c]);
     starts.push_back(contacts[k].start);
     energies.push_back(contacts[k].spring_energy);

@@ -296,20 +296,17 @@ void SoftEngine<D>::sort_particles() {
     if (touching_flag_[k] == 0) continue;
     NeighbourPair<D> pair = state.pairs[k];
     Contact contact = contacts_[next++];
-    pair.i = position_of[pair.i];
-    pair.j = position_of[pair.j];
-    if (pair.i > pair.j) {
+    const std::uint32_t i = position_of[pair.i], j = position_of[pair.j()];
+    pair = NeighbourPair<D>::make(i, j, pair.image());
+    if (i > j) {
       // Seen from the other particle: r, the image and the relative tangential displacement flip.
-      const std::uint32_t i = pair.i;
-      pair.i = pair.j;
-      pair.j = i;
-      pair.image = ImageCode<D>::opposite(pair.image);
+      pair = NeighbourPair<D>::make(j, i, ImageCode<D>::opposite(pair.image()));
       contact.spring = -contact.spring;
     }
     touching.emplace_back(pair, contact);
   }
   std::sort(touching.begin(), touching.end(), [](const auto& a, const auto& b) {
-    return a.first.i != b.first.i ? a.first.i < b.first.i : a.first.j < b.first.j;
+    return a.first.i != b.first.i ? a.first.i < b.first.i : a.first.j() < b.first.j();
   });
   state.pairs.clear();
   contacts_.clear();
@@ -324,7 +321,7 @@ void SoftEngine<D>::sort_particles() {
 template <int D>
 void SoftEngine<D>::rebuild() {
   if (settings_.spatial_sort && (list_.builds() % settings_.sort_every_builds == 0)) sort_particles();
-  const auto key = [](const NeighbourPair<D>& p) { return (static_cast<std::uint64_t>(p.i) << 32) | p.j; };
+  const auto key = [](const NeighbourPair<D>& p) { return (static_cast<std::uint64_t>(p.i) << 32) | p.j(); };
   // The touching pairs, in list order (the order of contacts_).
   std::vector<std::uint64_t> touching;
   touching.reserve(contacts_.size());
@@ -474,7 +471,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
 
   const double image_velocity = box_.image_velocity();
   // Every periodic image's shift and extra velocity now (a pair names its image by a code).
-  ImageTerms images[ImageCode<D>::count];
+  alignas(64) double images[image_terms_stride * ImageCode<D>::count];
   list_.image_terms(image_velocity, time_, images);
   const auto& pairs = list_.pairs();
   // Pass 1: most listed pairs do not touch. A branch-free distance pass lists the pairs that touch
@@ -500,10 +497,10 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
       // line, a page (512 entries) ahead; at 1e5 the same as 1 kB ahead, every entry.
       if constexpr (Prefetch)
         if ((k & 7) == 0 && k + 512 < listed) prefetch_read(pair + k + 512);
-      const std::size_t i = pair[k].i, j = pair[k].j;
+      const std::size_t i = pair[k].i, j = pair[k].j();
       const double* xi = position[i].data();
       const double* xj = position[j].data();
-      const double* shift = images[pair[k].image].shift;
+      const double* shift = images + image_terms_stride * pair[k].image();
       double r0 = xi[0] - xj[0] - shift[0];
       double dist2 = r0 * r0;
       for (int a = 1; a < D; ++a) {
@@ -588,7 +585,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
     // particles are in row-by-row cell order), and at large N the gather waited on its data: asked for
     // 16 candidates ahead, it is there in time.
     const auto prefetch = [&](std::size_t q) BAGNOLD_SOFT_ALWAYS_INLINE {
-      const std::size_t j = pairs[candidate[q]].j;
+      const std::size_t j = pairs[candidate[q]].j();
       prefetch_read(p.velocity[j].data());
       prefetch_read(components<D>(p.spin[j]));
       prefetch_read(&predicted_[j]);
@@ -608,11 +605,11 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
           if (q0 + q + ahead < candidates) prefetch(q0 + q + ahead);
         const std::size_t k = ks_of[q];
         const auto& pair = pairs[k];
-        const std::size_t i = pair.i, j = pair.j;
+        const std::size_t i = pair.i, j = pair.j();
         const double* xi = p.position[i].data();
         const double* xj = p.position[j].data();
-        const ImageTerms& image = images[pair.image];
-        const double* shift = image.shift;
+        const double* shift = images + image_terms_stride * pair.image();
+        const double image_velocity_x = shift[3];
         Geometry& geo = geometry[q];
         double* r_c = geo.r.data();
         r_c[0] = xi[0] - xj[0] - shift[0];
@@ -639,7 +636,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
           const double* v = predicted_[j].velocity.data();
           for (int a = 0; a < D; ++a) {
             double vj = v[a];
-            if (a == 0) vj += image.velocity_x;
+            if (a == 0) vj += image_velocity_x;
             g[a] = vi[a] - vj;
           }
         }
@@ -648,7 +645,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         // The spring stretches by the contact point's actual displacement over the step, which the
         // half-step velocities made (second order); the dashpots use the predicted velocities.
         Vec<D> g_half = p.velocity[i] - p.velocity[j];
-        g_half.x() -= image.velocity_x;
+        g_half.x() -= image_velocity_x;
         for (int a = 0; a < D; ++a) {
           lanes.r[a][lane] = r_c[a];
           lanes.g[a][lane] = g[a];
@@ -682,7 +679,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
       for (std::size_t q = 0; q < count; ++q) {
         const std::size_t k = ks_of[q];
         const auto& pair = pairs[k];
-        const std::size_t i = pair.i, j = pair.j;
+        const std::size_t i = pair.i, j = pair.j();
         const Geometry& geo = geometry[q];
         Contact c = geo.old != none ? contacts_[geo.old] : fresh;
         if (!geo.touching) {
@@ -690,7 +687,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
           const double reach = monodisperse_ ? pair_reach_ : p.radius[i] + p.radius[j];
           const double dist = std::sqrt(geo.dist2);
           Vec<D> g = p.velocity[i] - p.velocity[j];
-          g.x() -= images[pair.image].velocity_x;
+          g.x() -= images[image_terms_stride * pair.image() + 3];
           const double separating = g.dot(geo.r) / dist;
           const double end = time_ - (separating > 0.0 ? std::min(dt, (dist - reach) / separating) : half);
           const double duration = end - c.start;

@@ -158,7 +158,7 @@ std::string as_format1(const std::string& format2, double shift_error) {
     shifts.push_back(soft::ImageCode<3>::image_x(image) * box[0] + ny * build_offset + shift_error);
     shifts.push_back(ny * box[1] - shift_error);
     shifts.push_back(soft::ImageCode<3>::image_z(image) * box[2] + shift_error);
-    ids[k + 2] = static_cast<std::uint64_t>(ny + 1);
+    ids[k + 2] = ny == -1 ? 0 : ny == 0 ? 1 : 2; // image_y + 1
   }
   std::string bytes = rewrite_section(format2, "soft.format", [](CheckpointWriter&) {});
   bytes =

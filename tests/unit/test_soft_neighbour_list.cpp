@@ -30,9 +30,9 @@ void check_list(const Vec<D>& L, double offset, std::size_t n, std::uint64_t see
         expected.emplace_back(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j));
   std::vector<std::pair<std::uint32_t, std::uint32_t>> listed;
   for (const auto& pair : list.pairs()) {
-    listed.emplace_back(pair.i, pair.j);
-    const auto sep = box.separation(x[pair.i], x[pair.j]);
-    const Vec<D> r = x[pair.i] - x[pair.j] - list.image_shift(pair.image);
+    listed.emplace_back(pair.i, pair.j());
+    const auto sep = box.separation(x[pair.i], x[pair.j()]);
+    const Vec<D> r = x[pair.i] - x[pair.j()] - list.image_shift(pair.image());
     REQUIRE((r - sep.r).norm() < 1e-12 * L.norm());
     REQUIRE(pair.image_y() == sep.image_y);
   }
