@@ -146,6 +146,18 @@ int study(const Arguments& args) {
   return r.cases_failed > 0 ? exit_failure : exit_ok;
 }
 
+// With more than one timed window: the median and range of the CPU-clock rates on stderr (the table's
+// rows are on stdout), so that a benchmark on a shared machine is judged by more than one window.
+void report_windows(const std::vector<double>& cpu_rates, const char* unit) {
+  if (cpu_rates.size() < 2) return;
+  std::vector<double> sorted = cpu_rates;
+  std::sort(sorted.begin(), sorted.end());
+  const std::size_t n = sorted.size();
+  const double median = n % 2 == 1 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+  fmt::print(stderr, "bagnold bench: {} over {} windows (CPU clock): median {:.4g}, range {:.4g} to {:.4g}\n", unit, n,
+             median, sorted.front(), sorted.back());
+}
+
 // bench hard: collisions (and all events) per second for elastic or inelastic spheres; defaults N = 4000,
 // nu = 0.45, e = 1, no shear (the standard cases), 250 timed collisions per particle.
 int bench_hard(const po::variables_map& vm) {
@@ -164,15 +176,23 @@ int bench_hard(const po::variables_map& vm) {
   if (calendar != "heap" && calendar != "boost") fail_input("--calendar", calendar, "heap or boost");
   spec.boost_calendar = calendar == "boost";
   spec.seed = vm["seed"].as<std::uint64_t>();
-  const auto r = hard::bench_hard(spec);
+  spec.windows = vm["windows"].as<long>();
+  const auto windows = hard::bench_hard(spec);
   CsvTable table({"engine", "dimension", "n", "nu", "e", "shear", "calendar", "collisions", "seconds",
                   "collisions_per_second", "events_per_second", "cpu_seconds", "cpu_collisions_per_second",
-                  "cpu_events_per_second", "bytes_per_particle", "state"});
-  table.add_row({"hard", static_cast<long long>(spec.dimension), static_cast<unsigned long long>(spec.N), spec.nu,
-                 spec.e, spec.shear_rate, calendar, static_cast<unsigned long long>(r.collisions), r.seconds,
-                 r.collisions_per_second, r.events_per_second, r.cpu_seconds, r.cpu_collisions_per_second,
-                 r.cpu_events_per_second, r.bytes_per_particle, r.collapsed ? "collapsed" : "ok"});
+                  "cpu_events_per_second", "bytes_per_particle", "state", "window"});
+  std::vector<double> rates;
+  for (std::size_t w = 0; w < windows.size(); ++w) {
+    const auto& r = windows[w];
+    table.add_row({"hard", static_cast<long long>(spec.dimension), static_cast<unsigned long long>(spec.N), spec.nu,
+                   spec.e, spec.shear_rate, calendar, static_cast<unsigned long long>(r.collisions), r.seconds,
+                   r.collisions_per_second, r.events_per_second, r.cpu_seconds, r.cpu_collisions_per_second,
+                   r.cpu_events_per_second, r.bytes_per_particle, r.collapsed ? "collapsed" : "ok",
+                   static_cast<unsigned long long>(w + 1)});
+    rates.push_back(r.cpu_collisions_per_second);
+  }
   std::fputs(table.str().c_str(), stdout);
+  report_windows(rates, "collisions per second");
   return exit_ok;
 }
 
@@ -196,7 +216,9 @@ int bench(const Arguments& args) {
       "collisions", po::value<double>()->default_value(250.0),
       "hard: timed collisions per particle")("shear", "hard: impose Lees-Edwards shear (e < 1 then uses the TC model)")(
       "calendar", po::value<std::string>()->default_value("heap"),
-      "hard: heap (the engine's indexed heap) | boost (boost::heap; the same events)");
+      "hard: heap (the engine's indexed heap) | boost (boost::heap; the same events)")(
+      "windows", po::value<long>()->default_value(1),
+      "timed windows, one after the other on the same state: a row each, and their median on stderr");
   po::positional_options_description positional;
   positional.add("engine", 1);
   const auto vm = parse_options(args, options, positional);
@@ -221,15 +243,23 @@ int bench(const Arguments& args) {
   spec.e = vm["e"].as<double>();
   spec.mu = vm["mu"].as<double>();
   spec.seed = vm["seed"].as<std::uint64_t>();
-  const auto r = soft::bench_soft(spec);
+  spec.windows = vm["windows"].as<long>();
+  const auto windows = soft::bench_soft(spec);
   CsvTable table({"engine", "dimension", "n", "nu", "kstar", "steps", "seconds", "particle_steps_per_second",
                   "cpu_seconds", "cpu_particle_steps_per_second", "pairs_per_particle", "contacts_per_particle",
-                  "list_builds", "bytes_per_particle"});
-  table.add_row({"soft", static_cast<long long>(spec.dimension), static_cast<unsigned long long>(spec.N), spec.nu,
-                 spec.kstar, static_cast<long long>(spec.steps), r.seconds, r.particle_steps_per_second, r.cpu_seconds,
-                 r.cpu_particle_steps_per_second, r.pairs_per_particle, r.contacts_per_particle,
-                 static_cast<unsigned long long>(r.list_builds), r.bytes_per_particle});
+                  "list_builds", "bytes_per_particle", "window"});
+  std::vector<double> rates;
+  for (std::size_t w = 0; w < windows.size(); ++w) {
+    const auto& r = windows[w];
+    table.add_row({"soft", static_cast<long long>(spec.dimension), static_cast<unsigned long long>(spec.N), spec.nu,
+                   spec.kstar, static_cast<long long>(spec.steps), r.seconds, r.particle_steps_per_second,
+                   r.cpu_seconds, r.cpu_particle_steps_per_second, r.pairs_per_particle, r.contacts_per_particle,
+                   static_cast<unsigned long long>(r.list_builds), r.bytes_per_particle,
+                   static_cast<unsigned long long>(w + 1)});
+    rates.push_back(r.cpu_particle_steps_per_second);
+  }
   std::fputs(table.str().c_str(), stdout);
+  report_windows(rates, "particle-steps per second");
   return exit_ok;
 }
 

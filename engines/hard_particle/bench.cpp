@@ -3,6 +3,7 @@
 #include <chrono>
 #include <ctime>
 
+#include "common/errors.hpp"
 #include "common/packing.hpp"
 #include "engines/hard_particle/engine.hpp"
 
@@ -18,7 +19,11 @@ double thread_cpu_seconds() {
 }
 
 template <int D, class Calendar>
-HardBenchResult run_bench(const HardBenchSpec& spec) {
+HardBenchResult time_window(HardEngine<D, Calendar>& engine, const HardBenchSpec& spec);
+
+template <int D, class Calendar>
+std::vector<HardBenchResult> run_bench(const HardBenchSpec& spec) {
+  require_in_range("--windows", static_cast<double>(spec.windows), Range{1.0, 1000.0});
   Random rng(spec.seed);
   InitialState<D> s = make_packing<D>({spec.N, spec.nu}, rng, spec.shear_rate);
   set_maxwellian_velocities<D>(s.particles, rng, 1.0);
@@ -30,9 +35,19 @@ HardBenchResult run_bench(const HardBenchSpec& spec) {
   config.reorder_interval = spec.reorder_interval;
   config.sample_interval = 1e3; // sampling is O(N): keep it out of the measurement
   HardEngine<D, Calendar> engine(s.particles, s.box, config);
-  const auto N = static_cast<double>(spec.N);
-  engine.advance_collisions(static_cast<std::uint64_t>(10 * N));
+  engine.advance_collisions(static_cast<std::uint64_t>(10 * static_cast<double>(spec.N)));
+  std::vector<HardBenchResult> windows;
+  for (long w = 0; w < spec.windows; ++w) {
+    windows.push_back(time_window(engine, spec));
+    if (windows.back().collapsed) break;
+  }
+  return windows;
+}
 
+// collisions_per_particle timed collisions per particle of the engine, and the counts they took.
+template <int D, class Calendar>
+HardBenchResult time_window(HardEngine<D, Calendar>& engine, const HardBenchSpec& spec) {
+  const auto N = static_cast<double>(spec.N);
   const EventCounts before = engine.counts();
   const auto start = std::chrono::steady_clock::now();
   const double cpu_start = thread_cpu_seconds();
@@ -58,7 +73,7 @@ HardBenchResult run_bench(const HardBenchSpec& spec) {
 }
 } // namespace
 
-HardBenchResult bench_hard(const HardBenchSpec& spec) {
+std::vector<HardBenchResult> bench_hard(const HardBenchSpec& spec) {
   if (spec.boost_calendar)
     return spec.dimension == 2 ? run_bench<2, BoostHeapCalendar>(spec) : run_bench<3, BoostHeapCalendar>(spec);
   return spec.dimension == 2 ? run_bench<2, HeapCalendar>(spec) : run_bench<3, HeapCalendar>(spec);

@@ -6,6 +6,7 @@
 // loop: the latter is what other work on a shared machine does not disturb.
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "engines/hard_particle/engine_config.hpp"
 
@@ -22,6 +23,7 @@ struct HardBenchSpec {
   double shell = HardEngineConfig{}.shell;                       // neighbour-list shell (no shear)
   double reorder_interval = HardEngineConfig{}.reorder_interval; // collisions per particle between re-sorts
   bool boost_calendar = false; // the engine on BoostHeapCalendar instead of HeapCalendar (same events)
+  long windows = 1;            // timed windows of collisions_per_particle each, one after the other
   std::uint64_t seed = 1;
 };
 
@@ -39,6 +41,7 @@ struct HardBenchResult {
   bool collapsed = false;
 };
 
-HardBenchResult bench_hard(const HardBenchSpec& spec);
+// One result per timed window, in order (a window that collapsed ends the list).
+std::vector<HardBenchResult> bench_hard(const HardBenchSpec& spec);
 
 } // namespace bagnold::hard

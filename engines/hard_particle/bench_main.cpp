@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
     }
     spec.boost_calendar = calendar == "boost";
   }
-  const auto r = bagnold::hard::bench_hard(spec);
+  const auto r = bagnold::hard::bench_hard(spec).front();
   std::printf("D=%d N=%zu nu=%g e=%g shear=%g: %llu collisions (%llu events) in %.3f s: %.4g collisions/s, %.4g "
               "events/s; CPU %.3f s: "
               "%.4g collisions/s, %.4g events/s; "

@@ -19,28 +19,9 @@ double thread_cpu_seconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
+// `spec.steps` timed steps of the engine, and the counts and sizes at their end.
 template <int D>
-BenchResult run(const BenchSpec& spec) {
-  require_in_range("--steps", static_cast<double>(spec.steps), Range{1.0, 1e12});
-  MaterialInput in;
-  in.dimension = D;
-  in.restitution = spec.e;
-  in.friction = spec.mu;
-  in.ks_over_k = spec.ks_over_k;
-  in.kstar = spec.kstar;
-  const Material material(in);
-  Random rng(spec.seed);
-  InitialState<D> state = make_packing<D>({spec.N, spec.nu}, rng, 1.0);
-  Random velocities(spec.seed, 1);
-  set_maxwellian_velocities(state.particles, velocities, 0.1);
-  add_shear_profile(state.particles, state.box);
-  SoftSettings settings;
-  settings.dt =
-      require_in_range("--dt-fraction", spec.dt_fraction, Range::open_closed(0.0, 0.2)) * material.contact_time();
-  settings.skin = spec.skin;
-  settings.enduring_contact_time = 2.0 * material.contact_time();
-  SoftEngine<D> engine(std::move(state.particles), state.box, material, settings);
-  for (long k = 0; k < spec.warmup_steps; ++k) engine.step();
+BenchResult time_window(SoftEngine<D>& engine, const BenchSpec& spec) {
   const std::size_t builds_before = engine.list_builds();
   const auto start = std::chrono::steady_clock::now();
   const double cpu_start = thread_cpu_seconds();
@@ -73,8 +54,36 @@ BenchResult run(const BenchSpec& spec) {
   r.bytes_per_particle = per_particle + r.pairs_per_particle * per_pair + r.contacts_per_particle * per_contact;
   return r;
 }
+
+template <int D>
+std::vector<BenchResult> run(const BenchSpec& spec) {
+  require_in_range("--steps", static_cast<double>(spec.steps), Range{1.0, 1e12});
+  require_in_range("--windows", static_cast<double>(spec.windows), Range{1.0, 1000.0});
+  MaterialInput in;
+  in.dimension = D;
+  in.restitution = spec.e;
+  in.friction = spec.mu;
+  in.ks_over_k = spec.ks_over_k;
+  in.kstar = spec.kstar;
+  const Material material(in);
+  Random rng(spec.seed);
+  InitialState<D> state = make_packing<D>({spec.N, spec.nu}, rng, 1.0);
+  Random velocities(spec.seed, 1);
+  set_maxwellian_velocities(state.particles, velocities, 0.1);
+  add_shear_profile(state.particles, state.box);
+  SoftSettings settings;
+  settings.dt =
+      require_in_range("--dt-fraction", spec.dt_fraction, Range::open_closed(0.0, 0.2)) * material.contact_time();
+  settings.skin = spec.skin;
+  settings.enduring_contact_time = 2.0 * material.contact_time();
+  SoftEngine<D> engine(std::move(state.particles), state.box, material, settings);
+  for (long k = 0; k < spec.warmup_steps; ++k) engine.step();
+  std::vector<BenchResult> windows;
+  for (long w = 0; w < spec.windows; ++w) windows.push_back(time_window(engine, spec));
+  return windows;
+}
 } // namespace
 
-BenchResult bench_soft(const BenchSpec& spec) { return spec.dimension == 2 ? run<2>(spec) : run<3>(spec); }
+std::vector<BenchResult> bench_soft(const BenchSpec& spec) { return spec.dimension == 2 ? run<2>(spec) : run<3>(spec); }
 
 } // namespace bagnold::soft

@@ -5,6 +5,7 @@
 // does not disturb.
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 namespace bagnold::soft {
 
@@ -20,6 +21,7 @@ struct BenchSpec {
   double skin = 0.2;
   long steps = 2000;
   long warmup_steps = 500;
+  long windows = 1; // timed windows of `steps` steps, one after the other on the same engine
   std::uint64_t seed = 1;
 };
 
@@ -34,6 +36,7 @@ struct BenchResult {
   double bytes_per_particle;            // engine state, neighbour list included
 };
 
-BenchResult bench_soft(const BenchSpec& spec);
+// One result per timed window, in order.
+std::vector<BenchResult> bench_soft(const BenchSpec& spec);
 
 } // namespace bagnold::soft

@@ -203,5 +203,16 @@ TEST_CASE("every subcommand has --help", "[cli]") {
   CHECK(soft.status == 0);
   CHECK_THAT(soft.out, Catch::Contains("particle_steps_per_second"));
   CHECK(run_bagnold("bench soft --N 1").status == 2);
+  // Timed windows: a row each, numbered, and their median on stderr; a count out of range is refused.
+  const auto windows = run_bagnold("bench soft --N 300 --steps 20 --warmup-steps 5 --windows 3");
+  CHECK(windows.status == 0);
+  CHECK_THAT(windows.out, Catch::Contains(",3\n"));
+  CHECK_THAT(windows.out, Catch::Contains("over 3 windows") && Catch::Contains("median"));
+  const auto hard_windows = run_bagnold("bench hard --N 200 --collisions 2 --windows 2");
+  CHECK(hard_windows.status == 0);
+  CHECK_THAT(hard_windows.out, Catch::Contains("collisions per second over 2 windows"));
+  const auto no_windows = run_bagnold("bench soft --N 300 --steps 20 --windows 0");
+  CHECK(no_windows.status == 2);
+  CHECK_THAT(no_windows.out, Catch::Contains("--windows"));
   CHECK(run_bagnold("bench lattice").status == 2);
 }

@@ -268,7 +268,7 @@ TEST_CASE("the benchmark driver runs a short elastic and a sheared case", "[hard
   spec.N = 500;
   spec.nu = 0.3;
   spec.collisions_per_particle = 5;
-  const HardBenchResult elastic = bench_hard(spec);
+  const HardBenchResult elastic = bench_hard(spec).front();
   REQUIRE_FALSE(elastic.collapsed);
   REQUIRE(elastic.collisions >= 2500);
   REQUIRE(elastic.collisions_per_second > 0.0);
@@ -277,5 +277,5 @@ TEST_CASE("the benchmark driver runs a short elastic and a sheared case", "[hard
   spec.e = 0.9;
   spec.shear_rate = 1.0;
   spec.dimension = 2;
-  REQUIRE_FALSE(bench_hard(spec).collapsed);
+  REQUIRE_FALSE(bench_hard(spec).front().collapsed);
 }
