@@ -68,7 +68,7 @@ public:
     range_ = 2.0 * a_max * (1.0 + packing_inflation);
     side_ = box.length(0);
     half_side_ = 0.5 * side_;
-    skin_ = std::min(0.3 * a_mean_, half_side_ - range_);
+    skin_ = std::min(0.6 * a_mean_, half_side_ - range_);
   }
 
   // Whether the clearance was reached, and after how many FIRE steps; if not, why not.
@@ -211,6 +211,21 @@ typename Quench<D>::Outcome Quench<D>::run() {
 
 } // namespace
 
+namespace {
+// The particles' indices ordered by the cell (of about `width`) their centre lies in; order[k] = old.
+template <int D>
+std::vector<std::uint32_t> cell_order(const Box<D>& box, const std::vector<Vec<D>>& x, double width) {
+  const CellGrid<D> grid(box, width);
+  std::vector<std::pair<std::size_t, std::uint32_t>> keyed(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i)
+    keyed[i] = {grid.cell_index(grid.cell_coordinates(x[i])), static_cast<std::uint32_t>(i)};
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::uint32_t> order(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) order[k] = keyed[k].second;
+  return order;
+}
+} // namespace
+
 template <int D>
 void check_packing_spec(const PackingSpec& spec) {
   validate_fields<D>(spec);
@@ -239,7 +254,17 @@ InitialState<D> make_packing(const PackingSpec& spec, Random& rng, double shear_
       for (int k = 0; k < D; ++k) xi[k] = rng.uniform(-0.5 * side, 0.5 * side);
       box.wrap_position(xi); // uniform(a, b) may round up to b
     }
-    outcome = Quench<D>(box, x, radius).run();
+    // Quenched in cell order: random centres in the caller's order made every pair and force access a
+    // cache miss (at N = 1e6 the quench took about 2 minutes). The particles keep their index and radius.
+    const std::vector<std::uint32_t> order = cell_order(box, x, 2.0 * a_max);
+    std::vector<Vec<D>> x_sorted(spec.N);
+    std::vector<double> radius_sorted(spec.N);
+    for (std::size_t k = 0; k < spec.N; ++k) {
+      x_sorted[k] = x[order[k]];
+      radius_sorted[k] = radius[order[k]];
+    }
+    outcome = Quench<D>(box, x_sorted, radius_sorted).run();
+    for (std::size_t k = 0; k < spec.N; ++k) x[order[k]] = x_sorted[k];
   }
   if (!outcome.done)
     throw std::runtime_error(fmt::format(

@@ -10,7 +10,8 @@
 //   3. the radii are inflated by a factor 1 + packing_inflation and the harmonic overlap energy
 //      U = sum_pairs (sigma_ij - r_ij)^2 / 2 is minimised with FIRE (Bitzek, Koskinen, Gaehler, Moseler
 //      & Gumbsch 2006, PRL 97 170201; semi-implicit Euler steps as recommended for FIRE 2.0 by
-//      Guenole et al. 2020), neighbours from a Verlet list over CellGrid<D> rebuilt on displacement;
+//      Guenole et al. 2020), neighbours from a Verlet list over CellGrid<D> (skin 0.3 mean diameters)
+//      rebuilt on displacement, the particles quenched in cell order (and returned in drawing order);
 //   4. it stops as soon as every pair is separated by at least (1 + packing_clearance) times the sum of
 //      its true radii: the state has strictly no overlap, with that margin;
 //   5. a quench that jams first (zero net force, or no progress for packing_stall_steps) is restarted
@@ -19,7 +20,9 @@
 // disks) up to the largest accepted nu, packing_max_nu<D> = 0.62 (3D) / 0.83 (2D); larger nu is
 // rejected with an InputError on 'state.nu'. Measured in a Release build, N = 1000, monodisperse or
 // polydispersity 0.2: ~0.04 s at nu = 0.60 (3D), ~0.02 s at 0.82 (2D), a few hundred FIRE steps;
-// < 0.1 s at the limits; cost grows about linearly in N (N = 20000: ~2 s at the limits).
+// < 0.1 s at the limits; cost grows about linearly in N (N = 20000: ~2 s at the limits). At nu = 0.55
+// (3D): N = 2e5 4.9 s, 1e6 26 s (before the cell order and the wider skin: 6.7 s, 58-76 s; in drawing
+// order every pair's data was a cache miss).
 // Limits: the jamming density of a small system fluctuates by ~N^-1/2, so near packing_max_nu a
 // system of a few tens of particles may fail all attempts (runtime_error: lower nu or use more
 // particles); from N ~ 50 up it did not fail in our trials. The box must be at least 2.2 largest
