@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -148,14 +150,22 @@ int study(const Arguments& args) {
 
 // With more than one timed window: the median and range of the CPU-clock rates on stderr (the table's
 // rows are on stdout), so that a benchmark on a shared machine is judged by more than one window.
-void report_windows(const std::vector<double>& cpu_rates, const char* unit) {
-  if (cpu_rates.size() < 2) return;
+// `requested`: the windows asked for (a hard window that collapsed ends the run and is left out).
+void report_windows(const std::vector<double>& cpu_rates, long requested, const char* unit) {
+  if (requested < 2) return;
+  if (cpu_rates.empty()) {
+    fmt::print(stderr, "bagnold bench: no window of {} ran to its end (collapsed)\n", requested);
+    return;
+  }
   std::vector<double> sorted = cpu_rates;
   std::sort(sorted.begin(), sorted.end());
   const std::size_t n = sorted.size();
   const double median = n % 2 == 1 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
-  fmt::print(stderr, "bagnold bench: {} over {} windows (CPU clock): median {:.4g}, range {:.4g} to {:.4g}\n", unit, n,
-             median, sorted.front(), sorted.back());
+  const std::string count = static_cast<long>(n) == requested
+                                ? fmt::format("{}", n)
+                                : fmt::format("{} of {} (the rest collapsed)", n, requested);
+  fmt::print(stderr, "bagnold bench: {} over {} windows (CPU clock): median {:.4g}, range {:.4g} to {:.4g}\n", unit,
+             count, median, sorted.front(), sorted.back());
 }
 
 // bench hard: collisions (and all events) per second for elastic or inelastic spheres; defaults N = 4000,
@@ -189,10 +199,10 @@ int bench_hard(const po::variables_map& vm) {
                    r.collisions_per_second, r.events_per_second, r.cpu_seconds, r.cpu_collisions_per_second,
                    r.cpu_events_per_second, r.bytes_per_particle, r.collapsed ? "collapsed" : "ok",
                    static_cast<unsigned long long>(w + 1)});
-    rates.push_back(r.cpu_collisions_per_second);
+    if (!r.collapsed) rates.push_back(r.cpu_collisions_per_second);
   }
   std::fputs(table.str().c_str(), stdout);
-  report_windows(rates, "collisions per second");
+  report_windows(rates, spec.windows, "collisions per second");
   return exit_ok;
 }
 
@@ -259,7 +269,7 @@ int bench(const Arguments& args) {
     rates.push_back(r.cpu_particle_steps_per_second);
   }
   std::fputs(table.str().c_str(), stdout);
-  report_windows(rates, "particle-steps per second");
+  report_windows(rates, spec.windows, "particle-steps per second");
   return exit_ok;
 }
 

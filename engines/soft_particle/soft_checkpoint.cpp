@@ -170,6 +170,10 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   const double time = in.get_f64("soft.time");
   typename NeighbourList<D>::State list;
   list.build_time = in.get_f64("soft.list.build_time");
+  // The image shifts grow with time - build_time: a NaN or infinite one would make every separation NaN.
+  if (!(std::isfinite(time) && std::isfinite(list.build_time) && list.build_time <= time))
+    in.fail(fmt::format("the list's build time {} and the time {} must be finite, the build not later", list.build_time,
+                        time));
   list.box_lengths = box.lengths();
   const auto ids = in.get_u64s("soft.list.pairs");
   const auto springs = in.get_f64s("soft.contacts.spring");
@@ -188,11 +192,15 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
                             ImageCode<D>::count));
       images[k] = static_cast<std::uint32_t>(ids[3 * k + 2]);
     }
+    // The box's offset at the build, as Box keeps offsets: a damaged one would shift every y-image.
+    if (!(list.build_offset >= 0.0 && list.build_offset < box.length(0)))
+      in.fail(fmt::format("section soft.list.build_offset holds {}, outside [0, L_x = {})", list.build_offset,
+                          box.length(0)));
   } else {
     list.build_offset = format1_build_offset(box, time, list.build_time);
+    if (!std::isfinite(list.build_offset)) in.fail("the offset at the list's build is not finite");
     images = format1_images<D>(in, ids, box, list.build_offset);
   }
-  if (!std::isfinite(list.build_offset)) in.fail("section soft.list.build_offset is not finite");
   std::vector<Contact> contacts(pairs);
   for (std::size_t k = 0; k < pairs; ++k) {
     if (ids[3 * k] >= n || ids[3 * k + 1] >= n)

@@ -197,6 +197,16 @@ TEST_CASE("a format-1 checkpoint (a shift per pair) restores and runs on as its 
   auto target = make_engine<3>(other, initial_state<3>(other));
   REQUIRE_THROWS_WITH(target.restore(CheckpointReader::from_bytes(as_format1(out.bytes(), 0.25), "damaged")),
                       Catch::Contains("not a periodic image"));
+  // A build offset outside the box's range, and a list built after the state's time, are damaged files.
+  const auto far_offset = rewrite_section(out.bytes(), "soft.list.build_offset",
+                                          [](CheckpointWriter& w) { w.put_f64("soft.list.build_offset", 1e300); });
+  REQUIRE_THROWS_WITH(target.restore(CheckpointReader::from_bytes(far_offset, "damaged")),
+                      Catch::Contains("soft.list.build_offset"));
+  const auto late_build = rewrite_section(out.bytes(), "soft.list.build_time", [&](CheckpointWriter& w) {
+    w.put_f64("soft.list.build_time", source.time() + 1.0);
+  });
+  REQUIRE_THROWS_WITH(target.restore(CheckpointReader::from_bytes(late_build, "damaged")),
+                      Catch::Contains("build time"));
   // A later format is refused by name.
   const auto later =
       rewrite_section(out.bytes(), "soft.format", [](CheckpointWriter& w) { w.put_u64("soft.format", 3); });
