@@ -3,6 +3,7 @@ add_executable(bagnold
   command_collide.cpp
   command_run.cpp
   command_study.cpp
+  command_bench.cpp
   command_advise.cpp
 )
 target_link_libraries(bagnold PRIVATE bagnold::common bagnold::hard bagnold::soft bagnold::studies Boost::program_options bagnold_warnings)

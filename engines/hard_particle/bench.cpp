@@ -1,7 +1,9 @@
 #include "engines/hard_particle/bench.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
+#include <memory>
 
 #include "common/errors.hpp"
 #include "common/packing.hpp"
@@ -21,8 +23,9 @@ double thread_cpu_seconds() {
 template <int D, class Calendar>
 HardBenchResult time_window(HardEngine<D, Calendar>& engine, const HardBenchSpec& spec);
 
+// The standard case of `spec`, warmed up by 10 collisions per particle.
 template <int D, class Calendar>
-std::vector<HardBenchResult> run_bench(const HardBenchSpec& spec) {
+std::unique_ptr<HardEngine<D, Calendar>> warmed_up_engine(const HardBenchSpec& spec) {
   require_in_range("--windows", static_cast<double>(spec.windows), Range{1.0, 1000.0});
   Random rng(spec.seed);
   InitialState<D> s = make_packing<D>({spec.N, spec.nu}, rng, spec.shear_rate);
@@ -34,14 +37,48 @@ std::vector<HardBenchResult> run_bench(const HardBenchSpec& spec) {
   config.shell = spec.shell;
   config.reorder_interval = spec.reorder_interval;
   config.sample_interval = 1e3; // sampling is O(N): keep it out of the measurement
-  HardEngine<D, Calendar> engine(s.particles, s.box, config);
-  engine.advance_collisions(static_cast<std::uint64_t>(10 * static_cast<double>(spec.N)));
+  auto engine = std::make_unique<HardEngine<D, Calendar>>(s.particles, s.box, config);
+  engine->advance_collisions(static_cast<std::uint64_t>(10 * static_cast<double>(spec.N)));
+  return engine;
+}
+
+template <int D, class Calendar>
+std::vector<HardBenchResult> run_bench(const HardBenchSpec& spec) {
+  const auto engine = warmed_up_engine<D, Calendar>(spec);
   std::vector<HardBenchResult> windows;
   for (long w = 0; w < spec.windows; ++w) {
-    windows.push_back(time_window(engine, spec));
+    windows.push_back(time_window(*engine, spec));
     if (windows.back().collapsed) break;
   }
   return windows;
+}
+
+template <int D, class Calendar>
+std::vector<HardScalingWindow> run_scaling(const HardBenchSpec& spec, const std::vector<std::size_t>& sizes) {
+  if (sizes.empty()) throw InputError("--scaling: no sizes given");
+  const std::size_t largest = *std::max_element(sizes.begin(), sizes.end());
+  struct Case {
+    HardBenchSpec spec;
+    std::unique_ptr<HardEngine<D, Calendar>> engine;
+    bool collapsed = false;
+  };
+  std::vector<Case> cases;
+  for (std::size_t n : sizes) {
+    HardBenchSpec s = spec;
+    s.N = n;
+    // The same collisions in every window: collisions_per_particle at the largest size, more per
+    // particle at smaller ones.
+    s.collisions_per_particle = spec.collisions_per_particle * static_cast<double>(largest) / static_cast<double>(n);
+    cases.push_back({s, warmed_up_engine<D, Calendar>(s)});
+  }
+  std::vector<HardScalingWindow> out;
+  for (long w = 0; w < spec.windows; ++w)
+    for (auto& c : cases) {
+      if (c.collapsed) continue; // a collapsed state does not go on
+      out.push_back({c.spec.N, c.spec.collisions_per_particle, w + 1, time_window(*c.engine, c.spec)});
+      c.collapsed = out.back().result.collapsed;
+    }
+  return out;
 }
 
 // collisions_per_particle timed collisions per particle of the engine, and the counts they took.
@@ -77,6 +114,13 @@ std::vector<HardBenchResult> bench_hard(const HardBenchSpec& spec) {
   if (spec.boost_calendar)
     return spec.dimension == 2 ? run_bench<2, BoostHeapCalendar>(spec) : run_bench<3, BoostHeapCalendar>(spec);
   return spec.dimension == 2 ? run_bench<2, HeapCalendar>(spec) : run_bench<3, HeapCalendar>(spec);
+}
+
+std::vector<HardScalingWindow> bench_hard_scaling(const HardBenchSpec& spec, const std::vector<std::size_t>& sizes) {
+  if (spec.boost_calendar)
+    return spec.dimension == 2 ? run_scaling<2, BoostHeapCalendar>(spec, sizes)
+                               : run_scaling<3, BoostHeapCalendar>(spec, sizes);
+  return spec.dimension == 2 ? run_scaling<2, HeapCalendar>(spec, sizes) : run_scaling<3, HeapCalendar>(spec, sizes);
 }
 
 } // namespace bagnold::hard

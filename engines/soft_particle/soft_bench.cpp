@@ -1,7 +1,10 @@
 #include "engines/soft_particle/soft_bench.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ctime>
+#include <memory>
 
 #include "common/errors.hpp"
 #include "common/packing.hpp"
@@ -55,8 +58,9 @@ BenchResult time_window(SoftEngine<D>& engine, const BenchSpec& spec) {
   return r;
 }
 
+// The standard sheared state of `spec`, warmed up.
 template <int D>
-std::vector<BenchResult> run(const BenchSpec& spec) {
+std::unique_ptr<SoftEngine<D>> warmed_up_engine(const BenchSpec& spec) {
   require_in_range("--steps", static_cast<double>(spec.steps), Range{1.0, 1e12});
   require_in_range("--windows", static_cast<double>(spec.windows), Range{1.0, 1000.0});
   MaterialInput in;
@@ -76,14 +80,48 @@ std::vector<BenchResult> run(const BenchSpec& spec) {
       require_in_range("--dt-fraction", spec.dt_fraction, Range::open_closed(0.0, 0.2)) * material.contact_time();
   settings.skin = spec.skin;
   settings.enduring_contact_time = 2.0 * material.contact_time();
-  SoftEngine<D> engine(std::move(state.particles), state.box, material, settings);
-  for (long k = 0; k < spec.warmup_steps; ++k) engine.step();
+  auto engine = std::make_unique<SoftEngine<D>>(std::move(state.particles), state.box, material, settings);
+  for (long k = 0; k < spec.warmup_steps; ++k) engine->step();
+  return engine;
+}
+
+template <int D>
+std::vector<BenchResult> run(const BenchSpec& spec) {
+  const auto engine = warmed_up_engine<D>(spec);
   std::vector<BenchResult> windows;
-  for (long w = 0; w < spec.windows; ++w) windows.push_back(time_window(engine, spec));
+  for (long w = 0; w < spec.windows; ++w) windows.push_back(time_window(*engine, spec));
   return windows;
+}
+
+template <int D>
+std::vector<ScalingWindow> run_scaling(const BenchSpec& spec, const std::vector<std::size_t>& sizes) {
+  if (sizes.empty()) throw InputError("--scaling: no sizes given");
+  const std::size_t largest = *std::max_element(sizes.begin(), sizes.end());
+  struct Case {
+    BenchSpec spec;
+    std::unique_ptr<SoftEngine<D>> engine;
+  };
+  std::vector<Case> cases;
+  for (std::size_t n : sizes) {
+    BenchSpec s = spec;
+    s.N = n;
+    // The same particle-steps in every window: spec.steps at the largest size, more steps at smaller ones.
+    const double steps =
+        std::ceil(static_cast<double>(spec.steps) * static_cast<double>(largest) / static_cast<double>(n));
+    s.steps = static_cast<long>(require_in_range("--steps (scaled to the smallest size)", steps, Range{1.0, 1e12}));
+    cases.push_back({s, warmed_up_engine<D>(s)});
+  }
+  std::vector<ScalingWindow> out;
+  for (long w = 0; w < spec.windows; ++w)
+    for (auto& c : cases) out.push_back({c.spec.N, c.spec.steps, w + 1, time_window(*c.engine, c.spec)});
+  return out;
 }
 } // namespace
 
 std::vector<BenchResult> bench_soft(const BenchSpec& spec) { return spec.dimension == 2 ? run<2>(spec) : run<3>(spec); }
+
+std::vector<ScalingWindow> bench_soft_scaling(const BenchSpec& spec, const std::vector<std::size_t>& sizes) {
+  return spec.dimension == 2 ? run_scaling<2>(spec, sizes) : run_scaling<3>(spec, sizes);
+}
 
 } // namespace bagnold::soft

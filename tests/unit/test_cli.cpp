@@ -216,3 +216,31 @@ TEST_CASE("every subcommand has --help", "[cli]") {
   CHECK_THAT(no_windows.out, Catch::Contains("--windows"));
   CHECK(run_bagnold("bench lattice").status == 2);
 }
+
+TEST_CASE("bench --scaling times every size in turns with the same work per window", "[cli]") {
+  // Soft: --steps at the largest size, twice as many at half the size; windows in turns.
+  const auto soft = run_bagnold("bench soft --scaling 600,300 --steps 20 --warmup-steps 5 --windows 2");
+  REQUIRE(soft.status == 0);
+  const std::string first_300 = "soft,3,300,0.55,100000,40,";
+  const std::string first_600 = "soft,3,600,0.55,100000,20,";
+  REQUIRE(soft.out.find(first_300) != std::string::npos);
+  REQUIRE(soft.out.find(first_600) != std::string::npos);
+  CHECK(soft.out.find(first_300) < soft.out.find(first_600));  // smallest first within a round
+  CHECK(soft.out.rfind(first_300) > soft.out.find(first_600)); // ... and round 2 after round 1
+  CHECK_THAT(soft.out, Catch::Contains("cost per particle-step against N = 300"));
+  CHECK_THAT(soft.out, Catch::Contains("N = 600: median") && Catch::Contains("cost x"));
+  // Hard: the same collisions in every window, and the growth log N allows.
+  const auto hard = run_bagnold("bench hard --scaling 200,400 --collisions 2 --windows 1");
+  REQUIRE(hard.status == 0);
+  CHECK_THAT(hard.out, Catch::Contains("hard,3,200,0.45,1,0,heap,800,"));
+  CHECK_THAT(hard.out, Catch::Contains("hard,3,400,0.45,1,0,heap,800,"));
+  CHECK_THAT(hard.out, Catch::Contains("log N allows x 1.131")); // ln 400 / ln 200
+  // Bad lists and --N with --scaling are refused with the field named.
+  for (const char* bad :
+       {"bench soft --scaling 300", "bench soft --scaling 300,300", "bench soft --scaling 300,x",
+        "bench soft --scaling 1,300", "bench soft --scaling 300,", "bench hard --N 300 --scaling 300,600"}) {
+    const auto r = run_bagnold(bad);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.out, Catch::Contains("--scaling"));
+  }
+}

@@ -1,0 +1,292 @@
+// bagnold bench soft|hard: the throughput of either engine on a standard case, in timed windows on one
+// state, or (--scaling) on states of several sizes timed in turns.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "common/errors.hpp"
+#include "common/io/csv.hpp"
+#include "engines/hard_particle/bench.hpp"
+#include "engines/soft_particle/soft_bench.hpp"
+
+#include "tools/commands.hpp"
+#include "tools/options.hpp"
+
+namespace bagnold::cli {
+
+namespace po = boost::program_options;
+
+namespace {
+double median_of(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+// With more than one timed window: the median and range of the CPU-clock rates on stderr (the table's
+// rows are on stdout), so that a benchmark on a shared machine is judged by more than one window.
+// `requested`: the windows asked for (a hard window that collapsed ends the run and is left out).
+void report_windows(const std::vector<double>& cpu_rates, long requested, const char* unit) {
+  if (requested < 2) return;
+  if (cpu_rates.empty()) {
+    fmt::print(stderr, "bagnold bench: no window of {} ran to its end (collapsed)\n", requested);
+    return;
+  }
+  std::vector<double> sorted = cpu_rates;
+  std::sort(sorted.begin(), sorted.end());
+  const std::size_t n = sorted.size();
+  const double median = median_of(sorted);
+  const std::string count = static_cast<long>(n) == requested
+                                ? fmt::format("{}", n)
+                                : fmt::format("{} of {} (the rest collapsed)", n, requested);
+  fmt::print(stderr, "bagnold bench: {} over {} windows (CPU clock): median {:.4g}, range {:.4g} to {:.4g}\n", unit,
+             count, median, sorted.front(), sorted.back());
+}
+
+// bench hard: collisions (and all events) per second for elastic or inelastic spheres; defaults N = 4000,
+// nu = 0.45, e = 1, no shear (the standard cases), 250 timed collisions per particle.
+hard::HardBenchSpec hard_spec(const po::variables_map& vm) {
+  hard::HardBenchSpec spec;
+  spec.dimension = vm["dimension"].as<int>();
+  if (spec.dimension != 2 && spec.dimension != 3)
+    throw InputError(fmt::format("--dimension = {} is invalid: expected 2 or 3", spec.dimension));
+  const long n = vm.count("N") && !vm["N"].defaulted() ? vm["N"].as<long>() : 4000;
+  if (n < 2) throw InputError(fmt::format("--N = {} is outside the allowed range [2, inf)", n));
+  spec.N = static_cast<std::size_t>(n);
+  spec.nu = vm["nu"].defaulted() ? 0.45 : vm["nu"].as<double>();
+  spec.e = vm["e"].defaulted() ? 1.0 : require_in_range("--e", vm["e"].as<double>(), Range::open_closed(0.0, 1.0));
+  spec.shear_rate = vm.count("shear") ? 1.0 : 0.0;
+  spec.collisions_per_particle = vm["collisions"].as<double>();
+  const auto calendar = vm["calendar"].as<std::string>();
+  if (calendar != "heap" && calendar != "boost") fail_input("--calendar", calendar, "heap or boost");
+  spec.boost_calendar = calendar == "boost";
+  spec.seed = vm["seed"].as<std::uint64_t>();
+  spec.windows = vm["windows"].as<long>();
+  return spec;
+}
+
+CsvTable hard_table() {
+  return CsvTable({"engine", "dimension", "n", "nu", "e", "shear", "calendar", "collisions", "seconds",
+                   "collisions_per_second", "events_per_second", "cpu_seconds", "cpu_collisions_per_second",
+                   "cpu_events_per_second", "bytes_per_particle", "state", "window"});
+}
+
+void add_hard_row(CsvTable& table, const hard::HardBenchSpec& spec, std::size_t n, const hard::HardBenchResult& r,
+                  long window) {
+  table.add_row({"hard", static_cast<long long>(spec.dimension), static_cast<unsigned long long>(n), spec.nu, spec.e,
+                 spec.shear_rate, spec.boost_calendar ? "boost" : "heap", static_cast<unsigned long long>(r.collisions),
+                 r.seconds, r.collisions_per_second, r.events_per_second, r.cpu_seconds, r.cpu_collisions_per_second,
+                 r.cpu_events_per_second, r.bytes_per_particle, r.collapsed ? "collapsed" : "ok",
+                 static_cast<long long>(window)});
+}
+
+int bench_hard_windows(const po::variables_map& vm) {
+  const hard::HardBenchSpec spec = hard_spec(vm);
+  const auto windows = hard::bench_hard(spec);
+  CsvTable table = hard_table();
+  std::vector<double> rates;
+  for (std::size_t w = 0; w < windows.size(); ++w) {
+    const auto& r = windows[w];
+    add_hard_row(table, spec, spec.N, r, static_cast<long>(w + 1));
+    if (!r.collapsed) rates.push_back(r.cpu_collisions_per_second);
+  }
+  std::fputs(table.str().c_str(), stdout);
+  report_windows(rates, spec.windows, "collisions per second");
+  return exit_ok;
+}
+
+// --scaling: sizes as "1000,100000,1000000" (at least two, distinct, each >= 2), smallest first.
+std::vector<std::size_t> parse_sizes(const std::string& text) {
+  std::vector<std::size_t> sizes;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const std::size_t end = std::min(text.find(',', begin), text.size());
+    const std::string item = text.substr(begin, end - begin);
+    std::size_t used = 0;
+    long long value = 0;
+    try {
+      value = std::stoll(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (item.empty() || used != item.size() || value < 2)
+      throw InputError(fmt::format("--scaling = {} is invalid: '{}' is not a particle number >= 2 (expected sizes "
+                                   "separated by commas, e.g. 1000,100000,1000000)",
+                                   text, item));
+    sizes.push_back(static_cast<std::size_t>(value));
+    begin = end + 1;
+  }
+  std::sort(sizes.begin(), sizes.end());
+  if (sizes.size() < 2 || std::adjacent_find(sizes.begin(), sizes.end()) != sizes.end())
+    throw InputError(fmt::format("--scaling = {} is invalid: expected at least two different sizes", text));
+  return sizes;
+}
+
+struct ScalingRate {
+  std::size_t N;
+  long window;
+  double cpu_rate; // per second of CPU time
+};
+
+// The median CPU-clock rate of every size, and its cost per unit against the smallest size: the median
+// over the windows of rate(smallest) / rate(N) within the same window (the windows of one round ran
+// minutes apart at most, so a slow spell of the machine divides out). `per`: "particle-step" or
+// "collision"; with log_bound, also the growth log N / log N_smallest allows.
+void report_scaling(const std::vector<ScalingRate>& rates, const std::vector<std::size_t>& sizes, const char* per,
+                    bool log_bound) {
+  const std::size_t smallest = sizes.front();
+  fmt::print(stderr,
+             "bagnold bench: cost per {} against N = {} (CPU clock; the ratio's median over the windows, each "
+             "ratio within one window)\n",
+             per, smallest);
+  for (std::size_t n : sizes) {
+    std::vector<double> own, ratios;
+    for (const auto& r : rates) {
+      if (r.N != n) continue;
+      own.push_back(r.cpu_rate);
+      for (const auto& base : rates)
+        if (base.N == smallest && base.window == r.window) ratios.push_back(base.cpu_rate / r.cpu_rate);
+    }
+    if (own.empty()) {
+      fmt::print(stderr, "  N = {}: no window ran to its end (collapsed)\n", n);
+      continue;
+    }
+    std::string line = fmt::format("  N = {}: median {:.4g} per second over {} windows", n, median_of(own), own.size());
+    if (n != smallest && !ratios.empty()) {
+      line +=
+          fmt::format("; cost x {:.3f} (x {:.3f} to {:.3f})", median_of(ratios),
+                      *std::min_element(ratios.begin(), ratios.end()), *std::max_element(ratios.begin(), ratios.end()));
+      if (log_bound)
+        line += fmt::format("; log N allows x {:.3f}",
+                            std::log(static_cast<double>(n)) / std::log(static_cast<double>(smallest)));
+    }
+    fmt::print(stderr, "{}\n", line);
+  }
+}
+
+soft::BenchSpec soft_spec(const po::variables_map& vm) {
+  soft::BenchSpec spec;
+  spec.dimension = vm["dimension"].as<int>();
+  if (spec.dimension != 2 && spec.dimension != 3)
+    throw InputError(fmt::format("--dimension = {} is invalid: expected 2 or 3", spec.dimension));
+  const long n = vm["N"].as<long>();
+  if (n < 2) throw InputError(fmt::format("--N = {} is outside the allowed range [2, inf)", n));
+  spec.N = static_cast<std::size_t>(n);
+  spec.nu = vm["nu"].as<double>();
+  spec.kstar = vm["kstar"].as<double>();
+  spec.steps = vm["steps"].as<long>();
+  spec.warmup_steps = std::max(0L, vm["warmup-steps"].as<long>());
+  spec.e = vm["e"].as<double>();
+  spec.mu = vm["mu"].as<double>();
+  spec.seed = vm["seed"].as<std::uint64_t>();
+  spec.windows = vm["windows"].as<long>();
+  return spec;
+}
+
+CsvTable soft_table() {
+  return CsvTable({"engine", "dimension", "n", "nu", "kstar", "steps", "seconds", "particle_steps_per_second",
+                   "cpu_seconds", "cpu_particle_steps_per_second", "pairs_per_particle", "contacts_per_particle",
+                   "list_builds", "bytes_per_particle", "window"});
+}
+
+void add_soft_row(CsvTable& table, const soft::BenchSpec& spec, std::size_t n, long steps, const soft::BenchResult& r,
+                  long window) {
+  table.add_row({"soft", static_cast<long long>(spec.dimension), static_cast<unsigned long long>(n), spec.nu,
+                 spec.kstar, static_cast<long long>(steps), r.seconds, r.particle_steps_per_second, r.cpu_seconds,
+                 r.cpu_particle_steps_per_second, r.pairs_per_particle, r.contacts_per_particle,
+                 static_cast<unsigned long long>(r.list_builds), r.bytes_per_particle, static_cast<long long>(window)});
+}
+
+int bench_soft_windows(const po::variables_map& vm) {
+  const soft::BenchSpec spec = soft_spec(vm);
+  const auto windows = soft::bench_soft(spec);
+  CsvTable table = soft_table();
+  std::vector<double> rates;
+  for (std::size_t w = 0; w < windows.size(); ++w) {
+    add_soft_row(table, spec, spec.N, spec.steps, windows[w], static_cast<long>(w + 1));
+    rates.push_back(windows[w].cpu_particle_steps_per_second);
+  }
+  std::fputs(table.str().c_str(), stdout);
+  report_windows(rates, spec.windows, "particle-steps per second");
+  return exit_ok;
+}
+
+int bench_soft_scaling(const po::variables_map& vm, const std::vector<std::size_t>& sizes) {
+  const soft::BenchSpec spec = soft_spec(vm);
+  const auto windows = soft::bench_soft_scaling(spec, sizes);
+  CsvTable table = soft_table();
+  std::vector<ScalingRate> rates;
+  for (const auto& w : windows) {
+    add_soft_row(table, spec, w.N, w.steps, w.result, w.window);
+    rates.push_back({w.N, w.window, w.result.cpu_particle_steps_per_second});
+  }
+  std::fputs(table.str().c_str(), stdout);
+  report_scaling(rates, sizes, "particle-step", false);
+  return exit_ok;
+}
+
+int bench_hard_scaling(const po::variables_map& vm, const std::vector<std::size_t>& sizes) {
+  const hard::HardBenchSpec spec = hard_spec(vm);
+  const auto windows = hard::bench_hard_scaling(spec, sizes);
+  CsvTable table = hard_table();
+  std::vector<ScalingRate> rates;
+  for (const auto& w : windows) {
+    add_hard_row(table, spec, w.N, w.result, w.window);
+    if (!w.result.collapsed) rates.push_back({w.N, w.window, w.result.cpu_collisions_per_second});
+  }
+  std::fputs(table.str().c_str(), stdout);
+  report_scaling(rates, sizes, "collision", true);
+  return exit_ok;
+}
+} // namespace
+
+int bench(const Arguments& args) {
+  po::options_description options(
+      "bagnold bench soft|hard [options]\n\n"
+      "Throughput of an engine on a standard case. soft: particle-steps per second (N x steps / wall\n"
+      "time of the stepping loop, after an untimed warm-up) for a sheared packing at nu with e = 0.7,\n"
+      "mu = 0.5, Ks/K = 2/7, dt = t_c/50, skin 0.2 d unless set. hard: collisions and events per second\n"
+      "(defaults N = 4000, nu = 0.45, e = 1, no shear; 10 collisions per particle of warm-up).\n\noptions");
+  options.add_options()("help,h", "show this help")("engine", po::value<std::string>(), "soft | hard")(
+      "N", po::value<long>()->default_value(2000),
+      "particles")("nu", po::value<double>()->default_value(0.55),
+                   "solid fraction")("kstar", po::value<double>()->default_value(1e5),
+                                     "stiffness k*")("steps", po::value<long>()->default_value(2000), "timed steps")(
+      "warmup-steps", po::value<long>()->default_value(500),
+      "untimed steps first")("e", po::value<double>()->default_value(0.7),
+                             "restitution")("mu", po::value<double>()->default_value(0.5), "friction")(
+      "dimension", po::value<int>()->default_value(3), "2 or 3")("seed", po::value<std::uint64_t>()->default_value(1),
+                                                                 "seed of the packing")(
+      "collisions", po::value<double>()->default_value(250.0),
+      "hard: timed collisions per particle")("shear", "hard: impose Lees-Edwards shear (e < 1 then uses the TC model)")(
+      "calendar", po::value<std::string>()->default_value("heap"),
+      "hard: heap (the engine's indexed heap) | boost (boost::heap; the same events)")(
+      "windows", po::value<long>()->default_value(1),
+      "timed windows, one after the other on the same state: a row each, and their median on stderr")(
+      "scaling", po::value<std::string>(),
+      "sizes N1,N2,... instead of --N: a state of each, timed in turns (window 1 of every size, then window "
+      "2, ...), every window with the same work (--steps or --collisions per particle at the largest size, "
+      "proportionally more at smaller ones); the cost against the smallest size on stderr");
+  po::positional_options_description positional;
+  positional.add("engine", 1);
+  const auto vm = parse_options(args, options, positional);
+  if (vm.count("help")) {
+    print_help(options);
+    return exit_ok;
+  }
+  const std::string engine = vm.count("engine") ? vm["engine"].as<std::string>() : "";
+  if (engine != "soft" && engine != "hard") fail_input("engine", engine, "soft or hard (bagnold bench soft|hard)");
+  if (!vm.count("scaling")) return engine == "hard" ? bench_hard_windows(vm) : bench_soft_windows(vm);
+  if (!vm["N"].defaulted())
+    throw InputError("--N and --scaling exclude each other: --scaling gives the sizes (e.g. --scaling 1000,1000000)");
+  const auto sizes = parse_sizes(vm["scaling"].as<std::string>());
+  return engine == "hard" ? bench_hard_scaling(vm, sizes) : bench_soft_scaling(vm, sizes);
+}
+
+} // namespace bagnold::cli
