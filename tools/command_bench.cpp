@@ -62,7 +62,8 @@ hard::HardBenchSpec hard_spec(const po::variables_map& vm) {
   spec.nu = vm["nu"].defaulted() ? 0.45 : vm["nu"].as<double>();
   spec.e = vm["e"].defaulted() ? 1.0 : require_in_range("--e", vm["e"].as<double>(), Range::open_closed(0.0, 1.0));
   spec.shear_rate = vm.count("shear") ? 1.0 : 0.0;
-  spec.collisions_per_particle = vm["collisions"].as<double>();
+  spec.collisions_per_particle =
+      require_in_range("--collisions", vm["collisions"].as<double>(), Range::open_closed(0.0, 1e9));
   const auto calendar = vm["calendar"].as<std::string>();
   if (calendar != "heap" && calendar != "boost") fail_input("--calendar", calendar, "heap or boost");
   spec.boost_calendar = calendar == "boost";
@@ -88,6 +89,9 @@ void add_hard_row(CsvTable& table, const hard::HardBenchSpec& spec, std::size_t 
 
 int bench_hard_windows(const po::variables_map& vm) {
   const hard::HardBenchSpec spec = hard_spec(vm);
+  if (spec.collisions_per_particle * static_cast<double>(spec.N) < 1.0)
+    throw InputError(fmt::format("--collisions x N = {:g} is below one collision a window",
+                                 spec.collisions_per_particle * static_cast<double>(spec.N)));
   const auto windows = hard::bench_hard(spec);
   CsvTable table = hard_table();
   std::vector<double> rates;
@@ -103,28 +107,26 @@ int bench_hard_windows(const po::variables_map& vm) {
 
 // --scaling: sizes as "1000,100000,1000000" (at least two, distinct, each >= 2), smallest first.
 std::vector<std::size_t> parse_sizes(const std::string& text) {
+  constexpr unsigned long long most = 4294967295ULL; // what a particle index holds
   std::vector<std::size_t> sizes;
   std::size_t begin = 0;
   while (begin <= text.size()) {
     const std::size_t end = std::min(text.find(',', begin), text.size());
     const std::string item = text.substr(begin, end - begin);
-    std::size_t used = 0;
-    long long value = 0;
-    try {
-      value = std::stoll(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (item.empty() || used != item.size() || value < 2)
-      throw InputError(fmt::format("--scaling = {} is invalid: '{}' is not a particle number >= 2 (expected sizes "
-                                   "separated by commas, e.g. 1000,100000,1000000)",
-                                   text, item));
+    const bool digits = !item.empty() && item.size() <= 10 &&
+                        std::all_of(item.begin(), item.end(), [](char c) { return c >= '0' && c <= '9'; });
+    const unsigned long long value = digits ? std::stoull(item) : 0;
+    if (!digits || value < 2 || value > most)
+      throw InputError(fmt::format("--scaling = {} is invalid: '{}' is not a particle number in [2, {}] (expected "
+                                   "sizes separated by commas, e.g. 1000,100000,1000000)",
+                                   text, item, most));
     sizes.push_back(static_cast<std::size_t>(value));
     begin = end + 1;
   }
   std::sort(sizes.begin(), sizes.end());
-  if (sizes.size() < 2 || std::adjacent_find(sizes.begin(), sizes.end()) != sizes.end())
-    throw InputError(fmt::format("--scaling = {} is invalid: expected at least two different sizes", text));
+  const auto twice = std::adjacent_find(sizes.begin(), sizes.end());
+  if (twice != sizes.end()) throw InputError(fmt::format("--scaling = {} is invalid: {} is given twice", text, *twice));
+  if (sizes.size() < 2) throw InputError(fmt::format("--scaling = {} is invalid: expected at least two sizes", text));
   return sizes;
 }
 
@@ -157,11 +159,15 @@ void report_scaling(const std::vector<ScalingRate>& rates, const std::vector<std
       fmt::print(stderr, "  N = {}: no window ran to its end (collapsed)\n", n);
       continue;
     }
-    std::string line = fmt::format("  N = {}: median {:.4g} per second over {} windows", n, median_of(own), own.size());
+    const auto windows = [](std::size_t k) { return fmt::format("{} window{}", k, k == 1 ? "" : "s"); };
+    std::string line =
+        fmt::format("  N = {}: median {:.4g} per second over {}", n, median_of(own), windows(own.size()));
+    if (n != smallest && ratios.empty())
+      line += fmt::format("; no cost: N = {} did not complete the same windows (collapsed)", smallest);
     if (n != smallest && !ratios.empty()) {
-      line +=
-          fmt::format("; cost x {:.3f} (x {:.3f} to {:.3f})", median_of(ratios),
-                      *std::min_element(ratios.begin(), ratios.end()), *std::max_element(ratios.begin(), ratios.end()));
+      line += fmt::format("; cost x {:.3f} (x {:.3f} to {:.3f}, over {})", median_of(ratios),
+                          *std::min_element(ratios.begin(), ratios.end()),
+                          *std::max_element(ratios.begin(), ratios.end()), windows(ratios.size()));
       if (log_bound)
         line += fmt::format("; log N allows x {:.3f}",
                             std::log(static_cast<double>(n)) / std::log(static_cast<double>(smallest)));
@@ -233,6 +239,10 @@ int bench_soft_scaling(const po::variables_map& vm, const std::vector<std::size_
 
 int bench_hard_scaling(const po::variables_map& vm, const std::vector<std::size_t>& sizes) {
   const hard::HardBenchSpec spec = hard_spec(vm);
+  const double per_window = spec.collisions_per_particle * static_cast<double>(sizes.back());
+  if (per_window < 1.0 || per_window > 1e13)
+    throw InputError(
+        fmt::format("--collisions x (largest size) = {:g} collisions a window is outside [1, 1e13]", per_window));
   const auto windows = hard::bench_hard_scaling(spec, sizes);
   CsvTable table = hard_table();
   std::vector<ScalingRate> rates;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <memory>
 
@@ -62,18 +63,21 @@ std::vector<HardScalingWindow> run_scaling(const HardBenchSpec& spec, const std:
     std::unique_ptr<HardEngine<D, Calendar>> engine;
     bool collapsed = false;
   };
-  std::vector<Case> cases;
-  for (std::size_t n : sizes) {
+  std::vector<Case> cases(sizes.size());
+  // Largest first, so that a size the memory cannot hold fails before the others were set up.
+  for (std::size_t k = sizes.size(); k-- > 0;) {
     HardBenchSpec s = spec;
-    s.N = n;
+    s.N = sizes[k];
     // The same collisions in every window: collisions_per_particle at the largest size, more per
     // particle at smaller ones.
-    s.collisions_per_particle = spec.collisions_per_particle * static_cast<double>(largest) / static_cast<double>(n);
-    cases.push_back({s, warmed_up_engine<D, Calendar>(s)});
+    s.collisions_per_particle = spec.collisions_per_particle * static_cast<double>(largest) / static_cast<double>(s.N);
+    cases[k] = {s, warmed_up_engine<D, Calendar>(s)};
   }
   std::vector<HardScalingWindow> out;
   for (long w = 0; w < spec.windows; ++w)
-    for (auto& c : cases) {
+    for (std::size_t k = 0; k < cases.size(); ++k) {
+      // Smallest first in odd windows, largest first in even ones: no size always follows the same one.
+      Case& c = cases[w % 2 == 0 ? k : cases.size() - 1 - k];
       if (c.collapsed) continue; // a collapsed state does not go on
       out.push_back({c.spec.N, c.spec.collisions_per_particle, w + 1, time_window(*c.engine, c.spec)});
       c.collapsed = out.back().result.collapsed;
@@ -88,7 +92,9 @@ HardBenchResult time_window(HardEngine<D, Calendar>& engine, const HardBenchSpec
   const EventCounts before = engine.counts();
   const auto start = std::chrono::steady_clock::now();
   const double cpu_start = thread_cpu_seconds();
-  const RunState state = engine.advance_collisions(static_cast<std::uint64_t>(spec.collisions_per_particle * N));
+  // Rounded, not truncated: a scaled per-particle count times N gives the intended total back.
+  const RunState state =
+      engine.advance_collisions(static_cast<std::uint64_t>(std::llround(spec.collisions_per_particle * N)));
   const double cpu_seconds = thread_cpu_seconds() - cpu_start;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 

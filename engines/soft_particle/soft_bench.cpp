@@ -6,6 +6,8 @@
 #include <ctime>
 #include <memory>
 
+#include <fmt/format.h>
+
 #include "common/errors.hpp"
 #include "common/packing.hpp"
 #include "common/random.hpp"
@@ -63,6 +65,11 @@ template <int D>
 std::unique_ptr<SoftEngine<D>> warmed_up_engine(const BenchSpec& spec) {
   require_in_range("--steps", static_cast<double>(spec.steps), Range{1.0, 1e12});
   require_in_range("--windows", static_cast<double>(spec.windows), Range{1.0, 1000.0});
+  // Before the packing, which would take long and much memory to reach the engine's refusal.
+  if (spec.N >= NeighbourPair<D>::max_particles)
+    throw InputError(fmt::format(
+        "N = {} (--N or a --scaling size) is outside the allowed range [2, {}] (the soft engine's particle limit)",
+        spec.N, NeighbourPair<D>::max_particles - 1));
   MaterialInput in;
   in.dimension = D;
   in.restitution = spec.e;
@@ -101,19 +108,29 @@ std::vector<ScalingWindow> run_scaling(const BenchSpec& spec, const std::vector<
     BenchSpec spec;
     std::unique_ptr<SoftEngine<D>> engine;
   };
-  std::vector<Case> cases;
-  for (std::size_t n : sizes) {
+  require_in_range("--steps", static_cast<double>(spec.steps), Range{1.0, 1e12});
+  std::vector<Case> cases(sizes.size());
+  // Largest first, so that a size the memory cannot hold fails before the others were set up.
+  for (std::size_t k = sizes.size(); k-- > 0;) {
     BenchSpec s = spec;
-    s.N = n;
+    s.N = sizes[k];
     // The same particle-steps in every window: spec.steps at the largest size, more steps at smaller ones.
     const double steps =
-        std::ceil(static_cast<double>(spec.steps) * static_cast<double>(largest) / static_cast<double>(n));
-    s.steps = static_cast<long>(require_in_range("--steps (scaled to the smallest size)", steps, Range{1.0, 1e12}));
-    cases.push_back({s, warmed_up_engine<D>(s)});
+        std::ceil(static_cast<double>(spec.steps) * static_cast<double>(largest) / static_cast<double>(s.N));
+    if (steps > 1e12)
+      throw InputError(fmt::format("--steps x (largest / smallest size) = {:g} steps at N = {} is above 1e12: lower "
+                                   "--steps or narrow --scaling",
+                                   steps, s.N));
+    s.steps = static_cast<long>(steps);
+    cases[k] = {s, warmed_up_engine<D>(s)};
   }
   std::vector<ScalingWindow> out;
   for (long w = 0; w < spec.windows; ++w)
-    for (auto& c : cases) out.push_back({c.spec.N, c.spec.steps, w + 1, time_window(*c.engine, c.spec)});
+    for (std::size_t k = 0; k < cases.size(); ++k) {
+      // Smallest first in odd windows, largest first in even ones: no size always follows the same one.
+      Case& c = cases[w % 2 == 0 ? k : cases.size() - 1 - k];
+      out.push_back({c.spec.N, c.spec.steps, w + 1, time_window(*c.engine, c.spec)});
+    }
   return out;
 }
 } // namespace

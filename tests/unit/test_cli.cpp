@@ -217,30 +217,71 @@ TEST_CASE("every subcommand has --help", "[cli]") {
   CHECK(run_bagnold("bench lattice").status == 2);
 }
 
+namespace {
+// The sizes (third column) of the CSV rows of one engine in `out`, in order.
+std::vector<std::string> row_sizes(const std::string& out, const std::string& engine) {
+  std::vector<std::string> sizes;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(engine + ",", 0) != 0) continue;
+    std::istringstream row(line);
+    std::string field;
+    for (int k = 0; k < 3; ++k) std::getline(row, field, ',');
+    sizes.push_back(field);
+  }
+  return sizes;
+}
+
+// The cost printed for size n in a --scaling summary ("  N = n: ... cost x c ..."), NaN if none.
+double printed_cost(const std::string& out, const std::string& n) {
+  const std::size_t line = out.find("  N = " + n + ": ");
+  if (line == std::string::npos) return std::nan("");
+  const std::size_t at = out.find("cost x ", line);
+  if (at == std::string::npos || at > out.find('\n', line)) return std::nan("");
+  return std::stod(out.substr(at + 7));
+}
+} // namespace
+
 TEST_CASE("bench --scaling times every size in turns with the same work per window", "[cli]") {
-  // Soft: --steps at the largest size, twice as many at half the size; windows in turns.
+  // Soft: --steps at the largest size, twice as many at half the size; windows in turns, the order
+  // reversed every other window.
   const auto soft = run_bagnold("bench soft --scaling 600,300 --steps 20 --warmup-steps 5 --windows 2");
   REQUIRE(soft.status == 0);
-  const std::string first_300 = "soft,3,300,0.55,100000,40,";
-  const std::string first_600 = "soft,3,600,0.55,100000,20,";
-  REQUIRE(soft.out.find(first_300) != std::string::npos);
-  REQUIRE(soft.out.find(first_600) != std::string::npos);
-  CHECK(soft.out.find(first_300) < soft.out.find(first_600));  // smallest first within a round
-  CHECK(soft.out.rfind(first_300) > soft.out.find(first_600)); // ... and round 2 after round 1
+  CHECK_THAT(soft.out, Catch::Contains("soft,3,300,0.55,100000,40,"));
+  CHECK_THAT(soft.out, Catch::Contains("soft,3,600,0.55,100000,20,"));
+  CHECK(row_sizes(soft.out, "soft") == std::vector<std::string>{"300", "600", "600", "300"});
   CHECK_THAT(soft.out, Catch::Contains("cost per particle-step against N = 300"));
-  CHECK_THAT(soft.out, Catch::Contains("N = 600: median") && Catch::Contains("cost x"));
+  const double cost = printed_cost(soft.out, "600");
+  CHECK(std::isfinite(cost));
+  CHECK(cost > 0.0);
+  CHECK_THAT(soft.out, Catch::Contains("over 2 windows)"));
   // Hard: the same collisions in every window, and the growth log N allows.
   const auto hard = run_bagnold("bench hard --scaling 200,400 --collisions 2 --windows 1");
   REQUIRE(hard.status == 0);
   CHECK_THAT(hard.out, Catch::Contains("hard,3,200,0.45,1,0,heap,800,"));
   CHECK_THAT(hard.out, Catch::Contains("hard,3,400,0.45,1,0,heap,800,"));
   CHECK_THAT(hard.out, Catch::Contains("log N allows x 1.131")); // ln 400 / ln 200
+  CHECK(std::isfinite(printed_cost(hard.out, "400")));
+  // 333 x (1000/333 per particle) is 999.99...: rounded to 1000, not cut to 999.
+  const auto uneven = run_bagnold("bench hard --scaling 333,1000 --collisions 1 --windows 1");
+  REQUIRE(uneven.status == 0);
+  CHECK_THAT(uneven.out, Catch::Contains("hard,3,333,0.45,1,0,heap,1000,"));
   // Bad lists and --N with --scaling are refused with the field named.
-  for (const char* bad :
-       {"bench soft --scaling 300", "bench soft --scaling 300,300", "bench soft --scaling 300,x",
-        "bench soft --scaling 1,300", "bench soft --scaling 300,", "bench hard --N 300 --scaling 300,600"}) {
+  for (const char* bad : {"bench soft --scaling 300", "bench soft --scaling 300,300,600", "bench soft --scaling 300,x",
+                          "bench soft --scaling 1,300", "bench soft --scaling 300,", "bench soft --scaling +300,600",
+                          "bench soft --scaling 300,99999999999", "bench soft --N 300 --scaling 300,600",
+                          "bench hard --N 300 --scaling 300,600"}) {
     const auto r = run_bagnold(bad);
     CHECK(r.status == 2);
     CHECK_THAT(r.out, Catch::Contains("--scaling"));
+  }
+  const auto twice = run_bagnold("bench soft --scaling 300,300,600");
+  CHECK_THAT(twice.out, Catch::Contains("300 is given twice"));
+  // Work that rounds to no collision, or is not a number, is refused.
+  for (const char* bad : {"bench hard --scaling 300,600 --collisions 0.001", "bench hard --collisions nan",
+                          "bench hard --N 200 --collisions 0.001"}) {
+    const auto r = run_bagnold(bad);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.out, Catch::Contains("--collisions"));
   }
 }
