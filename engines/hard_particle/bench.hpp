@@ -46,9 +46,10 @@ std::vector<HardBenchResult> bench_hard(const HardBenchSpec& spec);
 
 // How the cost per collision scales with N (`bagnold bench hard --scaling`): an engine of every size in
 // `sizes` is set up and warmed up (spec with N replaced), then they are timed in turns, window 1 of every
-// size, then window 2, ..., so that a slow spell of a shared machine falls on all sizes alike. Every
-// window has the same number of collisions: collisions_per_particle per particle at the largest size,
-// proportionally more per particle at the smaller ones. A size whose state collapsed is not timed again.
+// size, then window 2, ... (smallest first in odd windows, largest first in even ones), so that a slow
+// spell of a shared machine falls on all sizes alike. Every window has the same number of collisions:
+// collisions_per_particle per particle at the largest size, proportionally more per particle at the
+// smaller ones. A size whose state collapsed is not timed again.
 struct HardScalingWindow {
   std::size_t N;
   double collisions_per_particle;

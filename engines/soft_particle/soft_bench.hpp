@@ -41,9 +41,9 @@ std::vector<BenchResult> bench_soft(const BenchSpec& spec);
 
 // How the cost per particle-step scales with N (`bagnold bench soft --scaling`): an engine of every
 // size in `sizes` is set up and warmed up (spec with N replaced), then they are timed in turns, window 1
-// of every size, then window 2, ..., so that a slow spell of a shared machine falls on all sizes alike.
-// Every window has the same particle-steps: spec.steps steps at the largest size, proportionally more
-// at the smaller ones (rounded up).
+// of every size, then window 2, ... (smallest first in odd windows, largest first in even ones), so that
+// a slow spell of a shared machine falls on all sizes alike. Every window has the same particle-steps:
+// spec.steps steps at the largest size, proportionally more at the smaller ones (rounded up).
 struct ScalingWindow {
   std::size_t N;
   long steps;
