@@ -247,6 +247,7 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   steps_ = steps;
   list_ = std::move(restored_list);
   set_contacts_per_pair(std::move(contacts));
+  size_load_window();
   acceleration_ = std::move(acceleration);
   previous_acceleration_ = std::move(previous);
   angular_acceleration_ = std::move(angular);

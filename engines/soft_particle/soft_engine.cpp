@@ -1,6 +1,7 @@
 #include "engines/soft_particle/soft_engine.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 #include <type_traits>
@@ -64,6 +65,9 @@ BAGNOLD_SOFT_ALWAYS_INLINE inline void prefetch_write(const void* p) {
   (void)p;
 #endif
 }
+
+// The force loop screens this many listed pairs at a time (see contact_loop).
+constexpr std::size_t pair_chunk = 2048;
 
 // The contact law over a block of touching candidates in structure-of-arrays form.
 constexpr std::size_t lane_block = 64;
@@ -262,13 +266,23 @@ void permute(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
 template <int D>
 void SoftEngine<D>::sort_particles() {
   // Order the particles by cell so that neighbours sit close in memory (the force loop then misses
-  // the cache far less at large N). order[new] = old.
+  // the cache far less at large N). order[new] = old. The cells go plane by plane across y, the shear's
+  // gradient axis, row by row along the last axis within a plane: a pair across the Lees-Edwards
+  // boundary (y) then joins the first plane to the last, as one across any periodic boundary does,
+  // while with x outermost its partners would lie as many x-planes apart as the box's offset spans
+  // cells (up to half of all the particles, growing and shrinking with the offset).
   auto& p = particles_;
   for (std::size_t i = 0; i < p.size(); ++i) box_.wrap(p.position[i], p.velocity[i]);
   CellGrid<D> grid(box_, list_.cutoff() + list_.skin());
+  const auto& cells = grid.cells_per_side();
   std::vector<std::pair<std::size_t, std::uint32_t>> keyed(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i)
-    keyed[i] = {grid.cell_index(grid.cell_coordinates(p.position[i])), static_cast<std::uint32_t>(i)};
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const std::array<int, D> c = grid.cell_coordinates(p.position[i]);
+    std::size_t key =
+        static_cast<std::size_t>(c[1]) * static_cast<std::size_t>(cells[0]) + static_cast<std::size_t>(c[0]);
+    if constexpr (D == 3) key = key * static_cast<std::size_t>(cells[2]) + static_cast<std::size_t>(c[2]);
+    keyed[i] = {key, static_cast<std::uint32_t>(i)};
+  }
   std::stable_sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<std::uint32_t> order(p.size()), position_of(p.size());
   for (std::size_t k = 0; k < keyed.size(); ++k) {
@@ -347,6 +361,49 @@ void SoftEngine<D>::rebuild() {
   // The build wrapped particles back into the box (under shear a wrap across y changes v_x by the
   // image velocity) and the sort may have renumbered them: predict from the velocities as they are now.
   predict_end_of_drift();
+  size_load_window();
+}
+
+template <int D>
+void SoftEngine<D>::size_load_window() {
+  // A particle's load is in use only while it is open: from the first pair that names it to its
+  // closing, once the loop has passed its last pair. In the row-by-row cell order the open ones are
+  // those from the lowest unclosed index to the highest one named so far, at most a cell plane and a
+  // chunk apart whatever N, and the particles of the last plane, which the first plane's pairs name
+  // across the periodic boundary at the very start. Those get a slot each; the others share a ring of
+  // slots (a power of two, at least the window), taken by index modulo its size. At large N the loads
+  // then stay in the caches instead of a whole array's lines going to memory and back every step
+  // (48 MB at N = 1e6). Every slot holds one open load at a time, so every force is summed exactly as
+  // with a slot per particle; a particle the loop never names reads a slot left zero by the closing of
+  // the particle before it there. A list out of (i, j), i < j order (a damaged checkpoint) keeps a
+  // slot per particle.
+  const auto& pairs = list_.pairs();
+  const std::size_t n = particles_.size();
+  bool ordered = true;
+  std::size_t own_from = n; // the first particle with a slot of its own
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const std::size_t i = pairs[k].i, j = pairs[k].j();
+    ordered = ordered && i < j && (k == 0 || i >= pairs[k - 1].i);
+    if (j - i > n / 2) own_from = std::min(own_from, j);
+  }
+  std::size_t closed = 0, highest = 0, window = 1;
+  for (std::size_t k0 = 0; k0 < pairs.size() && ordered; k0 += pair_chunk) {
+    const std::size_t k1 = std::min(pairs.size(), k0 + pair_chunk);
+    if (k0 > 0) closed = pairs[k0].i;
+    for (std::size_t k = k0; k < k1; ++k) {
+      if (pairs[k].i < own_from) highest = std::max<std::size_t>(highest, pairs[k].i);
+      if (pairs[k].j() < own_from) highest = std::max<std::size_t>(highest, pairs[k].j());
+    }
+    if (highest >= closed) window = std::max(window, highest - closed + 1);
+  }
+  const std::size_t ring = std::bit_ceil(window);
+  if (!ordered || n < settings_.large_state_from || ring + (n - own_from) >= n) {
+    load_slots_ = {0, 0, 0};
+    load_.assign(n, Load{});
+  } else {
+    load_slots_ = {own_from, ring - 1, ring};
+    load_.assign(ring + (n - own_from), Load{});
+  }
 }
 
 template <int D>
@@ -436,11 +493,11 @@ void SoftEngine<D>::advance_to(double t) {
 
 template <int D>
 void SoftEngine<D>::compute_forces(bool kick) {
-  // Below this many particles their data stay in cache, and the loop with the prefetches was slower
-  // (4 % at N = 1000 and 2000, 1.5 % with them only branched around); from it (about 480 bytes a
-  // particle: 15 MB) they win (+11 % at N = 1e5).
-  constexpr std::size_t prefetch_from = 32768;
-  const bool prefetch = particles_.size() >= prefetch_from;
+  // From SoftSettings::large_state_from particles on (32768 by default, about 420 bytes a particle: 14 MB)
+  // the state is beyond the caches, and the loop takes its form for memory: prefetches and shared load
+  // slots. Below, the data stay in cache and that form was slower (the prefetches 4 % at N = 1000 and
+  // 2000, 1.5 % even compiled in and branched around; from there they win, +11 % at N = 1e5).
+  const bool prefetch = particles_.size() >= settings_.large_state_from;
   std::visit(
       [this, kick, prefetch](const auto& law) {
         if (prefetch) this->template contact_loop<true>(law, kick);
@@ -458,9 +515,18 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   const double half = 0.5 * dt;
   // Forces accumulate here and become accelerations at the end (the predicted velocities were worked
   // out from the accelerations before, in the drift).
-  // Zero between evaluations: the closing loop clears them as it reads them.
-  if (load_.size() != n) load_.assign(n, Load{});
+  // Zero between evaluations: the closing loop clears them as it reads them. Particle i's is at
+  // slot(i): shared slots in the form for large states (size_load_window), else one per particle.
   Load* load = load_.data();
+  const LoadSlots slots = load_slots_;
+  const auto slot = [slots](std::size_t i) BAGNOLD_SOFT_ALWAYS_INLINE {
+    if constexpr (Prefetch) {
+      return slots(i);
+    } else {
+      (void)slots;
+      return i;
+    }
+  };
   const bool observe = observe_;
   if (observe) std::fill(contacts_per_particle_.begin(), contacts_per_particle_.end(), 0u);
   ++virial_evaluations_;
@@ -480,7 +546,7 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   const std::size_t listed = pairs.size();
   // Screened a chunk of pairs at a time: the candidate list stays small and the positions the
   // screen read are still in cache when the forces need them.
-  constexpr std::size_t chunk = 2048;
+  constexpr std::size_t chunk = pair_chunk;
   std::uint32_t candidate[chunk];
   std::size_t candidates = 0;
   const auto screen = [&](auto mono, std::size_t begin, std::size_t end) {
@@ -562,9 +628,10 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   std::size_t closed = 0;
   const auto close = [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
-      previous_acceleration_[i] = load[i].force / p.mass[i];
-      previous_angular_acceleration_[i] = load[i].torque / p.inertia[i];
-      load[i] = Load{};
+      Load& l = load[slot(i)];
+      previous_acceleration_[i] = l.force / p.mass[i];
+      previous_angular_acceleration_[i] = l.torque / p.inertia[i];
+      l = Load{};
       if (kick) {
         p.velocity[i] += half * previous_acceleration_[i];
         p.spin[i] += half * previous_angular_acceleration_[i];
@@ -590,8 +657,8 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
       prefetch_read(components<D>(p.spin[j]));
       prefetch_read(&predicted_[j]);
       prefetch_read(reinterpret_cast<const char*>(&predicted_[j]) + sizeof(Predicted) - 1);
-      prefetch_write(&load[j]);
-      prefetch_write(reinterpret_cast<const char*>(&load[j]) + sizeof(Load) - 1);
+      prefetch_write(&load[slot(j)]);
+      prefetch_write(reinterpret_cast<const char*>(&load[slot(j)]) + sizeof(Load) - 1);
     };
     constexpr std::size_t ahead = 16;
     if constexpr (Prefetch)
@@ -745,10 +812,12 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
       }
       for (std::size_t q = 0; q < pushes; ++q) {
         const Push& in = push[q];
-        load[in.i].force += in.f;
-        load[in.j].force -= in.f;
-        load[in.i].torque += in.arm_i * in.tau;
-        load[in.j].torque += in.arm_j * in.tau;
+        Load& li = load[slot(in.i)];
+        Load& lj = load[slot(in.j)];
+        li.force += in.f;
+        lj.force -= in.f;
+        li.torque += in.arm_i * in.tau;
+        lj.torque += in.arm_j * in.tau;
       }
     }
   }

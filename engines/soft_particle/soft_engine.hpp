@@ -38,6 +38,9 @@ struct SoftSettings {
   double enduring_contact_time = 0.0; // contacts older than this count as enduring (e.g. 2 t_c)
   bool spatial_sort = true;           // reorder particles by cell at list rebuilds (cache locality)
   std::size_t sort_every_builds = 4;  // ... at every this many rebuilds
+  // From this many particles on, the force loop takes its form for a state beyond the caches
+  // (prefetches, load slots shared along the loop); the results are the same bit for bit.
+  std::size_t large_state_from = 32768;
 };
 
 // Tallies since the last reset (for collision rate, contact durations, dissipation).
@@ -81,6 +84,8 @@ public:
   [[nodiscard]] const Box<D>& box() const { return box_; }
   [[nodiscard]] std::size_t neighbour_pairs() const { return list_.pairs().size(); }
   [[nodiscard]] std::size_t list_builds() const { return list_.builds(); }
+  // Records the force loop accumulates forces in: one per particle, or fewer where it shares them.
+  [[nodiscard]] std::size_t load_slots() const { return load_.size(); }
   // Positions wrapped into the box (the engine keeps them unwrapped between list rebuilds).
   [[nodiscard]] ParticleSet<D> wrapped_particles() const;
 
@@ -145,6 +150,16 @@ private:
     Angular<D> torque = angular_zero<D>();
   };
   std::vector<Load> load_;
+  // Particle i's load is load_[slot(i)]: a ring shared by index modulo its size below own_from, a
+  // slot of its own from there (size_load_window; all zero: a slot per particle).
+  struct LoadSlots {
+    std::size_t own_from, mask, ring;
+    [[nodiscard]] std::size_t operator()(std::size_t i) const {
+      return i < own_from ? (i & mask) : ring + (i - own_from);
+    }
+  };
+  LoadSlots load_slots_{0, 0, 0};
+  void size_load_window(); // load_ and load_slots_ for the list (after every build and restore)
   // Velocity and spin predicted for the end of the drift (the dashpots' velocities, see the header),
   // v_half + (2 a_n - a_(n-1)) dt/2, worked out once per particle in the drift loop. The force loop
   // then reads one record of a partner instead of the velocity's and spin's two accelerations each

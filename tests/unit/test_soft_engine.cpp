@@ -96,6 +96,52 @@ TEMPLATE_TEST_CASE_SIG("2n steps equal n steps, a checkpoint, a restore and n st
   CHECK(restored.sample().stress.total() == straight.sample().stress.total());
 }
 
+// Beyond the caches the force loop prefetches and shares its load records along the loop (a ring
+// taken modulo its size, the last cell plane's particles a record each); a record shared by two
+// particles open at once would mix their forces. Forced on at N = 4000 (where the ring is a fraction
+// of N), through list rebuilds, re-sorts, Lees-Edwards crossings and a restore, the run must stay the
+// plain loop's bit for bit.
+TEMPLATE_TEST_CASE_SIG("the force loop's form for large states gives the plain loop's results bit for bit",
+                       "[soft][checkpoint]", ((int D), D), 2, 3) {
+  Setup s;
+  s.N = 4000;
+  s.polydispersity = D == 2 ? 0.2 : 0.0;
+  const auto engine = [&](bool large) {
+    const Material m = material_of(s, D);
+    SoftSettings settings;
+    settings.dt = s.dt_fraction * m.contact_time();
+    settings.enduring_contact_time = 2 * m.contact_time();
+    settings.large_state_from = large ? 0 : s.N + 1;
+    return SoftEngine<D>(initial_state<D>(s).particles, initial_state<D>(s).box, m, settings);
+  };
+  auto plain = engine(false);
+  auto large = engine(true);
+  CHECK(plain.load_slots() == s.N);
+  CHECK(large.load_slots() < s.N * 3 / 4);
+  const int n = 500;
+  for (int k = 0; k < n; ++k) {
+    plain.step(k + 1 == n);
+    large.step(k + 1 == n);
+  }
+  CHECK(plain.list_builds() > 4); // at least one re-sort (every fourth build)
+  CHECK(large.load_slots() < s.N * 3 / 4);
+  CHECK(identical(large.particles(), plain.particles()));
+  CHECK(large.sample().stress.total() == plain.sample().stress.total());
+  // A restore sizes the records for the restored list.
+  CheckpointWriter out;
+  plain.save(out);
+  auto restored = engine(true);
+  for (int k = 0; k < 10; ++k) restored.step();
+  restored.restore(CheckpointReader::from_bytes(out.bytes(), "test"));
+  CHECK(restored.load_slots() < s.N * 3 / 4);
+  for (int k = 0; k < n; ++k) {
+    plain.step(k + 1 == n);
+    restored.step(k + 1 == n);
+  }
+  CHECK(identical(restored.particles(), plain.particles()));
+  CHECK(restored.tallies().new_contacts == plain.tallies().new_contacts);
+}
+
 // The engine takes shortcuts for equal particles (one reduced mass and radius for every pair); they
 // must follow the restored particles, not the ones the engine was built with.
 TEMPLATE_TEST_CASE_SIG("a polydisperse checkpoint restored into an engine built with equal particles runs on "
