@@ -367,10 +367,11 @@ void SoftEngine<D>::rebuild() {
 template <int D>
 void SoftEngine<D>::size_load_window() {
   // A particle's load is in use only while it is open: from the first pair that names it to its
-  // closing, once the loop has passed its last pair. In the row-by-row cell order the open ones are
-  // those from the lowest unclosed index to the highest one named so far, at most a cell plane and a
-  // chunk apart whatever N, and the particles of the last plane, which the first plane's pairs name
-  // across the periodic boundary at the very start. Those get a slot each; the others share a ring of
+  // closing, once the loop has passed its last pair. In the plane-by-plane cell order the open ones
+  // are those from the lowest unclosed index to the highest one named so far, about two cell planes
+  // and a chunk apart whatever N (a pair across the periodic boundary within the next plane spans
+  // almost two), and the particles of the last plane, which the first plane's pairs name across the
+  // periodic boundary at the very start. Those get a slot each; the others share a ring of
   // slots (a power of two, at least the window), taken by index modulo its size. At large N the loads
   // then stay in the caches instead of a whole array's lines going to memory and back every step
   // (48 MB at N = 1e6). Every slot holds one open load at a time, so every force is summed exactly as
