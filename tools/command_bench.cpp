@@ -65,8 +65,8 @@ hard::HardBenchSpec hard_spec(const po::variables_map& vm) {
   spec.collisions_per_particle =
       require_in_range("--collisions", vm["collisions"].as<double>(), Range::open_closed(0.0, 1e9));
   const auto calendar = vm["calendar"].as<std::string>();
-  if (calendar != "heap" && calendar != "boost") fail_input("--calendar", calendar, "heap or boost");
-  spec.boost_calendar = calendar == "boost";
+  if (!hard::parse_calendar_kind(calendar, spec.calendar))
+    fail_input("--calendar", calendar, "auto, heap, buckets or boost");
   spec.seed = vm["seed"].as<std::uint64_t>();
   spec.windows = vm["windows"].as<long>();
   return spec;
@@ -81,7 +81,7 @@ CsvTable hard_table() {
 void add_hard_row(CsvTable& table, const hard::HardBenchSpec& spec, std::size_t n, const hard::HardBenchResult& r,
                   long window) {
   table.add_row({"hard", static_cast<long long>(spec.dimension), static_cast<unsigned long long>(n), spec.nu, spec.e,
-                 spec.shear_rate, spec.boost_calendar ? "boost" : "heap", static_cast<unsigned long long>(r.collisions),
+                 spec.shear_rate, hard::calendar_used(spec.calendar, n), static_cast<unsigned long long>(r.collisions),
                  r.seconds, r.collisions_per_second, r.events_per_second, r.cpu_seconds, r.cpu_collisions_per_second,
                  r.cpu_events_per_second, r.bytes_per_particle, r.collapsed ? "collapsed" : "ok",
                  static_cast<long long>(window)});
@@ -275,8 +275,9 @@ int bench(const Arguments& args) {
                                                                  "seed of the packing")(
       "collisions", po::value<double>()->default_value(250.0),
       "hard: timed collisions per particle")("shear", "hard: impose Lees-Edwards shear (e < 1 then uses the TC model)")(
-      "calendar", po::value<std::string>()->default_value("heap"),
-      "hard: heap (the engine's indexed heap) | boost (boost::heap; the same events)")(
+      "calendar", po::value<std::string>()->default_value("auto"),
+      "hard: auto (the engine's: heap below 32768 particles, buckets from there) | heap (an indexed heap) | "
+      "buckets (a near-future heap and time buckets) | boost (boost::heap); all give the same events")(
       "windows", po::value<long>()->default_value(1),
       "timed windows, one after the other on the same state: a row each, and their median on stderr")(
       "scaling", po::value<std::string>(),

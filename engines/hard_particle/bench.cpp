@@ -116,17 +116,61 @@ HardBenchResult time_window(HardEngine<D, Calendar>& engine, const HardBenchSpec
 }
 } // namespace
 
+const char* calendar_name(CalendarKind kind) {
+  switch (kind) {
+  case CalendarKind::heap:
+    return "heap";
+  case CalendarKind::buckets:
+    return "buckets";
+  case CalendarKind::boost:
+    return "boost";
+  case CalendarKind::automatic:
+    break;
+  }
+  return "auto";
+}
+
+const char* calendar_used(CalendarKind kind, std::size_t n) {
+  if (kind != CalendarKind::automatic) return calendar_name(kind);
+  return calendar_name(n >= AdaptiveCalendar::buckets_from ? CalendarKind::buckets : CalendarKind::heap);
+}
+
+bool parse_calendar_kind(const std::string& name, CalendarKind& kind) {
+  for (const CalendarKind k : {CalendarKind::automatic, CalendarKind::heap, CalendarKind::buckets, CalendarKind::boost})
+    if (name == calendar_name(k)) {
+      kind = k;
+      return true;
+    }
+  return false;
+}
+
+namespace {
+// f.template operator()<D, Calendar>() for the spec's dimension and calendar.
+template <class F>
+auto with_engine_type(const HardBenchSpec& spec, F&& f) {
+  const auto in_dimension = [&]<class Calendar>() {
+    return spec.dimension == 2 ? f.template operator()<2, Calendar>() : f.template operator()<3, Calendar>();
+  };
+  switch (spec.calendar) {
+  case CalendarKind::heap:
+    return in_dimension.template operator()<HeapCalendar>();
+  case CalendarKind::buckets:
+    return in_dimension.template operator()<BucketCalendar>();
+  case CalendarKind::boost:
+    return in_dimension.template operator()<BoostHeapCalendar>();
+  case CalendarKind::automatic:
+    break;
+  }
+  return in_dimension.template operator()<AdaptiveCalendar>();
+}
+} // namespace
+
 std::vector<HardBenchResult> bench_hard(const HardBenchSpec& spec) {
-  if (spec.boost_calendar)
-    return spec.dimension == 2 ? run_bench<2, BoostHeapCalendar>(spec) : run_bench<3, BoostHeapCalendar>(spec);
-  return spec.dimension == 2 ? run_bench<2, HeapCalendar>(spec) : run_bench<3, HeapCalendar>(spec);
+  return with_engine_type(spec, [&]<int D, class Calendar>() { return run_bench<D, Calendar>(spec); });
 }
 
 std::vector<HardScalingWindow> bench_hard_scaling(const HardBenchSpec& spec, const std::vector<std::size_t>& sizes) {
-  if (spec.boost_calendar)
-    return spec.dimension == 2 ? run_scaling<2, BoostHeapCalendar>(spec, sizes)
-                               : run_scaling<3, BoostHeapCalendar>(spec, sizes);
-  return spec.dimension == 2 ? run_scaling<2, HeapCalendar>(spec, sizes) : run_scaling<3, HeapCalendar>(spec, sizes);
+  return with_engine_type(spec, [&]<int D, class Calendar>() { return run_scaling<D, Calendar>(spec, sizes); });
 }
 
 } // namespace bagnold::hard

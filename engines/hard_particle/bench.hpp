@@ -6,11 +6,20 @@
 // loop: the latter is what other work on a shared machine does not disturb.
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "engines/hard_particle/engine_config.hpp"
 
 namespace bagnold::hard {
+
+// automatic: the engine's default (AdaptiveCalendar); the others force one calendar at every size.
+enum class CalendarKind { automatic, heap, buckets, boost };
+// "auto", "heap", "buckets", "boost"; parse_calendar_kind returns false for any other name.
+const char* calendar_name(CalendarKind kind);
+bool parse_calendar_kind(const std::string& name, CalendarKind& kind);
+// The calendar the engine runs on for n particles: "heap" or "buckets" for automatic, else as named.
+const char* calendar_used(CalendarKind kind, std::size_t n);
 
 struct HardBenchSpec {
   int dimension = 3;
@@ -22,8 +31,9 @@ struct HardBenchSpec {
   double collisions_per_particle = 250.0;
   double shell = HardEngineConfig{}.shell;                       // neighbour-list shell (no shear)
   double reorder_interval = HardEngineConfig{}.reorder_interval; // collisions per particle between re-sorts
-  bool boost_calendar = false; // the engine on BoostHeapCalendar instead of HeapCalendar (same events)
-  long windows = 1;            // timed windows of collisions_per_particle each, one after the other
+  // The engine's calendar (all pop the same events).
+  CalendarKind calendar = CalendarKind::automatic;
+  long windows = 1; // timed windows of collisions_per_particle each, one after the other
   std::uint64_t seed = 1;
 };
 

@@ -1,5 +1,5 @@
 // bagnold_hard_bench [N] [nu] [e] [shear] [collisions per particle] [D] [shell] [reorder interval]
-// [calendar: heap | boost]: prints
+// [calendar: auto | heap | buckets | boost]: prints
 // collisions/s.
 // A stand-alone driver of bench_hard until `bagnold bench hard` calls it.
 #include <cstdio>
@@ -19,12 +19,10 @@ int main(int argc, char** argv) {
   if (argc > 7) spec.shell = std::atof(argv[7]);
   if (argc > 8) spec.reorder_interval = std::atof(argv[8]);
   if (argc > 9) {
-    const std::string calendar = argv[9];
-    if (calendar != "heap" && calendar != "boost") {
-      std::fprintf(stderr, "bagnold_hard_bench: calendar = '%s' must be heap or boost\n", argv[9]);
+    if (!bagnold::hard::parse_calendar_kind(argv[9], spec.calendar)) {
+      std::fprintf(stderr, "bagnold_hard_bench: calendar = '%s' must be auto, heap, buckets or boost\n", argv[9]);
       return 2;
     }
-    spec.boost_calendar = calendar == "boost";
   }
   const auto r = bagnold::hard::bench_hard(spec).front();
   std::printf("D=%d N=%zu nu=%g e=%g shear=%g: %llu collisions (%llu events) in %.3f s: %.4g collisions/s, %.4g "

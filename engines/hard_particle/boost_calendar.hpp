@@ -56,6 +56,12 @@ public:
   }
   [[nodiscard]] std::size_t size() const { return handle_.size(); }
   [[nodiscard]] double time_of(std::size_t i) const { return (*handle_[i]).time; }
+  // An estimate: boost's mutable heap keeps each entry in a list node (the entry, its index, two links)
+  // and a pointer to it in its array, beside our handle.
+  [[nodiscard]] std::size_t bytes() const {
+    return handle_.capacity() * sizeof(Handle) +
+           heap_.size() * (sizeof(CalendarEntry) + sizeof(std::size_t) + 3 * sizeof(void*));
+  }
 
 private:
   // boost's heaps put the greatest element on top: "greater" here means earlier (or equal time and

@@ -14,9 +14,11 @@
 //   invalidate(i)    i has no event;
 //   renumber(to)     particle i becomes particle to[i] (a permutation), keeping its event and rank;
 //   top()            the earliest entry {time, particle, rank}; time = +inf when nothing is scheduled;
-//   pop_next()       top(), and invalidates it.
-// Implementations: HeapCalendar (indexed 4-ary heap, contiguous entries: O(log N) per operation) and
-// ReferenceCalendar (a linear scan, obviously right, for tests).
+//   pop_next()       top(), and invalidates it;
+//   bytes()          the memory it holds.
+// Implementations: HeapCalendar (indexed 4-ary heap, contiguous entries: O(log N) per operation),
+// BucketCalendar (bucket_calendar.hpp: a near-future heap and time buckets), BoostHeapCalendar
+// (boost_calendar.hpp) and ReferenceCalendar (a linear scan, obviously right, for tests).
 #include <algorithm>
 #include <concepts>
 #include <cstddef>
@@ -60,6 +62,7 @@ concept EventCalendar = requires(C c, const C cc, std::size_t i, double t, const
   { cc.top() } -> std::same_as<CalendarEntry>;
   { c.pop_next() } -> std::same_as<CalendarEntry>;
   { cc.size() } -> std::convertible_to<std::size_t>;
+  { cc.bytes() } -> std::convertible_to<std::size_t>;
 };
 
 // Indexed 4-ary min-heap on (time, rank). Every particle stays in the heap (an invalidated one at
@@ -102,6 +105,9 @@ public:
   }
   [[nodiscard]] std::size_t size() const { return heap_.size() - pad; }
   [[nodiscard]] double time_of(std::size_t i) const { return at(position_[i]).time; }
+  [[nodiscard]] std::size_t bytes() const {
+    return heap_.capacity() * sizeof(CalendarEntry) + position_.capacity() * sizeof(std::uint32_t);
+  }
   // The second and third entries (by time, rank): the next events if the top's moves later and nothing
   // earlier comes in, for prefetching ahead. Both lie among the root's children and the children of the
   // least of them, two cache lines that every sift passes through.
@@ -224,6 +230,9 @@ public:
   }
   [[nodiscard]] std::size_t size() const { return times_.size(); }
   [[nodiscard]] double time_of(std::size_t i) const { return times_[i]; }
+  [[nodiscard]] std::size_t bytes() const {
+    return times_.capacity() * sizeof(double) + ranks_.capacity() * sizeof(std::uint32_t);
+  }
 
 private:
   std::vector<double> times_;

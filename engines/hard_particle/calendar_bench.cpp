@@ -1,4 +1,5 @@
-// bagnold_calendar_bench [N] [events]: the calendar alone, HeapCalendar against BoostHeapCalendar, on a
+// bagnold_calendar_bench [N] [events]: the calendar alone, HeapCalendar against BucketCalendar and
+// BoostHeapCalendar, on a
 // stream shaped like the engine's (each event takes the earliest particle and reschedules it and one
 // partner drawn at random, both a unit-mean exponential time later). Prints one CSV row per calendar:
 // events per second of the thread's CPU time, and the sum of the popped times, which must agree (the
@@ -13,6 +14,7 @@
 
 #include "common/random.hpp"
 #include "engines/hard_particle/boost_calendar.hpp"
+#include "engines/hard_particle/bucket_calendar.hpp"
 #include "engines/hard_particle/calendar.hpp"
 
 namespace {
@@ -69,12 +71,14 @@ int main(int argc, char** argv) {
   const std::size_t n = argc > 1 ? count_argument(argv[1], "N", 1e8) : 100000;
   const std::size_t events = argc > 2 ? count_argument(argv[2], "events", 1e11) : 3000000;
   const Result own = run<bagnold::hard::HeapCalendar>(n, events);
+  const Result buckets = run<bagnold::hard::BucketCalendar>(n, events);
   const Result boost = run<bagnold::hard::BoostHeapCalendar>(n, events);
   std::printf("calendar,n,events,cpu_seconds,events_per_cpu_second,checksum\n");
-  for (const auto& [name, r] : {std::pair{"HeapCalendar", own}, std::pair{"BoostHeapCalendar", boost}})
+  for (const auto& [name, r] :
+       {std::pair{"HeapCalendar", own}, std::pair{"BucketCalendar", buckets}, std::pair{"BoostHeapCalendar", boost}})
     std::printf("%s,%zu,%zu,%.6f,%.6g,%.17g\n", name, n, events, r.cpu_seconds,
                 static_cast<double>(events) / r.cpu_seconds, r.checksum);
-  if (own.checksum != boost.checksum) {
+  if (own.checksum != boost.checksum || own.checksum != buckets.checksum) {
     std::fprintf(stderr, "bagnold_calendar_bench: the calendars popped different sequences\n");
     return 1;
   }

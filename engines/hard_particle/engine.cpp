@@ -473,6 +473,8 @@ void HardEngine<D, Calendar>::prefetch_own(std::uint32_t i) const {
   touch(&collision_[i]);
   touch(&crossing_[i]);
   touch(&body_[i]);
+  if constexpr (requires(const Calendar& c) { c.slot_address(i); })
+    if (const void* slot = calendar_.slot_address(i)) touch(slot);
   if (lists_) {
     touch(neighbours_.data(i)); // the row's first line, with its length
     touch(&shells_[i]);
@@ -748,19 +750,19 @@ template <int D, class Calendar>
 double HardEngine<D, Calendar>::memory_bytes() const {
   const double n = static_cast<double>(body_.size());
   // Per particle: body, mass/inertia/last collision, spin, count and cell, the storage order both ways,
-  // two predictions, the calendar entry and its heap position, and the output copy; the neighbour lists
-  // are counted below.
+  // two predictions and the output copy; the calendar, the cells and the neighbour lists are counted
+  // below.
   const double per_particle = sizeof(Body) + 3 * sizeof(double) + sizeof(Angular<D>) + 4 * sizeof(std::uint32_t) +
                               sizeof(CollisionPrediction) + sizeof(CrossingPrediction) +
-                              (sizeof(CalendarEntry) + sizeof(std::uint32_t)) +
                               (2 * sizeof(Vec<D>) + sizeof(Angular<D>) + 3 * sizeof(double));
+  const auto calendar = static_cast<double>(calendar_.bytes());
   const double cells =
       static_cast<double>(lattice_.cell_count()) * (sizeof(std::uint32_t) * (2.0 + lattice_.capacity()) +
                                                     30 * sizeof(std::uint32_t) + 24 + sizeof(std::array<int, D>));
   const double lists = lists_ ? static_cast<double>(neighbours_.bytes() + shells_.size() * sizeof(Shell) +
                                                     mark_.size() * sizeof(std::uint32_t))
                               : 0.0;
-  return n * per_particle + cells + lists;
+  return n * per_particle + calendar + cells + lists;
 }
 
 template <int D, class Calendar>
@@ -786,6 +788,10 @@ template class HardEngine<2>;
 template class HardEngine<3>;
 template class HardEngine<2, BoostHeapCalendar>;
 template class HardEngine<3, BoostHeapCalendar>;
+template class HardEngine<2, HeapCalendar>;
+template class HardEngine<3, HeapCalendar>;
+template class HardEngine<2, BucketCalendar>;
+template class HardEngine<3, BucketCalendar>;
 template double enskog_collision_rate<2>(double, double, double, double);
 template double enskog_collision_rate<3>(double, double, double, double);
 template double contact_radial_distribution<2>(double);

@@ -29,7 +29,9 @@
 #include "common/observables/block_average.hpp"
 #include "common/observables/stress.hpp"
 #include "common/particles.hpp"
+#include "engines/hard_particle/adaptive_calendar.hpp"
 #include "engines/hard_particle/boost_calendar.hpp"
+#include "engines/hard_particle/bucket_calendar.hpp"
 #include "engines/hard_particle/calendar.hpp"
 #include "engines/hard_particle/cell_lattice.hpp"
 #include "engines/hard_particle/engine_config.hpp"
@@ -74,9 +76,10 @@ struct HardSummary {
       second_normal_difference, temperature, rotational_temperature, collision_rate;
 };
 
-// Calendar: any EventCalendar (calendar.hpp). HeapCalendar by default; BoostHeapCalendar (boost::heap)
-// gives the identical event sequence, slower beyond the caches (docs/hard-engine.md).
-template <int D, class Calendar = HeapCalendar>
+// Calendar: any EventCalendar (calendar.hpp); all give the identical event sequence. AdaptiveCalendar by
+// default (HeapCalendar below 32768 particles, BucketCalendar from there); HeapCalendar, BucketCalendar
+// and BoostHeapCalendar (boost::heap, slower beyond the caches) are also built (docs/hard-engine.md).
+template <int D, class Calendar = AdaptiveCalendar>
 class HardEngine {
   static_assert(EventCalendar<Calendar>);
 
@@ -238,5 +241,9 @@ extern template class HardEngine<2>;
 extern template class HardEngine<3>;
 extern template class HardEngine<2, BoostHeapCalendar>;
 extern template class HardEngine<3, BoostHeapCalendar>;
+extern template class HardEngine<2, HeapCalendar>;
+extern template class HardEngine<3, HeapCalendar>;
+extern template class HardEngine<2, BucketCalendar>;
+extern template class HardEngine<3, BucketCalendar>;
 
 } // namespace bagnold::hard

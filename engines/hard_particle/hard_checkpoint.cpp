@@ -500,5 +500,13 @@ template void HardEngine<2, BoostHeapCalendar>::save(CheckpointWriter&) const;
 template void HardEngine<3, BoostHeapCalendar>::save(CheckpointWriter&) const;
 template void HardEngine<2, BoostHeapCalendar>::restore(const CheckpointReader&);
 template void HardEngine<3, BoostHeapCalendar>::restore(const CheckpointReader&);
+template void HardEngine<2, HeapCalendar>::save(CheckpointWriter&) const;
+template void HardEngine<3, HeapCalendar>::save(CheckpointWriter&) const;
+template void HardEngine<2, HeapCalendar>::restore(const CheckpointReader&);
+template void HardEngine<3, HeapCalendar>::restore(const CheckpointReader&);
+template void HardEngine<2, BucketCalendar>::save(CheckpointWriter&) const;
+template void HardEngine<3, BucketCalendar>::save(CheckpointWriter&) const;
+template void HardEngine<2, BucketCalendar>::restore(const CheckpointReader&);
+template void HardEngine<3, BucketCalendar>::restore(const CheckpointReader&);
 
 } // namespace bagnold::hard

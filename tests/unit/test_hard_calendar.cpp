@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engines/hard_particle/boost_calendar.hpp"
+#include "engines/hard_particle/bucket_calendar.hpp"
 #include "engines/hard_particle/calendar.hpp"
 #include "tests/support/test_random.hpp"
 
@@ -17,6 +18,13 @@ using namespace bagnold;
 using namespace bagnold::hard;
 
 namespace {
+
+// BucketCalendar with a few entries a bucket, so that streams of a few hundred particles go through its
+// buckets, its overflow and many recalibrations (with the default, 1024 a bucket, they would stay in its
+// near heap).
+struct FineBucketCalendar : BucketCalendar {
+  FineBucketCalendar() : BucketCalendar(4.0) {}
+};
 
 enum class Op { push_or_update, invalidate, pop, renumber };
 
@@ -111,7 +119,7 @@ std::vector<CalendarEntry> replay(const std::vector<Step>& stream, const std::ve
 } // namespace
 
 TEMPLATE_TEST_CASE("calendar pops the same order as the reference calendar", "[hard][calendar]", HeapCalendar,
-                   BoostHeapCalendar) {
+                   BucketCalendar, FineBucketCalendar, BoostHeapCalendar) {
   static_assert(EventCalendar<TestType>);
   const bool coarse = GENERATE(false, true);
   const std::size_t n = GENERATE(1, 2, 7, 100, 1000);
@@ -129,7 +137,7 @@ TEMPLATE_TEST_CASE("calendar pops the same order as the reference calendar", "[h
 }
 
 TEMPLATE_TEST_CASE("calendar basics: empty, ties by particle index, earlier and later updates", "[hard][calendar]",
-                   HeapCalendar, BoostHeapCalendar, ReferenceCalendar) {
+                   HeapCalendar, BucketCalendar, FineBucketCalendar, BoostHeapCalendar, ReferenceCalendar) {
   TestType c;
   c.reset(5);
   REQUIRE(c.size() == 5);
@@ -149,7 +157,7 @@ TEMPLATE_TEST_CASE("calendar basics: empty, ties by particle index, earlier and 
 }
 
 TEMPLATE_TEST_CASE("calendar ties by rank and keeps events and ranks through a renumbering", "[hard][calendar]",
-                   HeapCalendar, BoostHeapCalendar, ReferenceCalendar) {
+                   HeapCalendar, BucketCalendar, FineBucketCalendar, BoostHeapCalendar, ReferenceCalendar) {
   TestType c;
   c.reset(std::vector<std::uint32_t>{4, 2, 0, 3, 1}); // particle 2 ranks first, then 4, 1, 3, 0
   c.push(0, 2.0);
@@ -168,4 +176,60 @@ TEMPLATE_TEST_CASE("calendar ties by rank and keeps events and ranks through a r
   REQUIRE(c.top().time == never);
   c.update(4, 0.5); // the old particle 2, rank 0
   REQUIRE(c.pop_next() == CalendarEntry{0.5, 4, 0});
+}
+
+// The two levels of BucketCalendar at work: most entries wait in the buckets or in the overflow (later
+// than the epoch's buckets), only the near future is in the heap, and the pops still follow the reference
+// through many recalibrations, with ties across the whole stream, entries far in the future and updates
+// to times before the current bucket.
+TEST_CASE("BucketCalendar keeps the far future out of its heap and pops in order", "[hard][calendar]") {
+  const std::size_t n = 5000;
+  test::TestRandom rng(17);
+  BucketCalendar buckets(64.0);
+  ReferenceCalendar reference;
+  buckets.reset(n);
+  reference.reset(n);
+  const auto schedule = [&](std::size_t i, double t) {
+    buckets.update(i, t);
+    reference.update(i, t);
+  };
+  for (std::size_t i = 0; i < n; ++i)
+    schedule(i, i % 10 == 0 ? 1e6 + static_cast<double>(i % 3) : 10.0 * rng.uniform());
+  std::size_t most_in_heap = 0, most_in_buckets = 0, most_in_overflow = 0;
+  double heap_sum = 0.0, observed = 0.0;
+  double now = 0.0;
+  for (std::size_t k = 0; k < 40000; ++k) {
+    const CalendarEntry expected = reference.pop_next();
+    const CalendarEntry got = buckets.pop_next();
+    INFO("pop " << k);
+    REQUIRE(got == expected);
+    now = got.time;
+    const auto o = buckets.occupancy();
+    if (k > 100) {
+      most_in_heap = std::max(most_in_heap, o.heap);
+      heap_sum += static_cast<double>(o.heap);
+      observed += 1.0;
+      most_in_buckets = std::max(most_in_buckets, o.buckets);
+      most_in_overflow = std::max(most_in_overflow, o.overflow);
+    }
+    // Reschedule on a coarse grid (exact ties), now and then to the present instant or far later.
+    const double u = rng.uniform();
+    double t = now + std::floor(8.0 * -std::log(1.0 - rng.uniform())) / 8.0;
+    if (u < 0.02) t = now;
+    else if (u < 0.03) t = now + 1e5;
+    schedule(got.particle, t);
+    if (u > 0.9) schedule(static_cast<std::size_t>(rng.uniform() * n) % n, now + rng.uniform());
+  }
+  // The heap held the near future only (a few buckets' worth: the times on a grid of 1/8 crowd some
+  // buckets), the buckets most of the rest, the overflow the far future.
+  CAPTURE(most_in_heap, heap_sum / observed);
+  REQUIRE(heap_sum / observed < static_cast<double>(n) / 10.0);
+  REQUIRE(most_in_heap < n / 4);
+  REQUIRE(most_in_buckets > n / 2);
+  REQUIRE(most_in_overflow > n / 20);
+  // Drained, through the entries 1e5 and 1e6 later as well.
+  for (CalendarEntry e = reference.pop_next(); e.time != never; e = reference.pop_next())
+    REQUIRE(buckets.pop_next() == e);
+  REQUIRE(buckets.top().time == never);
+  REQUIRE(now < 1e5);
 }

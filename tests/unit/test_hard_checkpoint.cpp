@@ -212,17 +212,20 @@ HardEngineConfig search_mode_config(int mode) {
 }
 
 // The calendar decides only which event is next, and every calendar pops the same order (ties by rank):
-// the engine on boost::heap repeats the engine on its indexed heap bit for bit, and their checkpoints
-// (the calendar saved as each particle's time) are the same bytes and restore into each other.
-TEMPLATE_TEST_CASE_SIG("the engine on BoostHeapCalendar repeats the engine on HeapCalendar", "[hard][checkpoint]",
-                       ((int D), D), 2, 3) {
-  const std::size_t N = 400;
+// the engine on boost::heap or on time buckets repeats the engine on its indexed heap bit for bit, and
+// their checkpoints (the calendar saved as each particle's time) are the same bytes and restore into
+// each other.
+TEMPLATE_TEST_CASE_SIG("the engine on another calendar repeats the engine on HeapCalendar", "[hard][checkpoint]",
+                       ((int D, class Calendar), D, Calendar), (2, BoostHeapCalendar), (3, BoostHeapCalendar),
+                       (2, BucketCalendar), (3, BucketCalendar)) {
+  // Enough particles that BucketCalendar uses its ring of buckets (from twice its 1024 a bucket on).
+  const std::size_t N = 3000;
   const int mode = GENERATE(0, 1, 2);
   InitialState<D> s = fluid<D>(N, mode == 0 ? 0.4 : 0.3, 91, mode == 1 ? 1.0 : 0.0);
   HardEngineConfig config = search_mode_config(mode);
   config.reorder_interval = 2.0;
   HardEngine<D, HeapCalendar> a(s.particles, s.box, config);
-  HardEngine<D, BoostHeapCalendar> b(s.particles, s.box, config);
+  HardEngine<D, Calendar> b(s.particles, s.box, config);
   REQUIRE(a.advance_collisions(static_cast<std::uint64_t>(15 * N)) == RunState::running);
   REQUIRE(b.advance_collisions(static_cast<std::uint64_t>(15 * N)) == RunState::running);
   require_same(a, b);
