@@ -42,7 +42,7 @@ public:
   [[nodiscard]] std::size_t size() const { return buckets_ ? bucket_.size() : heap_.size(); }
   [[nodiscard]] double time_of(std::size_t i) const { return buckets_ ? bucket_.time_of(i) : heap_.time_of(i); }
   [[nodiscard]] std::size_t bytes() const { return bucket_.bytes() + heap_.bytes(); }
-  [[nodiscard]] HeapCalendar::Following following() const { return buckets_ ? bucket_.following() : heap_.following(); }
+  [[nodiscard]] Following following() const { return buckets_ ? bucket_.following() : heap_.following(); }
   // BucketCalendar::slot_address, or null with the heap (whose position table the engine does not read
   // ahead).
   [[nodiscard]] const void* slot_address(std::size_t i) const { return buckets_ ? bucket_.slot_address(i) : nullptr; }

@@ -102,19 +102,8 @@ public:
   [[nodiscard]] double time_of(std::size_t i) const { return slot_[i].time; }
   // The second and third entries, as HeapCalendar::following (for prefetching ahead), from the near heap
   // only (as it stands after top()): when that holds fewer, the missing ones are at +inf.
-  [[nodiscard]] HeapCalendar::Following following() const {
-    HeapCalendar::Following f;
-    const std::size_t n = heap_.size();
-    std::size_t b = 1;
-    if (n < 2) return f;
-    for (std::size_t c = 2; c <= arity && c < n; ++c)
-      if (heap_[c] < heap_[b]) b = c;
-    f.second = heap_[b];
-    for (std::size_t c = 1; c <= arity && c < n; ++c)
-      if (c != b && heap_[c] < f.third) f.third = heap_[c];
-    for (std::size_t c = arity * b + 1; c <= arity * b + arity && c < n; ++c)
-      if (heap_[c] < f.third) f.third = heap_[c];
-    return f;
+  [[nodiscard]] Following following() const {
+    return following_in_heap<arity>(heap_.size(), [this](std::size_t p) -> const CalendarEntry& { return heap_[p]; });
   }
   // The particle's slot, which its next update reads first: the engine reads it ahead, with the
   // particle's other records, when it guesses the next events.

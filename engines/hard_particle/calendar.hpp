@@ -65,6 +65,28 @@ concept EventCalendar = requires(C c, const C cc, std::size_t i, double t, const
   { cc.bytes() } -> std::convertible_to<std::size_t>;
 };
 
+// The entries after a heap's top.
+struct Following {
+  CalendarEntry second, third;
+};
+
+// The second and third entries of an Arity-ary min-heap of n entries, entry p at(p): among the root's
+// children and the children of the least of them (a missing one at +inf).
+template <std::size_t Arity, class At>
+Following following_in_heap(std::size_t n, const At& at) {
+  Following f;
+  if (n < 2) return f;
+  std::size_t b = 1;
+  for (std::size_t c = 2; c <= Arity && c < n; ++c)
+    if (at(c) < at(b)) b = c;
+  f.second = at(b);
+  for (std::size_t c = 1; c <= Arity && c < n; ++c)
+    if (c != b && at(c) < f.third) f.third = at(c);
+  for (std::size_t c = Arity * b + 1; c <= Arity * b + Arity && c < n; ++c)
+    if (at(c) < f.third) f.third = at(c);
+  return f;
+}
+
 // Indexed 4-ary min-heap on (time, rank). Every particle stays in the heap (an invalidated one at
 // +inf), so update() is the only operation of the inner loop. Entries are stored by value in one
 // contiguous array (16 bytes each, four children on one cache line) with each particle's position
@@ -111,22 +133,8 @@ public:
   // The second and third entries (by time, rank): the next events if the top's moves later and nothing
   // earlier comes in, for prefetching ahead. Both lie among the root's children and the children of the
   // least of them, two cache lines that every sift passes through.
-  struct Following {
-    CalendarEntry second, third;
-  };
   [[nodiscard]] Following following() const {
-    const auto n = static_cast<std::uint32_t>(size());
-    Following f;
-    if (n < 2) return f;
-    std::uint32_t b = 1;
-    for (std::uint32_t c = 2; c <= arity && c < n; ++c)
-      if (at(c) < at(b)) b = c;
-    f.second = at(b);
-    for (std::uint32_t c = 1; c <= arity && c < n; ++c)
-      if (c != b && at(c) < f.third) f.third = at(c);
-    for (std::uint32_t c = arity * b + 1; c <= arity * b + arity && c < n; ++c)
-      if (at(c) < f.third) f.third = at(c);
-    return f;
+    return following_in_heap<arity>(size(), [this](std::size_t p) -> const CalendarEntry& { return at(p); });
   }
 
 private:
