@@ -34,7 +34,8 @@ public:
   // Entries the near heap should hold about: a bucket's records then fill the heap together, so that
   // the reads of their slots overlap, an epoch has few enough buckets (twice the entries over this) that
   // the ends where updates append stay cached, and the heap (16 kB) stays in the second-level cache.
-  // Engine at N = 1e6, collisions/s against HeapCalendar: 64 +10 %, 256 +18 %, 1024 +20 %.
+  // Engine at N = 1e6, solo runs: 64 a bucket 3.5-3.7e5 collisions/s, 256 3.8e5, 1024 3.9e5, HeapCalendar
+  // 3.2-3.3e5; time-sliced against HeapCalendar, 1024 1.117 and 4096 1.114 (docs/hard-engine.md).
   static constexpr double default_per_bucket = 1024.0;
   explicit BucketCalendar(double per_bucket = default_per_bucket) : per_bucket_(per_bucket) {}
   void reset(std::size_t n) { reset(ranks_by_index(n)); }
