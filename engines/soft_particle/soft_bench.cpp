@@ -44,17 +44,17 @@ BenchResult time_window(SoftEngine<D>& engine, const BenchSpec& spec) {
   r.pairs_per_particle = static_cast<double>(engine.neighbour_pairs()) / n;
   r.contacts_per_particle = static_cast<double>(engine.sample().contacts.contacts) / n;
   r.list_builds = engine.list_builds() - builds_before;
-  // Per particle: position, velocity, two linear and two angular accelerations, spin, the predicted
-  // velocity and spin, radius, mass, inertia, list displacement, contact count and id, and the list
+  // Per particle: position, velocity, linear and angular acceleration, spin, the predictor's velocity
+  // and spin increments, radius, mass, inertia, list displacement, contact count and id, and the list
   // build's cell of each particle and particles by cell (its 4 bytes per cell, about 0.6 cells per
   // particle at nu = 0.55, are left out); the force and torque scratch, a record per particle or fewer
   // where the loop shares them (large N); per listed pair: the list entry and its touching flag; per
   // touching contact: its history (spring, start, spring energy), twice (the force loop writes the
-  // step's contacts into a second array). In 2D the force-torque and predicted records
+  // step's contacts into a second array). In 2D the force-torque and increment records
   // ({Vector2d, double}) are padded to 32 bytes by the vector's 16-byte alignment.
   const double angular = D == 2 ? 1 : 3;
   const double record_padding = D == 2 ? sizeof(double) : 0.0;
-  const double per_particle = sizeof(double) * (D * 6 + angular * 4 + 3) + record_padding + 4 * sizeof(std::uint32_t);
+  const double per_particle = sizeof(double) * (D * 5 + angular * 3 + 3) + record_padding + 4 * sizeof(std::uint32_t);
   const double per_load = sizeof(double) * (D + angular) + record_padding;
   const double per_pair = sizeof(NeighbourPair<D>) + sizeof(std::uint8_t);
   const double per_contact = 2 * sizeof(double) * (D + 2);

@@ -1,6 +1,8 @@
 // SoftEngine::save / restore: the complete state, so that a restored engine continues bit for bit.
-// Positions are saved unwrapped, with the neighbour list that refers to them, the acceleration
-// history of the velocity predictor, every contact's tangential spring and the tallies.
+// Positions are saved unwrapped, with the neighbour list that refers to them, the half-step velocities
+// and spins the engine holds (format 3 on; formats 1 and 2 held those of the full step), the
+// accelerations and the velocity predictor's increments, every contact's tangential spring and the
+// tallies.
 #include <cmath>
 
 #include <fmt/format.h>
@@ -62,9 +64,12 @@ Mat<D> unflatten_matrix(const CheckpointReader& in, const std::string& name) {
   for (int k = 0; k < D * D; ++k) m.data()[k] = flat[k];
   return m;
 }
-// Format 2: a listed pair names its periodic image by a code (ImageCode) and the list saves the box's
+// Format 3: the velocities and spins of the half step, the accelerations and the predictor's
+// increments (soft.increment.*). Format 2 (and 1) saved the full step's velocities and spins with the
+// accelerations of the last two steps, from which a restore works out the same state bit for bit.
+// Format 2 on: a listed pair names its periodic image by a code (ImageCode) and the list saves the box's
 // offset at its build, from which every image's shift follows. Format 1 saved each pair's shift.
-constexpr std::uint64_t soft_format = 2;
+constexpr std::uint64_t soft_format = 3;
 
 // Format 1 did not save the offset at the build: it is the offset now, taken back by the offset's
 // growth since (to round-off, which the image codes below do not feel).
@@ -112,9 +117,15 @@ void SoftEngine<D>::save(CheckpointWriter& out) const {
   out.put_u64("soft.steps", steps_);
   out.put_f64("soft.dt", settings_.dt);
   out.put_f64s("soft.acceleration", flatten<D>(acceleration_));
-  out.put_f64s("soft.previous_acceleration", flatten<D>(previous_acceleration_));
   out.put_f64s("soft.angular_acceleration", flatten_angular<D>(angular_acceleration_));
-  out.put_f64s("soft.previous_angular_acceleration", flatten_angular<D>(previous_angular_acceleration_));
+  std::vector<Vec<D>> velocity_increment(increment_.size());
+  std::vector<Angular<D>> spin_increment(increment_.size());
+  for (std::size_t i = 0; i < increment_.size(); ++i) {
+    velocity_increment[i] = increment_[i].velocity;
+    spin_increment[i] = increment_[i].spin;
+  }
+  out.put_f64s("soft.increment.velocity", flatten<D>(velocity_increment));
+  out.put_f64s("soft.increment.spin", flatten_angular<D>(spin_increment));
 
   const auto list = list_.state();
   const auto contacts = contacts_per_pair();
@@ -165,8 +176,8 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   if (n >= NeighbourPair<D>::max_particles) in.fail(fmt::format("{} particles, more than the engine takes", n));
 
   const std::uint64_t format = in.has("soft.format") ? in.get_u64("soft.format") : 1;
-  if (format != 1 && format != soft_format)
-    in.fail(fmt::format("soft-particle checkpoint format {} (this build reads formats 1 and {})", format, soft_format));
+  if (format < 1 || format > soft_format)
+    in.fail(fmt::format("soft-particle checkpoint format {} (this build reads formats 1 to {})", format, soft_format));
   const double time = in.get_f64("soft.time");
   typename NeighbourList<D>::State list;
   list.build_time = in.get_f64("soft.list.build_time");
@@ -184,7 +195,7 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
     in.fail("the neighbour-list sections disagree in length");
   // Each pair's image code (format 2), or (format 1) its image found again from its own shift.
   std::vector<std::uint32_t> images(pairs);
-  if (format == soft_format) {
+  if (format >= 2) {
     list.build_offset = in.get_f64("soft.list.build_offset");
     for (std::size_t k = 0; k < pairs; ++k) {
       if (ids[3 * k + 2] >= ImageCode<D>::count)
@@ -217,9 +228,13 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   list.builds = in.get_u64("soft.list.builds");
 
   auto acceleration = unflatten<D>(in, "soft.acceleration", n);
-  auto previous = unflatten<D>(in, "soft.previous_acceleration", n);
   auto angular = unflatten_angular<D>(in, "soft.angular_acceleration", n);
-  auto previous_angular = unflatten_angular<D>(in, "soft.previous_angular_acceleration", n);
+  // Format 3: the predictor's increments; before: the accelerations of the step before, to work them
+  // out from (with the opening half kick the full-step velocities then need).
+  const bool half_step = format >= 3;
+  auto velocity_increment = unflatten<D>(in, half_step ? "soft.increment.velocity" : "soft.previous_acceleration", n);
+  auto spin_increment =
+      unflatten_angular<D>(in, half_step ? "soft.increment.spin" : "soft.previous_angular_acceleration", n);
   const auto counts = in.get_u64s("soft.tallies.counts");
   const auto sums = in.get_f64s("soft.tallies.sums");
   const auto per_particle = in.get_u64s("soft.sample.contacts_per_particle");
@@ -249,11 +264,13 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   set_contacts_per_pair(std::move(contacts));
   size_load_window();
   acceleration_ = std::move(acceleration);
-  previous_acceleration_ = std::move(previous);
   angular_acceleration_ = std::move(angular);
-  previous_angular_acceleration_ = std::move(previous_angular);
-  // Not saved: the next step's drift predicts them again from the state restored here.
-  predicted_.assign(particles_.size(), Predicted{});
+  increment_.assign(particles_.size(), Increment{});
+  if (half_step) {
+    for (std::size_t i = 0; i < n; ++i) increment_[i] = {velocity_increment[i], spin_increment[i]};
+  } else {
+    open_half_kick(velocity_increment, spin_increment); // the previous step's accelerations
+  }
   tallies_ = {counts[0], counts[1], sums[0], sums[1], sums[2], sums[3]};
   contact_virial_ = contact_virial;
   enduring_virial_ = enduring_virial;

@@ -221,9 +221,7 @@ SoftEngine<D>::SoftEngine(ParticleSet<D> particles, Box<D> box, const Material& 
   const std::size_t n = particles_.size();
   acceleration_.assign(n, Vec<D>::Zero());
   angular_acceleration_.assign(n, angular_zero<D>());
-  previous_acceleration_.assign(n, Vec<D>::Zero());
-  previous_angular_acceleration_.assign(n, angular_zero<D>());
-  predicted_.assign(n, Predicted{});
+  increment_.assign(n, Increment{});
   contacts_per_particle_.assign(n, 0);
   id_.resize(n);
   for (std::size_t i = 0; i < n; ++i) id_[i] = static_cast<std::uint32_t>(i);
@@ -236,8 +234,22 @@ SoftEngine<D>::SoftEngine(ParticleSet<D> particles, Box<D> box, const Material& 
   observe_ = true;
   compute_forces(false);
   // The state starts at rest in time: no acceleration history to extrapolate from.
-  previous_acceleration_ = acceleration_;
-  previous_angular_acceleration_ = angular_acceleration_;
+  open_half_kick(acceleration_, angular_acceleration_);
+}
+
+template <int D>
+void SoftEngine<D>::open_half_kick(const std::vector<Vec<D>>& previous_acceleration,
+                                   const std::vector<Angular<D>>& previous_angular_acceleration) {
+  // The first step's opening half kick (later steps get theirs in the closing of the step before) and
+  // its predictor increment, with the expressions of the closing.
+  auto& p = particles_;
+  const double half = 0.5 * settings_.dt;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.velocity[i] += half * acceleration_[i];
+    p.spin[i] += half * angular_acceleration_[i];
+    increment_[i].velocity = half * (2.0 * acceleration_[i] - previous_acceleration[i]);
+    increment_[i].spin = half * (2.0 * angular_acceleration_[i] - previous_angular_acceleration[i]);
+  }
 }
 
 template <int D>
@@ -296,9 +308,8 @@ void SoftEngine<D>::sort_particles() {
   permute(p.mass, order);
   permute(p.inertia, order);
   permute(acceleration_, order);
-  permute(previous_acceleration_, order);
   permute(angular_acceleration_, order);
-  permute(previous_angular_acceleration_, order);
+  permute(increment_, order);
   permute(id_, order);
   // The old list's pairs now refer to new indices; keep them sorted by (i, j), i < j, for the merge.
   // Only the touching pairs are kept: the list is rebuilt next and takes their histories over.
@@ -359,8 +370,7 @@ void SoftEngine<D>::rebuild() {
   }
   contacts_.resize(kept);
   // The build wrapped particles back into the box (under shear a wrap across y changes v_x by the
-  // image velocity) and the sort may have renumbered them: predict from the velocities as they are now.
-  predict_end_of_drift();
+  // image velocity, not the predictor's increment, which the force loop adds to v_x as it is now).
   size_load_window();
 }
 
@@ -430,61 +440,36 @@ template <int D>
 void SoftEngine<D>::step(bool observe) {
   observe_ = observe;
   const double dt = settings_.dt;
-  const double half = 0.5 * dt;
   const double shear_rate = box_.shear_rate();
   auto& p = particles_;
   // Local pointers and a local running maximum: with the members the compiler reloaded every array's
   // address after each store (they might alias), and the maximum went through memory every particle.
+  // The velocities are those of the half step already (the closing kicked them), so the drift only
+  // moves the particles.
   const std::size_t n = p.size();
   Vec<D>* position = p.position.data();
-  Vec<D>* velocity = p.velocity.data();
-  Angular<D>* spin = p.spin.data();
-  const Vec<D>* acceleration = acceleration_.data();
-  const Vec<D>* previous_acceleration = previous_acceleration_.data();
-  const Angular<D>* angular_acceleration = angular_acceleration_.data();
-  const Angular<D>* previous_angular_acceleration = previous_angular_acceleration_.data();
-  Predicted* predicted = predicted_.data();
+  const Vec<D>* velocity = p.velocity.data();
   Vec<D>* displacement = list_.displacement_data();
   double max_displacement2 = list_.max_displacement2();
   for (std::size_t i = 0; i < n; ++i) {
     // Written in scalars: Eigen temporaries with one component changed stall store forwarding here.
-    double* v = velocity[i].data();
+    const double* v = velocity[i].data();
     double* x = position[i].data();
-    const double* a = acceleration[i].data();
-    const double* a_before = previous_acceleration[i].data();
-    double* v_end = predicted[i].velocity.data();
     double peculiar[D];
-    for (int k = 0; k < D; ++k) {
-      v[k] += half * a[k];
-      v_end[k] = v[k] + half * (2.0 * a[k] - a_before[k]);
-      peculiar[k] = dt * v[k];
-    }
+    for (int k = 0; k < D; ++k) peculiar[k] = dt * v[k];
     peculiar[0] -= shear_rate * (x[1] + 0.5 * peculiar[1]) * dt;
     x[0] += dt * v[0];
     for (int k = 1; k < D; ++k) x[k] += peculiar[k];
     displacement[i] += Eigen::Map<const Vec<D>>(peculiar);
     // The largest peculiar displacement since the build (for the rebuild rule), without a branch.
     max_displacement2 = std::max(max_displacement2, displacement[i].squaredNorm());
-    spin[i] += half * angular_acceleration[i];
-    predicted[i].spin = spin[i] + half * (2.0 * angular_acceleration[i] - previous_angular_acceleration[i]);
   }
   list_.set_max_displacement2(max_displacement2);
   time_ += dt;
   ++steps_;
   box_.advance_offset(dt);
   if (list_.needs_rebuild(shear_rate, time_)) rebuild();
-  compute_forces(true); // with the closing half kick
-}
-
-template <int D>
-void SoftEngine<D>::predict_end_of_drift() {
-  // The same expressions as the drift loop's, for a state that did not come from one.
-  const auto& p = particles_;
-  const double half = 0.5 * settings_.dt;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    predicted_[i].velocity = p.velocity[i] + half * (2.0 * acceleration_[i] - previous_acceleration_[i]);
-    predicted_[i].spin = p.spin[i] + half * (2.0 * angular_acceleration_[i] - previous_angular_acceleration_[i]);
-  }
+  compute_forces(true); // with the closing half kick and the next step's opening one
 }
 
 template <int D>
@@ -514,8 +499,8 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   const std::size_t n = p.size();
   const double dt = settings_.dt;
   const double half = 0.5 * dt;
-  // Forces accumulate here and become accelerations at the end (the predicted velocities were worked
-  // out from the accelerations before, in the drift).
+  // Forces accumulate here and become accelerations as each particle is closed (the end-of-drift
+  // velocities the dashpots use are the half-step ones plus the increments the last closing left).
   // Zero between evaluations: the closing loop clears them as it reads them. Particle i's is at
   // slot(i): shared slots in the form for large states (size_load_window), else one per particle.
   Load* load = load_.data();
@@ -621,8 +606,9 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   const double enduring_time = settings_.enduring_contact_time;
   double* virial = contact_virial_.data();
   double* enduring_virial = enduring_virial_.data();
-  // Closing a particle: its force becomes its acceleration, written over the previous one (no longer
-  // needed), the force arrays are cleared and (in a step) the half kick follows. A particle is closed
+  // Closing a particle: its force becomes its acceleration, written over the previous one once the
+  // predictor's increment has read it, the force arrays are cleared and (in a step) the two half kicks
+  // follow, this step's closing one and the next step's opening one. A particle is closed
   // as soon as the loop has passed its last pair: pairs (i, j) have i < j and come sorted by i, so once
   // every pair before the first one of particle f is done, so are all the pairs of the particles below
   // f. Their data are then still in cache, and no pass of its own over every particle is needed.
@@ -630,13 +616,28 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   const auto close = [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       Load& l = load[slot(i)];
-      previous_acceleration_[i] = l.force / p.mass[i];
-      previous_angular_acceleration_[i] = l.torque / p.inertia[i];
+      const Vec<D> a = l.force / p.mass[i];
+      const Angular<D> alpha = l.torque / p.inertia[i];
       l = Load{};
       if (kick) {
-        p.velocity[i] += half * previous_acceleration_[i];
-        p.spin[i] += half * previous_angular_acceleration_[i];
+        // The step's closing half kick and the next step's opening one, and the predictor's increment
+        // for the end of the next drift from this acceleration and the one before, read just before
+        // it is overwritten (the same expressions, in the same order, as two separate passes).
+        double* v = p.velocity[i].data();
+        double* dv = increment_[i].velocity.data();
+        const double* a_before = acceleration_[i].data();
+        for (int c = 0; c < D; ++c) {
+          v[c] += half * a[c];
+          v[c] += half * a[c];
+          dv[c] = half * (2.0 * a[c] - a_before[c]);
+        }
+        Angular<D>& w = p.spin[i];
+        w += half * alpha;
+        w += half * alpha;
+        increment_[i].spin = half * (2.0 * alpha - angular_acceleration_[i]);
       }
+      acceleration_[i] = a;
+      angular_acceleration_[i] = alpha;
     }
   };
   for (std::size_t k0 = 0; k0 < listed; k0 += chunk) {
@@ -656,8 +657,8 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
       const std::size_t j = pairs[candidate[q]].j();
       prefetch_read(p.velocity[j].data());
       prefetch_read(components<D>(p.spin[j]));
-      prefetch_read(&predicted_[j]);
-      prefetch_read(reinterpret_cast<const char*>(&predicted_[j]) + sizeof(Predicted) - 1);
+      prefetch_read(&increment_[j]);
+      prefetch_read(reinterpret_cast<const char*>(&increment_[j]) + sizeof(Increment) - 1);
       prefetch_write(&load[slot(j)]);
       prefetch_write(reinterpret_cast<const char*>(&load[slot(j)]) + sizeof(Load) - 1);
     };
@@ -694,22 +695,24 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
         // Only loads here: the square roots and divisions of the geometry (|r|, n, the spring's
         // rotation into the tangent plane, the lever arms) follow in the law loop, where they vectorise.
         const Contact& c = geo.old != none ? contacts_[geo.old] : fresh;
-        // Predicted velocities at the end of the drift (predicted_, see the header).
-        // Component by component: as a vector expression followed by vj.x() += image velocity, GCC stored
-        // vj's x and y as one 16-byte pair, then x alone, and read the pair back for vi - vj, a load that
-        // no single store can forward (about 14 % of the time at N = 2000). Same arithmetic, same bits.
+        // Predicted velocities at the end of the drift: half-step velocity plus increment (increment_,
+        // see the header). Component by component: as a vector expression followed by vj.x() += image
+        // velocity, GCC stored vj's x and y as one 16-byte pair, then x alone, and read the pair back for
+        // vi - vj, a load that no single store can forward (about 14 % of the time at N = 2000).
         Vec<D> g;
         {
-          const double* vi = predicted_[i].velocity.data();
-          const double* v = predicted_[j].velocity.data();
+          const double* vi = p.velocity[i].data();
+          const double* dvi = increment_[i].velocity.data();
+          const double* v = p.velocity[j].data();
+          const double* dvj = increment_[j].velocity.data();
           for (int a = 0; a < D; ++a) {
-            double vj = v[a];
+            double vj = v[a] + dvj[a];
             if (a == 0) vj += image_velocity_x;
-            g[a] = vi[a] - vj;
+            g[a] = (vi[a] + dvi[a]) - vj;
           }
         }
-        const Angular<D>& wi = predicted_[i].spin;
-        const Angular<D>& wj = predicted_[j].spin;
+        const Angular<D> wi = p.spin[i] + increment_[i].spin;
+        const Angular<D> wj = p.spin[j] + increment_[j].spin;
         // The spring stretches by the contact point's actual displacement over the step, which the
         // half-step velocities made (second order); the dashpots use the predicted velocities.
         Vec<D> g_half = p.velocity[i] - p.velocity[j];
@@ -824,19 +827,16 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   }
   std::swap(contacts_, next_contacts_);
   close(closed, n);
-  // The new accelerations were written over the previous ones, which become the current ones (a swap,
-  // no copy).
-  std::swap(previous_acceleration_, acceleration_);
-  std::swap(previous_angular_acceleration_, angular_acceleration_);
 }
 
 template <int D>
 SoftSample<D> SoftEngine<D>::sample() const {
   if (!observed_) throw std::logic_error("SoftEngine::sample() needs the last step to be step(true) or advance_to()");
   SoftSample<D> s;
+  const ParticleSet<D> at_step = particles();
   StressAccumulator<D> acc;
-  for (std::size_t i = 0; i < particles_.size(); ++i)
-    acc.add_kinetic(particles_.mass[i], box_.peculiar_velocity(particles_.position[i], particles_.velocity[i]));
+  for (std::size_t i = 0; i < at_step.size(); ++i)
+    acc.add_kinetic(at_step.mass[i], box_.peculiar_velocity(at_step.position[i], at_step.velocity[i]));
   s.stress = acc.finish(box_.volume(), 1.0);
   const double evaluations = std::max<double>(1.0, static_cast<double>(virial_evaluations_));
   s.stress.contact = contact_virial_ / (box_.volume() * evaluations);
@@ -847,8 +847,8 @@ SoftSample<D> SoftEngine<D>::sample() const {
   const auto multi = std::count_if(contacts_per_particle_.begin(), contacts_per_particle_.end(),
                                    [](std::uint32_t c) { return c >= 2; });
   s.contacts.multi_contact_fraction = n ? static_cast<double>(multi) / static_cast<double>(n) : 0.0;
-  s.translational_temperature = translational_temperature(particles_, box_);
-  s.rotational_temperature = rotational_temperature(particles_);
+  s.translational_temperature = translational_temperature(at_step, box_);
+  s.rotational_temperature = rotational_temperature(at_step);
   return s;
 }
 
@@ -860,25 +860,38 @@ void SoftEngine<D>::reset_stress_average() {
 }
 
 template <int D>
-ParticleSet<D> SoftEngine<D>::wrapped_particles() const {
+ParticleSet<D> SoftEngine<D>::particles() const {
+  // v_n = v_(n+1/2) - a_n dt/2 (the engine holds the half step's, see the header).
   ParticleSet<D> p = particles_;
+  const double half = 0.5 * settings_.dt;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.velocity[i] -= half * acceleration_[i];
+    p.spin[i] -= half * angular_acceleration_[i];
+  }
+  return p;
+}
+
+template <int D>
+ParticleSet<D> SoftEngine<D>::wrapped_particles() const {
+  ParticleSet<D> p = particles();
   for (std::size_t i = 0; i < p.size(); ++i) box_.wrap(p.position[i], p.velocity[i]);
   return p;
 }
 
 template <int D>
 double SoftEngine<D>::kinetic_energy() const {
+  const ParticleSet<D> p = particles();
   double e = 0.0;
-  for (std::size_t i = 0; i < particles_.size(); ++i)
-    e += 0.5 * particles_.mass[i] * particles_.velocity[i].squaredNorm() +
-         0.5 * particles_.inertia[i] * angular_norm2(particles_.spin[i]);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    e += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() + 0.5 * p.inertia[i] * angular_norm2(p.spin[i]);
   return e;
 }
 
 template <int D>
 Vec<D> SoftEngine<D>::momentum() const {
+  const ParticleSet<D> p = particles();
   Vec<D> m = Vec<D>::Zero();
-  for (std::size_t i = 0; i < particles_.size(); ++i) m += particles_.mass[i] * particles_.velocity[i];
+  for (std::size_t i = 0; i < p.size(); ++i) m += p.mass[i] * p.velocity[i];
   return m;
 }
 

@@ -12,7 +12,11 @@
 //
 // Integrator: velocity Verlet (kick-drift-kick) for translation and rotation. Dashpots need the
 // velocity at the end of the drift, not known yet; it is predicted as v_half + (2 a_n - a_(n-1)) dt/2,
-// i.e. with the acceleration extrapolated from the last two steps. Predicting with a_n alone leaves an
+// i.e. with the acceleration extrapolated from the last two steps. Between steps the engine holds the
+// velocities and spins of the half step, v_(n+1/2) = (v_(n-1/2) + a_n dt/2) + a_n dt/2: the closing of
+// a particle's force gives both half kicks while its data are at hand, and the drift then only moves
+// positions (it streamed the velocities, spins and four accelerations through memory at large N).
+// Every observable, particles() and the energies use the full-step v_n = v_(n+1/2) - a_n dt/2. Predicting with a_n alone leaves an
 // O(dt^2) bias in the restitution (8e-4 at e = 0.5, dt = t_c/50); the extrapolation cuts it 10-30 fold.
 // One collision still carries an O(dt) error for the contact phases where the force switches on or
 // off just inside a step (docs/collide.md).
@@ -77,9 +81,10 @@ public:
   [[nodiscard]] double time() const { return time_; }
   [[nodiscard]] std::uint64_t steps() const { return steps_; }
   [[nodiscard]] double dt() const { return settings_.dt; }
-  // The particles in the engine's order, which spatial sorting changes; ids()[k] is the index the
-  // particle k had in the ParticleSet given to the constructor.
-  [[nodiscard]] const ParticleSet<D>& particles() const { return particles_; }
+  // The particles at time() in the engine's order, which spatial sorting changes, with the velocities
+  // and spins of the full step (a copy); ids()[k] is the index the particle k had in the ParticleSet
+  // given to the constructor.
+  [[nodiscard]] ParticleSet<D> particles() const;
   [[nodiscard]] const std::vector<std::uint32_t>& ids() const { return id_; }
   [[nodiscard]] const Box<D>& box() const { return box_; }
   [[nodiscard]] std::size_t neighbour_pairs() const { return list_.pairs().size(); }
@@ -121,7 +126,8 @@ private:
   // The contact of every listed pair (Contact{} where not touching), for checkpoints; and back.
   [[nodiscard]] std::vector<Contact> contacts_per_pair() const;
   void set_contacts_per_pair(std::vector<Contact> per_pair);
-  void compute_forces(bool kick); // kick: finish the step's velocity Verlet with the half kick
+  // kick: finish the step's velocity Verlet with its closing half kick and give the next opening one
+  void compute_forces(bool kick);
   // Prefetch: ask for the partners' data ahead (large N only; compute_forces chooses).
   template <bool Prefetch, class Law>
   void contact_loop(const Law& law, bool kick);
@@ -160,16 +166,20 @@ private:
   };
   LoadSlots load_slots_{0, 0, 0};
   void size_load_window(); // load_ and load_slots_ for the list (after every build and restore)
-  // Velocity and spin predicted for the end of the drift (the dashpots' velocities, see the header),
-  // v_half + (2 a_n - a_(n-1)) dt/2, worked out once per particle in the drift loop. The force loop
-  // then reads one record of a partner instead of the velocity's and spin's two accelerations each
-  // (four arrays, four cache lines a cell plane ahead), and works it out once, not once per contact.
-  struct Predicted {
+  // What the predictor adds to the half-step velocity and spin for the end of the drift (the dashpots'
+  // velocities, see the header), (2 a_n - a_(n-1)) dt/2, worked out once per particle in the closing,
+  // where a_(n-1) is read just before a_n is written over it (so no second acceleration history is
+  // kept). The force loop adds it to the partner's half-step velocity, which it reads anyway, and it
+  // stays valid through a list build's wraps (which change v_x, not the increment).
+  struct Increment {
     Vec<D> velocity = Vec<D>::Zero();
     Angular<D> spin = angular_zero<D>();
   };
-  std::vector<Predicted> predicted_;
-  void predict_end_of_drift();    // predicted_ for every particle (at the end of every rebuild)
+  std::vector<Increment> increment_;
+  // The first step's opening half kick and increment (constructor; restore from a checkpoint that held
+  // the full-step velocities).
+  void open_half_kick(const std::vector<Vec<D>>& previous_acceleration,
+                      const std::vector<Angular<D>>& previous_angular_acceleration);
   std::vector<std::uint32_t> id_; // constructor index of each particle
   bool monodisperse_ = false;     // all particles alike: one reduced mass and radius for every pair
   double pair_mass_ = 0.0;
@@ -179,8 +189,6 @@ private:
   bool observe_ = false;  // record observables in the next force evaluation
   bool observed_ = false; // the last force evaluation recorded them
   std::vector<Angular<D>> angular_acceleration_;
-  std::vector<Vec<D>> previous_acceleration_; // of the step before, for the velocity predictor
-  std::vector<Angular<D>> previous_angular_acceleration_;
   double time_ = 0.0;
   std::uint64_t steps_ = 0;
   ContactTallies tallies_;

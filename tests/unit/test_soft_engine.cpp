@@ -189,6 +189,77 @@ TEST_CASE("a restore that fails on its last section leaves the engine untouched"
   CHECK(target.sample().stress.total() == twin.sample().stress.total());
 }
 
+// Format 2 (and 1) saved the full step's velocities and spins and the accelerations of the last two
+// steps, where format 3 saves the half step's and the predictor's increments. Made here from a format-3
+// file of time step dt (to round-off: v_n = v_(n+1/2) - a dt/2, a_(n-1) = 2 a - increment / (dt/2)).
+namespace {
+std::string as_format2(const std::string& format3, double dt) {
+  const auto in = CheckpointReader::from_bytes(format3, "format 3");
+  const double half = 0.5 * dt;
+  const auto full_step = [&](const std::string& name, const std::string& acceleration) {
+    std::vector<double> v = in.get_f64s(name);
+    const std::vector<double> a = in.get_f64s(acceleration);
+    for (std::size_t k = 0; k < v.size(); ++k) v[k] -= half * a[k];
+    return v;
+  };
+  const auto before = [&](const std::string& increment, const std::string& acceleration) {
+    std::vector<double> d = in.get_f64s(increment);
+    const std::vector<double> a = in.get_f64s(acceleration);
+    for (std::size_t k = 0; k < d.size(); ++k) d[k] = 2.0 * a[k] - d[k] / half;
+    return d;
+  };
+  std::string bytes =
+      rewrite_section(format3, "soft.format", [](CheckpointWriter& out) { out.put_u64("soft.format", 2); });
+  bytes = rewrite_section(bytes, "soft.particles.velocity", [&](CheckpointWriter& out) {
+    out.put_f64s("soft.particles.velocity", full_step("soft.particles.velocity", "soft.acceleration"));
+  });
+  bytes = rewrite_section(bytes, "soft.particles.spin", [&](CheckpointWriter& out) {
+    out.put_f64s("soft.particles.spin", full_step("soft.particles.spin", "soft.angular_acceleration"));
+  });
+  bytes = rewrite_section(bytes, "soft.increment.velocity", [&](CheckpointWriter& out) {
+    out.put_f64s("soft.previous_acceleration", before("soft.increment.velocity", "soft.acceleration"));
+  });
+  return rewrite_section(bytes, "soft.increment.spin", [&](CheckpointWriter& out) {
+    out.put_f64s("soft.previous_angular_acceleration", before("soft.increment.spin", "soft.angular_acceleration"));
+  });
+}
+} // namespace
+
+TEST_CASE("a format-2 checkpoint (full-step velocities) restores and runs on as its format-3 twin does",
+          "[soft][checkpoint]") {
+  const Setup s;
+  auto source = make_engine<3>(s, initial_state<3>(s));
+  for (int k = 0; k < 300; ++k) source.step();
+  CheckpointWriter out;
+  source.save(out);
+  Setup other = s;
+  other.seed = 99;
+  auto twin = make_engine<3>(other, initial_state<3>(other));
+  auto old = make_engine<3>(other, initial_state<3>(other));
+  twin.restore(CheckpointReader::from_bytes(out.bytes(), "format 3"));
+  old.restore(CheckpointReader::from_bytes(as_format2(out.bytes(), source.dt()), "format 2"));
+  // The restored full-step state is the saved one to round-off; a restore that took the full-step
+  // velocities for half-step ones would be off by a dt/2 (about 1e-2 of the velocities here).
+  const auto t = twin.particles(), o = old.particles();
+  double largest_dv = 0.0;
+  for (std::size_t i = 0; i < t.size(); ++i) largest_dv = std::max(largest_dv, (t.velocity[i] - o.velocity[i]).norm());
+  CHECK(largest_dv < 1e-12);
+  const int n = 50;
+  for (int k = 0; k < n; ++k) {
+    twin.step(k + 1 == n);
+    old.step(k + 1 == n);
+  }
+  double largest = 0.0, largest_v = 0.0;
+  const auto t2 = twin.particles(), o2 = old.particles();
+  for (std::size_t i = 0; i < t2.size(); ++i) {
+    largest = std::max(largest, (t2.position[i] - o2.position[i]).norm());
+    largest_v = std::max(largest_v, (t2.velocity[i] - o2.velocity[i]).norm());
+  }
+  CHECK(largest < 1e-10);
+  CHECK(largest_v < 1e-10);
+  CHECK(twin.tallies().new_contacts == old.tallies().new_contacts);
+}
+
 // Format 1 (before image codes) saved each pair's shift and its y-image, not the offset at the build.
 // Made here from a format-2 file, with each shift off by a round-off as format 1's were.
 namespace {
@@ -225,8 +296,8 @@ TEST_CASE("a format-1 checkpoint (a shift per pair) restores and runs on as its 
   other.seed = 99;
   auto twin = make_engine<3>(other, initial_state<3>(other));
   auto old = make_engine<3>(other, initial_state<3>(other));
-  twin.restore(CheckpointReader::from_bytes(out.bytes(), "format 2"));
-  old.restore(CheckpointReader::from_bytes(as_format1(out.bytes(), 1e-15), "format 1"));
+  twin.restore(CheckpointReader::from_bytes(out.bytes(), "format 3"));
+  old.restore(CheckpointReader::from_bytes(as_format1(as_format2(out.bytes(), source.dt()), 1e-15), "format 1"));
   const int n = 50; // short of the next list build: the same pairs through the same images
   for (int k = 0; k < n; ++k) {
     twin.step(k + 1 == n);
@@ -235,14 +306,15 @@ TEST_CASE("a format-1 checkpoint (a shift per pair) restores and runs on as its 
   // Format 1's build offset is found again to round-off (about 1e-16 of L_x), so the separations, and
   // after 50 steps the positions, differ by round-off only; a wrong image would move a particle by a box.
   double largest = 0.0;
-  for (std::size_t i = 0; i < twin.particles().size(); ++i)
-    largest = std::max(largest, (twin.particles().position[i] - old.particles().position[i]).norm());
+  const auto t = twin.particles(), o = old.particles();
+  for (std::size_t i = 0; i < t.size(); ++i) largest = std::max(largest, (t.position[i] - o.position[i]).norm());
   CHECK(largest < 1e-10);
   CHECK(twin.tallies().new_contacts == old.tallies().new_contacts);
   // A shift that is no periodic image is a damaged file.
   auto target = make_engine<3>(other, initial_state<3>(other));
-  REQUIRE_THROWS_WITH(target.restore(CheckpointReader::from_bytes(as_format1(out.bytes(), 0.25), "damaged")),
-                      Catch::Contains("not a periodic image"));
+  REQUIRE_THROWS_WITH(
+      target.restore(CheckpointReader::from_bytes(as_format1(as_format2(out.bytes(), source.dt()), 0.25), "damaged")),
+      Catch::Contains("not a periodic image"));
   // A build offset outside the box's range, and a list built after the state's time, are damaged files.
   const auto far_offset = rewrite_section(out.bytes(), "soft.list.build_offset",
                                           [](CheckpointWriter& w) { w.put_f64("soft.list.build_offset", 1e300); });
@@ -255,8 +327,8 @@ TEST_CASE("a format-1 checkpoint (a shift per pair) restores and runs on as its 
                       Catch::Contains("build time"));
   // A later format is refused by name.
   const auto later =
-      rewrite_section(out.bytes(), "soft.format", [](CheckpointWriter& w) { w.put_u64("soft.format", 3); });
-  REQUIRE_THROWS_WITH(target.restore(CheckpointReader::from_bytes(later, "later")), Catch::Contains("format 3"));
+      rewrite_section(out.bytes(), "soft.format", [](CheckpointWriter& w) { w.put_u64("soft.format", 4); });
+  REQUIRE_THROWS_WITH(target.restore(CheckpointReader::from_bytes(later, "later")), Catch::Contains("format 4"));
 }
 
 TEST_CASE("a checkpoint of another time step is refused", "[soft][checkpoint][input]") {
