@@ -225,19 +225,30 @@ std::string as_format2(const std::string& format3, double dt) {
 }
 } // namespace
 
-TEST_CASE("a format-2 checkpoint (full-step velocities) restores and runs on as its format-3 twin does",
-          "[soft][checkpoint]") {
+namespace {
+// The checkpoint of the standard engine after `steps`, and an engine of another state to restore into.
+std::string checkpoint_after(int steps) {
   const Setup s;
   auto source = make_engine<3>(s, initial_state<3>(s));
-  for (int k = 0; k < 300; ++k) source.step();
+  for (int k = 0; k < steps; ++k) source.step();
   CheckpointWriter out;
   source.save(out);
-  Setup other = s;
+  return out.bytes();
+}
+soft::SoftEngine<3> another_engine() {
+  Setup other;
   other.seed = 99;
-  auto twin = make_engine<3>(other, initial_state<3>(other));
-  auto old = make_engine<3>(other, initial_state<3>(other));
-  twin.restore(CheckpointReader::from_bytes(out.bytes(), "format 3"));
-  old.restore(CheckpointReader::from_bytes(as_format2(out.bytes(), source.dt()), "format 2"));
+  return make_engine<3>(other, initial_state<3>(other));
+}
+} // namespace
+
+TEST_CASE("a format-2 checkpoint (full-step velocities) restores and runs on as its format-3 twin does",
+          "[soft][checkpoint]") {
+  const std::string bytes = checkpoint_after(300);
+  auto twin = another_engine();
+  auto old = another_engine();
+  twin.restore(CheckpointReader::from_bytes(bytes, "format 3"));
+  old.restore(CheckpointReader::from_bytes(as_format2(bytes, twin.dt()), "format 2"));
   // The restored full-step state is the saved one to round-off; a restore that took the full-step
   // velocities for half-step ones would be off by a dt/2 (about 1e-2 of the velocities here).
   const auto t = twin.particles(), o = old.particles();
@@ -285,19 +296,14 @@ std::string as_format1(const std::string& format2, double shift_error) {
 }
 } // namespace
 
-TEST_CASE("a format-1 checkpoint (a shift per pair) restores and runs on as its format-2 twin does",
+TEST_CASE("a format-1 checkpoint (a shift per pair) restores and runs on as its format-3 twin does",
           "[soft][checkpoint]") {
-  const Setup s;
-  auto source = make_engine<3>(s, initial_state<3>(s));
-  for (int k = 0; k < 700; ++k) source.step(); // past list builds with the offset away from 0
-  CheckpointWriter out;
-  source.save(out);
-  Setup other = s;
-  other.seed = 99;
-  auto twin = make_engine<3>(other, initial_state<3>(other));
-  auto old = make_engine<3>(other, initial_state<3>(other));
-  twin.restore(CheckpointReader::from_bytes(out.bytes(), "format 3"));
-  old.restore(CheckpointReader::from_bytes(as_format1(as_format2(out.bytes(), source.dt()), 1e-15), "format 1"));
+  const std::string bytes = checkpoint_after(700); // past list builds with the offset away from 0
+  auto twin = another_engine();
+  auto old = another_engine();
+  twin.restore(CheckpointReader::from_bytes(bytes, "format 3"));
+  const double saved_time = twin.time();
+  old.restore(CheckpointReader::from_bytes(as_format1(as_format2(bytes, twin.dt()), 1e-15), "format 1"));
   const int n = 50; // short of the next list build: the same pairs through the same images
   for (int k = 0; k < n; ++k) {
     twin.step(k + 1 == n);
@@ -311,23 +317,21 @@ TEST_CASE("a format-1 checkpoint (a shift per pair) restores and runs on as its 
   CHECK(largest < 1e-10);
   CHECK(twin.tallies().new_contacts == old.tallies().new_contacts);
   // A shift that is no periodic image is a damaged file.
-  auto target = make_engine<3>(other, initial_state<3>(other));
+  auto target = another_engine();
   REQUIRE_THROWS_WITH(
-      target.restore(CheckpointReader::from_bytes(as_format1(as_format2(out.bytes(), source.dt()), 0.25), "damaged")),
+      target.restore(CheckpointReader::from_bytes(as_format1(as_format2(bytes, twin.dt()), 0.25), "damaged")),
       Catch::Contains("not a periodic image"));
   // A build offset outside the box's range, and a list built after the state's time, are damaged files.
-  const auto far_offset = rewrite_section(out.bytes(), "soft.list.build_offset",
+  const auto far_offset = rewrite_section(bytes, "soft.list.build_offset",
                                           [](CheckpointWriter& w) { w.put_f64("soft.list.build_offset", 1e300); });
   REQUIRE_THROWS_WITH(target.restore(CheckpointReader::from_bytes(far_offset, "damaged")),
                       Catch::Contains("soft.list.build_offset"));
-  const auto late_build = rewrite_section(out.bytes(), "soft.list.build_time", [&](CheckpointWriter& w) {
-    w.put_f64("soft.list.build_time", source.time() + 1.0);
-  });
+  const auto late_build = rewrite_section(
+      bytes, "soft.list.build_time", [&](CheckpointWriter& w) { w.put_f64("soft.list.build_time", saved_time + 1.0); });
   REQUIRE_THROWS_WITH(target.restore(CheckpointReader::from_bytes(late_build, "damaged")),
                       Catch::Contains("build time"));
   // A later format is refused by name.
-  const auto later =
-      rewrite_section(out.bytes(), "soft.format", [](CheckpointWriter& w) { w.put_u64("soft.format", 4); });
+  const auto later = rewrite_section(bytes, "soft.format", [](CheckpointWriter& w) { w.put_u64("soft.format", 4); });
   REQUIRE_THROWS_WITH(target.restore(CheckpointReader::from_bytes(later, "later")), Catch::Contains("format 4"));
 }
 
