@@ -69,6 +69,22 @@ BAGNOLD_SOFT_ALWAYS_INLINE inline void prefetch_write(const void* p) {
 // The force loop screens this many listed pairs at a time (see contact_loop).
 constexpr std::size_t pair_chunk = 2048;
 
+// How many particles ahead the force loop's streams ask for data (see contact_loop; 16 and 64 measured
+// the same at N = 1e6).
+constexpr std::size_t stream_lead = 64;
+
+// Asks for every cache line of the bytes [begin, end).
+BAGNOLD_SOFT_ALWAYS_INLINE inline void prefetch_lines(const void* begin, const void* end) {
+  constexpr std::ptrdiff_t line = 64;
+  const auto* first = static_cast<const char*>(begin);
+  const std::ptrdiff_t bytes = static_cast<const char*>(end) - first;
+  if (bytes <= 0) return;
+  // One request a line from the first byte on, and one for the last byte, whose line the steps of 64
+  // from an unaligned start may not reach.
+  for (std::ptrdiff_t k = 0; k < bytes; k += line) prefetch_read(first + k);
+  prefetch_read(first + bytes - 1);
+}
+
 // The contact law over a block of touching candidates in structure-of-arrays form.
 constexpr std::size_t lane_block = 64;
 template <int D>
@@ -397,6 +413,11 @@ void SoftEngine<D>::size_load_window() {
     ordered = ordered && i < j && (k == 0 || i >= pairs[k - 1].i);
     if (j - i > n / 2) own_from = std::min(own_from, j);
   }
+  // The largest reach ahead in memory of a pair's partner, j - i, over the pairs within the shared
+  // slots (the force loop asks for every particle's data this far ahead of the pair it screens).
+  stream_span_ = 0;
+  for (std::size_t k = 0; k < pairs.size() && ordered; ++k)
+    if (pairs[k].j() < own_from) stream_span_ = std::max<std::size_t>(stream_span_, pairs[k].j() - pairs[k].i);
   std::size_t closed = 0, highest = 0, window = 1;
   for (std::size_t k0 = 0; k0 < pairs.size() && ordered; k0 += pair_chunk) {
     const std::size_t k1 = std::min(pairs.size(), k0 + pair_chunk);
@@ -409,6 +430,7 @@ void SoftEngine<D>::size_load_window() {
   }
   const std::size_t ring = std::bit_ceil(window);
   if (!ordered || n < settings_.large_state_from || ring + (n - own_from) >= n) {
+    stream_span_ = 0;
     load_slots_ = {0, 0, 0};
     load_.assign(n, Load{});
   } else {
@@ -535,6 +557,38 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
   constexpr std::size_t chunk = pair_chunk;
   std::uint32_t candidate[chunk];
   std::size_t candidates = 0;
+  // At large N two streams of requests run ahead as the screen goes, every line once and in order:
+  //   the partners' positions, stream_lead particles beyond the farthest partner that the pairs being
+  //     screened can name (stream_span_ beyond i): the screen's first read of a partner a cell plane
+  //     ahead waited on memory (+2.3 % at N = 1e6; asking for each pair's partner 64 pairs ahead had
+  //     gained nothing);
+  //   the particles' own half-step velocities, spins and increments, 2 stream_lead particles beyond
+  //     i, which the gather reads for i a cell plane after the partners' reads, and which have left the
+  //     nearer caches by then (+1.2 %).
+  // The partners' velocities, spins and increments asked for in the same stream instead of for each
+  // candidate (below) were 14 % slower at 1e6: most of the requests went out for particles no contact
+  // needed, in bursts.
+  std::size_t streamed = 0, stream_end = 0; // [0, streamed): asked for; the stream stops at stream_end
+  if constexpr (Prefetch)
+    if (stream_span_ > 0) {
+      stream_end = slots.own_from;
+      streamed = std::min(stream_end, stream_span_);
+    }
+  const auto stream_to = [&](std::size_t to) BAGNOLD_SOFT_ALWAYS_INLINE {
+    to = std::min(to, stream_end);
+    if (to <= streamed) return;
+    prefetch_lines(p.position.data() + streamed, p.position.data() + to);
+    streamed = to;
+  };
+  std::size_t own_streamed = 0;
+  const auto own_stream_to = [&](std::size_t to) BAGNOLD_SOFT_ALWAYS_INLINE {
+    to = std::min(to, n);
+    if (to <= own_streamed) return;
+    prefetch_lines(p.velocity.data() + own_streamed, p.velocity.data() + to);
+    prefetch_lines(p.spin.data() + own_streamed, p.spin.data() + to);
+    prefetch_lines(increment_.data() + own_streamed, increment_.data() + to);
+    own_streamed = to;
+  };
   const auto screen = [&](auto mono, std::size_t begin, std::size_t end) {
     const Vec<D>* position = p.position.data();
     const NeighbourPair<D>* pair = pairs.data();
@@ -547,8 +601,13 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
       // a 4 kB page, starting over late on every page). Asked for a page ahead they were in: +5 % at
       // 1e5 for 2 kB ahead, about as much again for 4 kB. Now 8-byte entries: one request per 64-byte
       // line, a page (512 entries) ahead; at 1e5 the same as 1 kB ahead, every entry.
-      if constexpr (Prefetch)
+      if constexpr (Prefetch) {
         if ((k & 7) == 0 && k + 512 < listed) prefetch_read(pair + k + 512);
+        if ((k & 31) == 0) {
+          stream_to(pair[k].i + stream_span_ + stream_lead);
+          if (stream_span_ > 0) own_stream_to(pair[k].i + 2 * stream_lead);
+        }
+      }
       const std::size_t i = pair[k].i, j = pair[k].j();
       const double* xi = position[i].data();
       const double* xj = position[j].data();

@@ -165,6 +165,9 @@ private:
     }
   };
   LoadSlots load_slots_{0, 0, 0};
+  // With shared slots (large states), the largest j - i of a pair below them: the force loop asks for
+  // the partners' positions that far ahead (0: no streams). Set with the slots.
+  std::size_t stream_span_ = 0;
   void size_load_window(); // load_ and load_slots_ for the list (after every build and restore)
   // What the predictor adds to the half-step velocity and spin for the end of the drift (the dashpots'
   // velocities, see the header), (2 a_n - a_(n-1)) dt/2, worked out once per particle in the closing,
