@@ -414,7 +414,7 @@ void SoftEngine<D>::size_load_window() {
     if (j - i > n / 2) own_from = std::min(own_from, j);
   }
   // The largest reach ahead in memory of a pair's partner, j - i, over the pairs within the shared
-  // slots (the force loop asks for every particle's data this far ahead of the pair it screens).
+  // slots (the force loop asks for the partners' positions this far ahead of the pair it screens).
   stream_span_ = 0;
   for (std::size_t k = 0; k < pairs.size() && ordered; ++k)
     if (pairs[k].j() < own_from) stream_span_ = std::max<std::size_t>(stream_span_, pairs[k].j() - pairs[k].i);
