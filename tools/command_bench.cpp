@@ -69,11 +69,13 @@ hard::HardBenchSpec hard_spec(const po::variables_map& vm) {
     fail_input("--calendar", calendar, "auto, heap, buckets or boost");
   spec.seed = vm["seed"].as<std::uint64_t>();
   spec.windows = vm["windows"].as<long>();
+  if (vm.count("shell"))
+    spec.shell = require_in_range("--shell", vm["shell"].as<double>(), Range::open_closed(0.0, 1.0));
   return spec;
 }
 
 CsvTable hard_table() {
-  return CsvTable({"engine", "dimension", "n", "nu", "e", "shear", "calendar", "collisions", "seconds",
+  return CsvTable({"engine", "dimension", "n", "nu", "e", "shear", "shell", "calendar", "collisions", "seconds",
                    "collisions_per_second", "events_per_second", "cpu_seconds", "cpu_collisions_per_second",
                    "cpu_events_per_second", "bytes_per_particle", "state", "window"});
 }
@@ -81,10 +83,10 @@ CsvTable hard_table() {
 void add_hard_row(CsvTable& table, const hard::HardBenchSpec& spec, std::size_t n, const hard::HardBenchResult& r,
                   long window) {
   table.add_row({"hard", static_cast<long long>(spec.dimension), static_cast<unsigned long long>(n), spec.nu, spec.e,
-                 spec.shear_rate, hard::calendar_used(spec.calendar, n), static_cast<unsigned long long>(r.collisions),
-                 r.seconds, r.collisions_per_second, r.events_per_second, r.cpu_seconds, r.cpu_collisions_per_second,
-                 r.cpu_events_per_second, r.bytes_per_particle, r.collapsed ? "collapsed" : "ok",
-                 static_cast<long long>(window)});
+                 spec.shear_rate, r.shell, hard::calendar_used(spec.calendar, n),
+                 static_cast<unsigned long long>(r.collisions), r.seconds, r.collisions_per_second, r.events_per_second,
+                 r.cpu_seconds, r.cpu_collisions_per_second, r.cpu_events_per_second, r.bytes_per_particle,
+                 r.collapsed ? "collapsed" : "ok", static_cast<long long>(window)});
 }
 
 int bench_hard_windows(const po::variables_map& vm) {
@@ -275,6 +277,9 @@ int bench(const Arguments& args) {
                                                                  "seed of the packing")(
       "collisions", po::value<double>()->default_value(250.0),
       "hard: timed collisions per particle")("shear", "hard: impose Lees-Edwards shear (e < 1 then uses the TC model)")(
+      "shell", po::value<double>(),
+      "hard: neighbour-list shell in largest diameters, in (0, 1] (lists are used without shear; unset: 0.3, "
+      "smaller in a box too small for it)")(
       "calendar", po::value<std::string>()->default_value("auto"),
       "hard: auto (the engine's: heap below 32768 particles, buckets from there) | heap (an indexed heap) | "
       "buckets (a near-future heap and time buckets) | boost (boost::heap); all give the same events")(

@@ -111,6 +111,7 @@ HardBenchResult time_window(HardEngine<D, Calendar>& engine, const HardBenchSpec
   r.cpu_collisions_per_second = static_cast<double>(r.collisions) / cpu_seconds;
   r.cpu_events_per_second = static_cast<double>(r.events) / cpu_seconds;
   r.bytes_per_particle = engine.memory_bytes() / N;
+  r.shell = engine.shell();
   r.collapsed = state == RunState::collapsed;
   return r;
 }

@@ -6,6 +6,7 @@
 // loop: the latter is what other work on a shared machine does not disturb.
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,7 @@ struct HardBenchSpec {
   double shear_rate = 0.0;   // > 0: Lees-Edwards shear (then e < 1 uses the TC model)
   double tc_duration = 1e-6; // the TC model's t_c when e < 1 (far below the mean free time)
   double collisions_per_particle = 250.0;
-  double shell = HardEngineConfig{}.shell;                       // neighbour-list shell (no shear)
+  std::optional<double> shell; // neighbour-list shell (no shear); unset: the engine's (HardEngineConfig)
   double reorder_interval = HardEngineConfig{}.reorder_interval; // collisions per particle between re-sorts
   // The engine's calendar (all pop the same events).
   CalendarKind calendar = CalendarKind::automatic;
@@ -48,6 +49,7 @@ struct HardBenchResult {
   double cpu_collisions_per_second = 0.0;
   double cpu_events_per_second = 0.0;
   double bytes_per_particle = 0.0; // engine state (not counting the caller's particle set)
+  double shell = 0.0;              // the neighbour-list shell used, in largest diameters (0: cells)
   bool collapsed = false;
 };
 

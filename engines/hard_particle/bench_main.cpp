@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
   if (argc > 4) spec.shear_rate = std::atof(argv[4]);
   if (argc > 5) spec.collisions_per_particle = std::atof(argv[5]);
   if (argc > 6) spec.dimension = std::atoi(argv[6]);
-  if (argc > 7) spec.shell = std::atof(argv[7]);
+  if (argc > 7 && std::atof(argv[7]) > 0.0) spec.shell = std::atof(argv[7]); // 0: the engine's
   if (argc > 8) spec.reorder_interval = std::atof(argv[8]);
   if (argc > 9) {
     if (!bagnold::hard::parse_calendar_kind(argv[9], spec.calendar)) {

@@ -49,19 +49,30 @@ bool use_lists(const Box<D>& box, const HardEngineConfig& c) {
   return c.neighbour_lists && box.shear_rate() == 0.0 && box.offset() == 0.0;
 }
 
+// The configuration with its shell resolved (HardEngineConfig::shell_for) in list mode.
+template <int D>
+HardEngineConfig with_shell(HardEngineConfig c, const ParticleSet<D>& p, const Box<D>& box) {
+  if (!use_lists(box, c)) return c;
+  double shortest = box.lengths()[0];
+  for (int k = 1; k < D; ++k) shortest = std::min(shortest, box.lengths()[k]);
+  c.shell = c.shell_for(shortest, 2.0 * largest_radius(p));
+  return c;
+}
+
 // Cells must reach every partner: contact distance, plus both shells in list mode.
 template <int D>
 double cell_reach(const ParticleSet<D>& p, const Box<D>& box, const HardEngineConfig& c) {
   const double d = 2.0 * largest_radius(p);
-  return use_lists(box, c) ? d * (1.0 + 2.0 * c.shell) : d;
+  return use_lists(box, c) ? d * (1.0 + 2.0 * *c.shell) : d;
 }
 } // namespace
 
 template <int D, class Calendar>
 HardEngine<D, Calendar>::HardEngine(const ParticleSet<D>& particles, const Box<D>& box, const HardEngineConfig& config)
-    : box_(box), image_(box), config_(config), smooth_(config.law.mu == 0.0 || config.law.beta0 == -1.0),
-      lists_(use_lists(box, config)), prefetch_(lists_ && particles.size() >= prefetch_from),
-      lattice_(box, cell_reach(particles, box, config), particles.size()), particles_(particles) {
+    : box_(box), image_(box), config_(with_shell(config, particles, box)),
+      smooth_(config.law.mu == 0.0 || config.law.beta0 == -1.0), lists_(use_lists(box, config)),
+      prefetch_(lists_ && particles.size() >= prefetch_from),
+      lattice_(box, cell_reach(particles, box, config_), particles.size()), particles_(particles) {
   const std::size_t n = particles.size();
   if (n < 2) throw InputError("the hard-particle engine needs at least two particles");
   if (config_.uses_tc_model()) tc_ = *config_.tc_duration;
@@ -115,8 +126,7 @@ HardEngine<D, Calendar>::HardEngine(const ParticleSet<D>& particles, const Box<D
     if (box_.shear_rate() != 0.0) next_shift_ = next_shift_time();
   }
   if (lists_) {
-    require_in_range("engine.shell", config_.shell, Range::open_closed(0.0, 1.0));
-    shell_ = config_.shell * 2.0 * largest_radius(particles);
+    shell_ = *config_.shell * 2.0 * largest_radius(particles);
     build_lists();
   }
   if (min_gap() < -1e-10) throw InputError("the initial state has overlapping particles");
@@ -494,6 +504,7 @@ void HardEngine<D, Calendar>::prefetch_event(std::uint32_t i) const {
     __builtin_prefetch(&mass_[j]);
     __builtin_prefetch(&last_collision_[j]);
     prefetch_listed_bodies(i);
+    prefetch_listed_bodies(j);
   } else {
     for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) neighbours_.prefetch(*it);
   }

@@ -104,6 +104,8 @@ public:
   [[nodiscard]] bool tc_model() const { return tc_ > 0.0; }
   // Bytes of engine state (particles, predictions, calendar, cells), for memory per particle.
   [[nodiscard]] double memory_bytes() const;
+  // The neighbour-list shell in use, in largest diameters (HardEngineConfig::shell); 0 with cells.
+  [[nodiscard]] double shell() const { return lists_ ? *config_.shell : 0.0; }
   // Smallest |r_ij| / (a_i + a_j) - 1 over all neighbour pairs at time() (negative = overlap).
   [[nodiscard]] double min_gap();
 

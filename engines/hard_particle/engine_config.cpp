@@ -1,5 +1,7 @@
 #include "engines/hard_particle/engine_config.hpp"
 
+#include <algorithm>
+
 #include "common/errors.hpp"
 
 namespace bagnold::hard {
@@ -25,6 +27,14 @@ bool HardEngineConfig::uses_tc_model() const {
                      "the model off with engine.tc_model = false");
   require_in_range("engine.tc_duration", *tc_duration, Range::non_negative());
   return *tc_duration > 0.0;
+}
+
+double HardEngineConfig::shell_for(double shortest_side, double d) const {
+  if (shell) return require_in_range("engine.shell", *shell, Range::open_closed(0.0, 1.0));
+  // The cell lattice needs 4 cells per side of width d (1 + 2 s) at least (5 along x under shear, but
+  // sheared boxes use cells, not lists). Below the floor the lattice's own error names the box.
+  const double fits = (shortest_side / (4.0 * d) - 1.0) / 2.0;
+  return std::clamp(fits, smallest_fitted_shell, default_shell);
 }
 
 std::string_view to_string(RunState s) { return s == RunState::collapsed ? "collapsed" : "running"; }

@@ -24,8 +24,18 @@ struct HardEngineConfig {
   // diameter), and rebuilds its list when it leaves its shell (a sphere of radius s about the centre).
   // Pairs not listed cannot touch while both stay in their shells. A prediction then tests the list
   // (~5-10 partners) instead of 27 cells (~25). Under shear the image centres move, so cells are used.
+  // The shell trades rebuilds (a gather of 27 cells and a filter of every candidate) against longer
+  // lists: 0.3 against 0.15, time-sliced A/B in collisions/s, 3D eta = 0.45: N = 1000 +7 %, 4000 +10 %,
+  // 1e5 +15 %, 1e6 +12 %; eta = 0.30 N = 4000 +19 %; 2D N = 4000 +39 % (nu 0.45), +20 % (nu 0.7).
+  // 0.25 and 0.35 were within 2-4 % of 0.3, each losing somewhere (docs/hard-engine.md, fifth round).
+  // Unset: default_shell, or in a box too small for 4 cells of d (1 + 2 s) per side the largest s that
+  // fits (not below smallest_fitted_shell); set: exactly that, in (0, 1].
   bool neighbour_lists = true;
-  double shell = 0.15;
+  std::optional<double> shell;
+  static constexpr double default_shell = 0.3;
+  static constexpr double smallest_fitted_shell = 0.05;
+  // The shell used (in largest diameters d) for a box whose shortest side is shortest_side.
+  [[nodiscard]] double shell_for(double shortest_side, double d) const;
 
   // Storage re-sort: every reorder_interval collisions per particle (0: never) the particles' storage is
   // renumbered along the Morton curve of their cells again, as the order the engine starts with decays

@@ -127,7 +127,7 @@ void HardEngine<D, Calendar>::save(CheckpointWriter& out) const {
   out.put_f64("hard.config.beta0", config_.law.beta0);
   out.put_f64("hard.config.tc", tc_);
   out.put_u64("hard.config.neighbour_lists", lists_ ? 1 : 0);
-  out.put_f64("hard.config.shell", config_.shell);
+  out.put_f64("hard.config.shell", config_.shell.value_or(0.0)); // resolved in list mode; unused with cells
   out.put_f64("hard.config.sample_interval", config_.sample_interval);
   out.put_f64("hard.config.watchdog_factor", config_.watchdog_factor);
   out.put_u64("hard.config.watchdog_events", watchdog_events_);
@@ -279,7 +279,7 @@ void HardEngine<D, Calendar>::restore(const CheckpointReader& in) {
   if (lists != lists_)
     in.fail(fmt::format("engine.neighbour_lists differs: the checkpoint was written with {}, this run uses {}",
                         lists ? "neighbour lists" : "cells", lists_ ? "neighbour lists" : "cells"));
-  if (lists_) same(in, "engine.shell", in.get_f64("hard.config.shell"), config_.shell);
+  if (lists_) same(in, "engine.shell", in.get_f64("hard.config.shell"), *config_.shell);
   same(in, "engine.sample_interval", in.get_f64("hard.config.sample_interval"), config_.sample_interval);
   same(in, "engine.watchdog_factor", in.get_f64("hard.config.watchdog_factor"), config_.watchdog_factor);
   same(in, "engine.watchdog_events", in.get_u64("hard.config.watchdog_events"), watchdog_events_);
@@ -326,7 +326,7 @@ void HardEngine<D, Calendar>::restore(const CheckpointReader& in) {
   // The lattice, rebuilt as the constructor builds it (reach: the largest contact distance, plus both
   // shells in list mode), must have the saved geometry.
   const double largest = *std::max_element(radius.begin(), radius.end());
-  const double reach = lists_ ? 2.0 * largest * (1.0 + 2.0 * config_.shell) : 2.0 * largest;
+  const double reach = lists_ ? 2.0 * largest * (1.0 + 2.0 * *config_.shell) : 2.0 * largest;
   CellLattice<D> lattice = [&] {
     try {
       return CellLattice<D>(box, reach, n);

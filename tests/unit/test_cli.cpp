@@ -167,6 +167,13 @@ TEST_CASE("bagnold collide and bench with the hard engine", "[cli]") {
   const auto bench = run_bagnold("bench hard --N 500 --collisions 20");
   CHECK(bench.status == 0);
   CHECK_THAT(bench.out, Catch::Contains("collisions_per_second"));
+  // A shell given is used as given; one the box cannot hold is refused with the cells it needs.
+  const auto shell = run_bagnold("bench hard --N 500 --collisions 2 --shell 0.15");
+  CHECK(shell.status == 0);
+  CHECK_THAT(shell.out, Catch::Contains("hard,3,500,0.45,1,0,0.15,heap,"));
+  const auto wide = run_bagnold("bench hard --N 200 --collisions 2 --shell 0.3");
+  CHECK(wide.status == 2);
+  CHECK_THAT(wide.out, Catch::Contains("needs at least 4 cells of width >= 1.6 along x"));
 }
 
 TEST_CASE("bagnold run checks the case file, the material and the packing before it runs", "[cli][input]") {
@@ -258,14 +265,16 @@ TEST_CASE("bench --scaling times every size in turns with the same work per wind
   // Hard: the same collisions in every window, and the growth log N allows.
   const auto hard = run_bagnold("bench hard --scaling 200,400 --collisions 2 --windows 1");
   REQUIRE(hard.status == 0);
-  CHECK_THAT(hard.out, Catch::Contains("hard,3,200,0.45,1,0,heap,800,"));
-  CHECK_THAT(hard.out, Catch::Contains("hard,3,400,0.45,1,0,heap,800,"));
+  // The shell column: at N = 200 the box, side L = (200 (pi/6) / 0.45)^(1/3) = 6.1509, holds 4 cells of
+  // 1 + 2 s only for s <= (L/4 - 1)/2 = 0.26886, which the engine then uses; at 400 the default 0.3.
+  CHECK_THAT(hard.out, Catch::Contains("hard,3,200,0.45,1,0,0.26886"));
+  CHECK_THAT(hard.out, Catch::Contains("hard,3,400,0.45,1,0,0.3,heap,800,"));
   CHECK_THAT(hard.out, Catch::Contains("log N allows x 1.131")); // ln 400 / ln 200
   CHECK(std::isfinite(printed_cost(hard.out, "400")));
   // 333 x (1000/333 per particle) is 999.99...: rounded to 1000, not cut to 999.
   const auto uneven = run_bagnold("bench hard --scaling 333,1000 --collisions 1 --windows 1");
   REQUIRE(uneven.status == 0);
-  CHECK_THAT(uneven.out, Catch::Contains("hard,3,333,0.45,1,0,heap,1000,"));
+  CHECK_THAT(uneven.out, Catch::Contains("hard,3,333,0.45,1,0,0.3,heap,1000,"));
   // Bad lists and --N with --scaling are refused with the field named.
   for (const char* bad : {"bench soft --scaling 300", "bench soft --scaling 300,300,600", "bench soft --scaling 300,x",
                           "bench soft --scaling 1,300", "bench soft --scaling 300,", "bench soft --scaling +300,600",

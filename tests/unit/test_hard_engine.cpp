@@ -154,6 +154,28 @@ TEST_CASE("the TC model is on by default for a dissipative law and needs t_c", "
   REQUIRE_FALSE(HardEngine<2>(s.particles, s.box, config).tc_model());
 }
 
+TEST_CASE("the neighbour-list shell: 0.3 by default, smaller where the box holds no more, as given if set",
+          "[hard][engine]") {
+  const HardEngineConfig automatic;
+  CHECK(automatic.shell_for(100.0, 1.0) == HardEngineConfig::default_shell);
+  // 4 cells of d (1 + 2 s) in a side of 6 d: s = (6/4 - 1)/2 = 0.25.
+  CHECK(automatic.shell_for(6.0, 1.0) == Approx(0.25).epsilon(1e-14));
+  CHECK(automatic.shell_for(12.0, 2.0) == Approx(0.25).epsilon(1e-14));
+  CHECK(automatic.shell_for(4.1, 1.0) == HardEngineConfig::smallest_fitted_shell);
+  HardEngineConfig given;
+  given.shell = 0.15;
+  CHECK(given.shell_for(6.0, 1.0) == 0.15);
+  given.shell = 1.5;
+  CHECK_THROWS_WITH(given.shell_for(100.0, 1.0), Catch::Contains("engine.shell = 1.5 is outside the allowed range"));
+  // In an engine: 3D, N = 200 at nu = 0.45 has side (200 (pi/6) / 0.45)^(1/3).
+  auto s = fluid<3>(200, 0.45, 45);
+  const double side = std::cbrt(200.0 * std::acos(-1.0) / 6.0 / 0.45);
+  REQUIRE(s.box.lengths()[0] == Approx(side).epsilon(1e-12));
+  CHECK(HardEngine<3>(s.particles, s.box, automatic).shell() == Approx((side / 4.0 - 1.0) / 2.0).epsilon(1e-12));
+  given.shell = 0.3;
+  CHECK_THROWS_WITH(HardEngine<3>(s.particles, s.box, given), Catch::Contains("at least 4 cells"));
+}
+
 TEST_CASE("Lees-Edwards steady shear at nu = 0.3, e = 0.9 lies in the kinetic-theory band", "[hard][engine][shear]") {
   // VALIDATION 3.2 (Lun et al. 1984 / Garzo-Dufty): T/(gd d)^2 = 1.210-1.233, p* = 1.389-1.415,
   // tau* = 0.382-0.393; event-driven runs sit a few % (T 5-10 %) below. Tolerances stated there:
