@@ -23,7 +23,7 @@ struct HardEngineConfig {
   // lists the particles whose shell centres lie within a_i + a_j + 2 s, s = shell * (largest
   // diameter), and rebuilds its list when it leaves its shell (a sphere of radius s about the centre).
   // Pairs not listed cannot touch while both stay in their shells. A prediction then tests the list
-  // (~5-10 partners) instead of 27 cells (~25). Under shear the image centres move, so cells are used.
+  // (~5-15 partners) instead of 27 cells (~25). Under shear the image centres move, so cells are used.
   // The shell trades rebuilds (a gather of 27 cells and a filter of every candidate) against longer
   // lists: 0.3 against 0.15, time-sliced A/B in collisions/s, 3D eta = 0.45: N = 1000 +7 %, 4000 +10 %,
   // 1e5 +15 %, 1e6 +12 %; eta = 0.30 N = 4000 +19 %; 2D N = 4000 +39 % (nu 0.45), +20 % (nu 0.7).
