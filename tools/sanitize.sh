@@ -9,9 +9,11 @@ dir=${BAGNOLD_SANITIZE_DIR:-$BAGNOLD_ROOT/build-sanitize}
 generator=()
 if [[ ! -f $dir/CMakeCache.txt ]] && command -v ninja >/dev/null; then generator=(-G Ninja); fi
 # -O1 -g1 (line tables): the reports keep their file:line stacks, and the build takes about half the
-# time of -O2 -g (87 -> 44 s for the hard engine's largest file), which is most of this stage.
+# time of -O2 -g (87 -> 44 s for the hard engine's largest file), which is most of this stage. Without
+# NDEBUG: the debug builds' assert()s (no overlap at a collision, every particle in one cell, symmetric
+# neighbour lists, ...) are checked here too, in every test.
 cmake -S "$BAGNOLD_ROOT" -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DBAGNOLD_SANITIZE=ON \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DBAGNOLD_SANITIZE=ON \
   -DBAGNOLD_WARNINGS_AS_ERRORS="${BAGNOLD_WARNINGS_AS_ERRORS:-OFF}" >/dev/null
 cmake --build "$dir" --parallel "$(nproc)"
 # halt_on_error: the first report fails the test that caused it; leaks are reports too.
