@@ -32,8 +32,10 @@ bool HardEngineConfig::uses_tc_model() const {
 double HardEngineConfig::shell_for(double shortest_side, double d) const {
   if (shell) return require_in_range("engine.shell", *shell, Range::open_closed(0.0, 1.0));
   // The cell lattice needs 4 cells per side of width d (1 + 2 s) at least (5 along x under shear, but
-  // sheared boxes use cells, not lists). Below the floor the lattice's own error names the box.
-  const double fits = (shortest_side / (4.0 * d) - 1.0) / 2.0;
+  // sheared boxes use cells, not lists). Below the floor the lattice's own error names the box. The
+  // margin of 1e-12 keeps floor(L / (d (1 + 2 s))) at 4 where the exact quotient is 4 and round-off
+  // would make it 3.99...
+  const double fits = (shortest_side / (4.0 * d * (1.0 + 1e-12)) - 1.0) / 2.0;
   return std::clamp(fits, smallest_fitted_shell, default_shell);
 }
 

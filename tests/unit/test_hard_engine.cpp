@@ -159,9 +159,17 @@ TEST_CASE("the neighbour-list shell: 0.3 by default, smaller where the box holds
   const HardEngineConfig automatic;
   CHECK(automatic.shell_for(100.0, 1.0) == HardEngineConfig::default_shell);
   // 4 cells of d (1 + 2 s) in a side of 6 d: s = (6/4 - 1)/2 = 0.25.
-  CHECK(automatic.shell_for(6.0, 1.0) == Approx(0.25).epsilon(1e-14));
-  CHECK(automatic.shell_for(12.0, 2.0) == Approx(0.25).epsilon(1e-14));
+  CHECK(automatic.shell_for(6.0, 1.0) == Approx(0.25).epsilon(1e-10));
+  CHECK(automatic.shell_for(12.0, 2.0) == Approx(0.25).epsilon(1e-10));
   CHECK(automatic.shell_for(4.1, 1.0) == HardEngineConfig::smallest_fitted_shell);
+  // The fitted shell always leaves 4 whole cells, as the lattice counts them (floor of side / width).
+  int short_of_four = 0;
+  for (int k = 0; k <= 4000; ++k) {
+    const double d = 0.37 + 1e-4 * k, side = d * (4.41 + 1e-3 * k);
+    const double width = d * (1.0 + 2.0 * automatic.shell_for(side, d));
+    if (std::floor(side / width) < 4.0) ++short_of_four;
+  }
+  CHECK(short_of_four == 0);
   HardEngineConfig given;
   given.shell = 0.15;
   CHECK(given.shell_for(6.0, 1.0) == 0.15);
@@ -171,7 +179,7 @@ TEST_CASE("the neighbour-list shell: 0.3 by default, smaller where the box holds
   auto s = fluid<3>(200, 0.45, 45);
   const double side = std::cbrt(200.0 * std::acos(-1.0) / 6.0 / 0.45);
   REQUIRE(s.box.lengths()[0] == Approx(side).epsilon(1e-12));
-  CHECK(HardEngine<3>(s.particles, s.box, automatic).shell() == Approx((side / 4.0 - 1.0) / 2.0).epsilon(1e-12));
+  CHECK(HardEngine<3>(s.particles, s.box, automatic).shell() == Approx((side / 4.0 - 1.0) / 2.0).epsilon(1e-10));
   given.shell = 0.3;
   CHECK_THROWS_WITH(HardEngine<3>(s.particles, s.box, given), Catch::Contains("at least 4 cells"));
 }
