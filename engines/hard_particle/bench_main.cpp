@@ -1,4 +1,4 @@
-// bagnold_hard_bench [N] [nu] [e] [shear] [collisions per particle] [D] [shell] [reorder interval]
+// bagnold_hard_bench [N] [nu] [e] [shear] [collisions per particle] [D] [shell, 0: the engine's] [reorder interval]
 // [calendar: auto | heap | buckets | boost]: prints
 // collisions/s.
 // A stand-alone driver of bench_hard until `bagnold bench hard` calls it.

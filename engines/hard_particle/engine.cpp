@@ -504,7 +504,6 @@ void HardEngine<D, Calendar>::prefetch_event(std::uint32_t i) const {
     __builtin_prefetch(&mass_[j]);
     __builtin_prefetch(&last_collision_[j]);
     prefetch_listed_bodies(i);
-    prefetch_listed_bodies(j);
   } else {
     for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) neighbours_.prefetch(*it);
   }

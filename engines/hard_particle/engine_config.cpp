@@ -1,6 +1,7 @@
 #include "engines/hard_particle/engine_config.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "common/errors.hpp"
 
@@ -32,11 +33,13 @@ bool HardEngineConfig::uses_tc_model() const {
 double HardEngineConfig::shell_for(double shortest_side, double d) const {
   if (shell) return require_in_range("engine.shell", *shell, Range::open_closed(0.0, 1.0));
   // The cell lattice needs 4 cells per side of width d (1 + 2 s) at least (5 along x under shear, but
-  // sheared boxes use cells, not lists). Below the floor the lattice's own error names the box. The
-  // margin of 1e-12 keeps floor(L / (d (1 + 2 s))) at 4 where the exact quotient is 4 and round-off
-  // would make it 3.99...
-  const double fits = (shortest_side / (4.0 * d * (1.0 + 1e-12)) - 1.0) / 2.0;
-  return std::clamp(fits, smallest_fitted_shell, default_shell);
+  // sheared boxes use cells, not lists). Below the floor the lattice's own error names the box.
+  double s = std::clamp((shortest_side / (4.0 * d) - 1.0) / 2.0, smallest_fitted_shell, default_shell);
+  // Round-off in d (1 + 2 s) can leave the lattice's floor(L / width) at 3 where the exact quotient is 4
+  // (d = 0.1, N = 79 at nu = 0.45, for one): step down by ulps until it counts 4, as the lattice will.
+  while (s > smallest_fitted_shell && std::floor(shortest_side / (d * (1.0 + 2.0 * s))) < 4.0)
+    s = std::nextafter(s, 0.0);
+  return s;
 }
 
 std::string_view to_string(RunState s) { return s == RunState::collapsed ? "collapsed" : "running"; }

@@ -182,6 +182,24 @@ TEST_CASE("the neighbour-list shell: 0.3 by default, smaller where the box holds
   CHECK(HardEngine<3>(s.particles, s.box, automatic).shell() == Approx((side / 4.0 - 1.0) / 2.0).epsilon(1e-10));
   given.shell = 0.3;
   CHECK_THROWS_WITH(HardEngine<3>(s.particles, s.box, given), Catch::Contains("at least 4 cells"));
+  // Boxes whose exact quotient side / (d (1 + 2 s)) is 4 but whose rounded one is 3.99... (d = 0.1: not
+  // a power of two) still get their 4 cells, in 3D and 2D.
+  for (const std::size_t N : {79, 89, 98, 99, 104}) {
+    Random rng(46);
+    const InitialState<3> small = make_packing<3>({N, 0.45, 0.1}, rng, 0.0);
+    CHECK_NOTHROW(HardEngine<3>(small.particles, small.box, automatic));
+  }
+  int refused = 0;
+  for (std::size_t N = 20; N <= 60; ++N) {
+    Random rng(47);
+    const InitialState<2> small = make_packing<2>({N, 0.45, 0.1}, rng, 0.0);
+    try {
+      HardEngine<2> engine(small.particles, small.box, automatic);
+    } catch (const InputError&) {
+      ++refused;
+    }
+  }
+  CHECK(refused == 0);
 }
 
 TEST_CASE("Lees-Edwards steady shear at nu = 0.3, e = 0.9 lies in the kinetic-theory band", "[hard][engine][shear]") {
