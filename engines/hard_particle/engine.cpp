@@ -71,7 +71,7 @@ template <int D, class Calendar>
 HardEngine<D, Calendar>::HardEngine(const ParticleSet<D>& particles, const Box<D>& box, const HardEngineConfig& config)
     : box_(box), image_(box), config_(with_shell(config, particles, box)),
       smooth_(config.law.mu == 0.0 || config.law.beta0 == -1.0), lists_(use_lists(box, config)),
-      prefetch_(lists_ && particles.size() >= prefetch_from),
+      prefetch_(lists_ && particles.size() >= prefetch_from), shell_fitted_(!config.shell),
       lattice_(box, cell_reach(particles, box, config_), particles.size()), particles_(particles) {
   const std::size_t n = particles.size();
   if (n < 2) throw InputError("the hard-particle engine needs at least two particles");

@@ -113,7 +113,9 @@ public:
   // identical event sequence (particles, predictions, calendar, cells, lists, clocks, samples, stress
   // window, counts, watchdog). restore() replaces this engine's state with the checkpoint's; the
   // configuration (D, particle count, box, collision law, TC model, search mode, sampling, watchdog)
-  // must match, else InputError naming the field, and a failed restore leaves the engine untouched.
+  // must match, else InputError naming the field, and a failed restore leaves the engine untouched. A
+  // configuration that leaves the shell unset takes the checkpoint's (a run goes on with the lists it was
+  // written with, also one saved before the default shell changed); one that sets it must match.
   void save(CheckpointWriter& out) const;
   void restore(const CheckpointReader& in);
 
@@ -180,6 +182,7 @@ private:
   bool smooth_;
   bool lists_;         // neighbour-list mode
   bool prefetch_;      // list mode beyond the caches: prefetch two events ahead
+  bool shell_fitted_;  // the configuration left the shell to the engine (a restore then takes the saved one)
   double shell_ = 0.0; // shell radius s
   double tc_ = 0.0;
   std::vector<Body> body_;

@@ -279,7 +279,18 @@ void HardEngine<D, Calendar>::restore(const CheckpointReader& in) {
   if (lists != lists_)
     in.fail(fmt::format("engine.neighbour_lists differs: the checkpoint was written with {}, this run uses {}",
                         lists ? "neighbour lists" : "cells", lists_ ? "neighbour lists" : "cells"));
-  if (lists_) same(in, "engine.shell", in.get_f64("hard.config.shell"), *config_.shell);
+  // The shell in largest diameters: left to the engine, the checkpoint's; set, it must be the checkpoint's.
+  double shell_used = config_.shell.value_or(0.0);
+  if (lists_) {
+    const double saved = in.get_f64("hard.config.shell");
+    if (!shell_fitted_) {
+      same(in, "engine.shell", saved, *config_.shell);
+    } else if (saved > 0.0 && saved <= 1.0) {
+      shell_used = saved;
+    } else {
+      in.fail(fmt::format("section hard.config.shell holds {}, outside the allowed range (0, 1]", saved));
+    }
+  }
   same(in, "engine.sample_interval", in.get_f64("hard.config.sample_interval"), config_.sample_interval);
   same(in, "engine.watchdog_factor", in.get_f64("hard.config.watchdog_factor"), config_.watchdog_factor);
   same(in, "engine.watchdog_events", in.get_u64("hard.config.watchdog_events"), watchdog_events_);
@@ -326,7 +337,7 @@ void HardEngine<D, Calendar>::restore(const CheckpointReader& in) {
   // The lattice, rebuilt as the constructor builds it (reach: the largest contact distance, plus both
   // shells in list mode), must have the saved geometry.
   const double largest = *std::max_element(radius.begin(), radius.end());
-  const double reach = lists_ ? 2.0 * largest * (1.0 + 2.0 * *config_.shell) : 2.0 * largest;
+  const double reach = lists_ ? 2.0 * largest * (1.0 + 2.0 * shell_used) : 2.0 * largest;
   CellLattice<D> lattice = [&] {
     try {
       return CellLattice<D>(box, reach, n);
@@ -365,6 +376,10 @@ void HardEngine<D, Calendar>::restore(const CheckpointReader& in) {
   // Neighbour lists: symmetric, no self-pairs (exit_shell relies on both).
   const std::size_t listed_particles = lists_ ? n : 0;
   const double shell = in.get_f64("hard.lists.shell");
+  // The same product as the constructor's, so equal bit for bit in a checkpoint that is whole.
+  if (lists_ && shell != shell_used * 2.0 * largest)
+    in.fail(fmt::format("section hard.lists.shell holds {}, but the shell {} of the largest diameter {} is {}", shell,
+                        shell_used, 2.0 * largest, shell_used * 2.0 * largest));
   const auto centre = f64s(in, "hard.lists.centre", listed_particles * D);
   const auto length = u64s(in, "hard.lists.length", listed_particles, n);
   const auto mark = u64s(in, "hard.lists.mark", listed_particles, u32_max);
@@ -444,6 +459,7 @@ void HardEngine<D, Calendar>::restore(const CheckpointReader& in) {
   for (std::size_t i = 0; i < n; ++i) calendar_.update(i, calendar[i]);
 
   if (lists_) {
+    config_.shell = shell_used;
     shell_ = shell;
     shells_.resize(n);
     for (std::size_t i = 0; i < n; ++i) shells_[i] = {vec_at<D>(centre, i), radius[i]};

@@ -186,6 +186,10 @@ RunResult run(const Case& c, const RunOptions& opt) {
   b.add("kstar", material.kstar().value_or(NAN));
   b.add("tc", tc);
   b.add("tc_model", config.uses_tc_model() ? "on" : "off");
+  // The search and its shell shape the trajectory at round-off level (other lists, other rebuild times).
+  const bool lists = engine.shell() > 0.0;
+  b.add("neighbour_search", lists ? "lists" : "cells");
+  b.add("shell", lists ? engine.shell() : NAN);
   b.add("collisions", static_cast<unsigned long long>(engine.counts().collisions - collisions_before));
   const std::uint64_t measured_collisions = engine.counts().collisions - collisions_before;
   const std::uint64_t measured_tc_elastic = engine.counts().tc_elastic - tc_elastic_before;

@@ -5,6 +5,7 @@
 // and checkpoints of another configuration are refused with InputError and leave the engine as it was.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <functional>
 #include <string>
 
@@ -132,6 +133,54 @@ TEMPLATE_TEST_CASE_SIG("checkpoint round trip: elastic spheres with neighbour li
     REQUIRE(b.counts().samples > 0);
     REQUIRE(b.counts().cell_crossings == 0);
   });
+}
+
+// A configuration that leaves the shell to the engine (every case file's) continues a checkpoint with the
+// shell it was written with, e.g. 0.15, the default before it became 0.3: the same events as the run that
+// was never stopped. One that sets another shell is refused (below, "another configuration"), and so is a
+// saved shell outside (0, 1] or one that disagrees with the saved lists' radius.
+TEMPLATE_TEST_CASE_SIG("a restore that leaves the shell to the engine takes the checkpoint's", "[hard][checkpoint]",
+                       ((int D), D), 2, 3) {
+  const std::size_t N = 400;
+  auto s = fluid<D>(N, 0.35, 73);
+  HardEngineConfig written;
+  written.sample_interval = 0.25;
+  written.shell = 0.15;
+  HardEngine<D> a(s.particles, s.box, written), b(s.particles, s.box, written);
+  REQUIRE(a.advance_collisions(5 * N) == RunState::running);
+  const std::string bytes = checkpoint_of(a);
+  HardEngineConfig left_to_engine = written;
+  left_to_engine.shell.reset();
+  HardEngine<D> c(s.particles, s.box, left_to_engine);
+  REQUIRE(c.shell() == HardEngineConfig::default_shell);
+  c.restore(reader(bytes));
+  CHECK(c.shell() == 0.15);
+  REQUIRE(checkpoint_of(c) == bytes);
+  REQUIRE(a.advance_collisions(5 * N) == RunState::running);
+  REQUIRE(b.advance_collisions(10 * N) == RunState::running);
+  REQUIRE(c.advance_collisions(5 * N) == RunState::running);
+  require_same(a, c);
+  require_same(b, c);
+  REQUIRE(a.counts().list_rebuilds > 0);
+
+  HardEngine<D> d(s.particles, s.box, left_to_engine);
+  const std::string own = checkpoint_of(d);
+  for (double bad : {0.0, 1.5, std::nan("")}) {
+    INFO("saved shell " << bad);
+    require_input_error(
+        [&] {
+          d.restore(reader(rewrite_section(bytes, "hard.config.shell",
+                                           [&](CheckpointWriter& w) { w.put_f64("hard.config.shell", bad); })));
+        },
+        "hard.config.shell");
+  }
+  require_input_error(
+      [&] {
+        d.restore(reader(rewrite_section(bytes, "hard.lists.shell",
+                                         [&](CheckpointWriter& w) { w.put_f64("hard.lists.shell", 0.31); })));
+      },
+      "hard.lists.shell");
+  REQUIRE(checkpoint_of(d) == own);
 }
 
 TEMPLATE_TEST_CASE_SIG("checkpoint round trip: inelastic spheres, TC model, Lees-Edwards shear in cells",

@@ -6,6 +6,7 @@
 #include "common/io/atomic_file.hpp"
 #include "common/io/case_file.hpp"
 #include "common/io/csv.hpp"
+#include "engines/hard_particle/engine_config.hpp"
 #include "engines/hard_particle/hard_run.hpp"
 #include "tests/support/scratch_dir.hpp"
 
@@ -53,4 +54,22 @@ TEST_CASE("a stopped hard run continues from its checkpoint to the very same res
   // A short start-up run (physics is checked in test_hard_engine): the stresses are positive.
   CHECK(a.at(0, "tau_bagnold").number() > 0.0);
   CHECK(a.at(0, "p_bagnold").number() > 0.0);
+  // Sheared: cells, no shell.
+  CHECK(a.at(0, "neighbour_search").text() == "cells");
+  CHECK(a.at(0, "shell").text() == "nan");
+}
+
+TEST_CASE("the hard summary records the neighbour search and the shell it used", "[hard][run]") {
+  test::ScratchDir dir("hard-run-search");
+  // Without shear: neighbour lists, with the default shell (the box has room for it: N = 500 at nu = 0.3).
+  const Case c = parse_case(
+      "[state]\nN = 500\nnu = 0.3\nseed = 4\n[material]\ne = 1\n[flow]\nshear_rate = 0\n"
+      "[engine]\ntype = hard\ntc_model = off\n[run]\nwarmup_time = 0.5\nmeasure_time = 2\nsample_interval = 0.05\n");
+  RunOptions options;
+  options.out = dir / "lists";
+  const auto result = hard::run_hard_case(c, options);
+  REQUIRE(result.finished);
+  const auto summary = read_csv(dir / "lists" / "summary.csv");
+  CHECK(summary.at(0, "neighbour_search").text() == "lists");
+  CHECK(summary.at(0, "shell").number() == hard::HardEngineConfig::default_shell);
 }
