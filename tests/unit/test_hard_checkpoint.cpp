@@ -174,13 +174,15 @@ TEMPLATE_TEST_CASE_SIG("a restore that leaves the shell to the engine takes the 
         },
         "hard.config.shell");
   }
-  require_input_error(
-      [&] {
-        d.restore(reader(rewrite_section(bytes, "hard.lists.shell",
-                                         [&](CheckpointWriter& w) { w.put_f64("hard.lists.shell", 0.31); })));
-      },
-      "hard.lists.shell");
+  const std::string wrong_radius =
+      rewrite_section(bytes, "hard.lists.shell", [&](CheckpointWriter& w) { w.put_f64("hard.lists.shell", 0.31); });
+  require_input_error([&] { d.restore(reader(wrong_radius)); }, "hard.lists.shell");
   REQUIRE(checkpoint_of(d) == own);
+  // The same check holds where the shell is set (and matches).
+  HardEngine<D> e(s.particles, s.box, written);
+  const std::string own_e = checkpoint_of(e);
+  require_input_error([&] { e.restore(reader(wrong_radius)); }, "hard.lists.shell");
+  REQUIRE(checkpoint_of(e) == own_e);
 }
 
 TEMPLATE_TEST_CASE_SIG("checkpoint round trip: inelastic spheres, TC model, Lees-Edwards shear in cells",
