@@ -247,13 +247,17 @@ int bench_hard_scaling(const po::variables_map& vm, const std::vector<std::size_
         fmt::format("--collisions x (largest size) = {:g} collisions a window is outside [1, 1e13]", per_window));
   const auto windows = hard::bench_hard_scaling(spec, sizes);
   CsvTable table = hard_table();
-  std::vector<ScalingRate> rates;
+  std::vector<ScalingRate> rates, event_rates;
   for (const auto& w : windows) {
     add_hard_row(table, spec, w.N, w.result, w.window);
-    if (!w.result.collapsed) rates.push_back({w.N, w.window, w.result.cpu_collisions_per_second});
+    if (w.result.collapsed) continue;
+    rates.push_back({w.N, w.window, w.result.cpu_collisions_per_second});
+    event_rates.push_back({w.N, w.window, w.result.cpu_events_per_second});
   }
   std::fputs(table.str().c_str(), stdout);
   report_scaling(rates, sizes, "collision", true);
+  // Per event as well: the event mix (stale predictions, shell exits per collision) may change with N.
+  report_scaling(event_rates, sizes, "event", true);
   return exit_ok;
 }
 } // namespace

@@ -270,6 +270,8 @@ TEST_CASE("bench --scaling times every size in turns with the same work per wind
   CHECK_THAT(hard.out, Catch::Contains("hard,3,200,0.45,1,0,0.26886"));
   CHECK_THAT(hard.out, Catch::Contains("hard,3,400,0.45,1,0,0.3,heap,800,"));
   CHECK_THAT(hard.out, Catch::Contains("log N allows x 1.131")); // ln 400 / ln 200
+  CHECK_THAT(hard.out, Catch::Contains("cost per collision against N = 200"));
+  CHECK_THAT(hard.out, Catch::Contains("cost per event against N = 200"));
   CHECK(std::isfinite(printed_cost(hard.out, "400")));
   // 333 x (1000/333 per particle) is 999.99...: rounded to 1000, not cut to 999.
   const auto uneven = run_bagnold("bench hard --scaling 333,1000 --collisions 1 --windows 1");
