@@ -64,3 +64,11 @@ set_tests_properties("install: a consumer project finds the installed bagnold an
 add_test(NAME "calendar bench: HeapCalendar and BoostHeapCalendar pop the same sequence"
          COMMAND bagnold_calendar_bench 1000 20000)
 set_tests_properties("calendar bench: HeapCalendar and BoostHeapCalendar pop the same sequence" PROPERTIES LABELS unit)
+
+# The memory probe (docs/hard-engine.md, seventh round): one row of numbers for a footprint, and a
+# footprint out of range refused with a non-zero exit.
+add_test(NAME "memory probe: one CSV row of timings per footprint" COMMAND bagnold_memory_probe 1)
+set_tests_properties("memory probe: one CSV row of timings per footprint" PROPERTIES LABELS unit
+                     PASS_REGULAR_EXPRESSION "footprint_mib,latency_ns,[a-z0-9_,]+\n1,[0-9.]+,[0-9.]+,[0-9.]+,[0-9.]+,[0-9.]+,[0-9.]+\n")
+add_test(NAME "memory probe: a footprint out of range is refused" COMMAND bagnold_memory_probe 0)
+set_tests_properties("memory probe: a footprint out of range is refused" PROPERTIES LABELS unit WILL_FAIL TRUE)

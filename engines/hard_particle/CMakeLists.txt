@@ -18,3 +18,8 @@ target_link_libraries(bagnold_hard_bench PRIVATE bagnold::hard bagnold_warnings)
 # The calendar alone, HeapCalendar against the boost::heap calendar: bagnold_calendar_bench [N] [events].
 add_executable(bagnold_calendar_bench calendar_bench.cpp)
 target_link_libraries(bagnold_calendar_bench PRIVATE bagnold::hard bagnold_warnings)
+
+# What a random read of memory costs by footprint, the yardstick of the engine's scaling beyond the
+# caches: bagnold_memory_probe [MiB ...].
+add_executable(bagnold_memory_probe memory_probe.cpp)
+target_link_libraries(bagnold_memory_probe PRIVATE bagnold::common bagnold_warnings)
