@@ -27,7 +27,9 @@ RunSchedule run_schedule(const Case& c) {
   s.time_per_unit = s.sheared ? 1.0 / c.flow.shear_rate : 1.0;
   s.warmup = s.sheared ? c.run.warmup_strain.value_or(0.0) : c.run.warmup_time.value_or(0.0);
   s.measure = s.sheared ? c.run.measure_strain.value_or(0.0) : c.run.measure_time.value_or(0.0);
-  s.interval = c.run.sample_interval.value_or(std::min(s.measure / 400.0, s.sheared ? 0.05 : INFINITY));
+  // The default: 400 samples, at most 0.05 strain apart under shear, but never more than most_samples.
+  s.interval = c.run.sample_interval.value_or(
+      std::max(std::min(s.measure / 400.0, s.sheared ? 0.05 : INFINITY), s.measure / RunSection::most_samples));
   return s;
 }
 

@@ -256,7 +256,11 @@ InitialState<D> make_packing(const PackingSpec& spec, Random& rng, double shear_
     }
     // Quenched in cell order: random centres in the caller's order made every pair and force access a
     // cache miss (at N = 1e6 the quench took about 2 minutes). The particles keep their index and radius.
-    const std::vector<std::uint32_t> order = cell_order(box, x, 2.0 * a_max);
+    // Cells of a diameter, or wider in a dilute box (at most about 64 a particle: below nu of about 0.008
+    // the cells of a diameter would be mostly empty and their number unbounded).
+    const double order_width =
+        std::max(2.0 * a_max, std::pow(box.volume() / (64.0 * static_cast<double>(spec.N)), 1.0 / D));
+    const std::vector<std::uint32_t> order = cell_order(box, x, order_width);
     std::vector<Vec<D>> x_sorted(spec.N);
     std::vector<double> radius_sorted(spec.N);
     for (std::size_t k = 0; k < spec.N; ++k) {

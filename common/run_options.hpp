@@ -24,6 +24,9 @@ struct RunOptions {
   // Asked after every sample: true stops the run after writing a checkpoint into `out` (SIGTERM,
   // SIGINT); a later run of the same case into the same folder continues from it.
   std::function<bool()> stop_requested;
+  // Hard engine: also asked every this many collisions within a stretch between samples, so that a
+  // long stretch (a hot or large system) still stops within about a second; at least 1.
+  std::uint64_t stop_check_collisions = 1000000;
 };
 
 struct RunResult {

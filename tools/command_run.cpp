@@ -21,7 +21,8 @@ namespace bagnold::cli {
 namespace po = boost::program_options;
 
 namespace {
-// SIGINT / SIGTERM ask the run to stop at its next sample, after writing a checkpoint.
+// SIGINT / SIGTERM ask the run to stop soon (soft: at its next sample; hard: within about a million
+// collisions), after writing a checkpoint.
 // Lock-free atomic: safe in a signal handler and read by the run's threads.
 std::atomic<int> stop_signal{0};
 static_assert(std::atomic<int>::is_always_lock_free);
@@ -47,13 +48,21 @@ int run(const Arguments& args) {
   const auto overrides = vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
   const Case c = read_case(vm["case"].as<std::string>(), overrides);
   check_case_can_run(c);
+  if (vm.count("out") && vm["out"].as<std::string>().empty())
+    throw InputError("--out = '' is empty: expected the results folder's path (or leave --out out for "
+                     "CASE-results beside the case file)");
   const std::filesystem::path out =
       vm.count("out") ? std::filesystem::path(vm["out"].as<std::string>())
                       : std::filesystem::path(vm["case"].as<std::string>()).replace_extension("").concat("-results");
   soft::RunOptions run_options;
   run_options.out = out;
-  run_options.warn = [](const std::string& w) { fmt::print(stderr, "bagnold run: warning: {}\n", w); };
+  bool on_progress_line = false; // a warning then starts a line of its own
+  run_options.warn = [&](const std::string& w) {
+    fmt::print(stderr, "{}bagnold run: warning: {}\n", on_progress_line ? "\n" : "", w);
+    on_progress_line = false;
+  };
   run_options.progress = [&](const soft::RunProgress& p) {
+    on_progress_line = true;
     fmt::print(stderr, "\r{} {:.4g} of {:.4g} ({:.0f} %), {:.3g} {}/s, {:.0f} s left   ",
                c.flow.shear_rate > 0 ? "strain" : "time", p.done, p.total, 100.0 * p.done / p.total, p.rate,
                c.engine.type == EngineType::hard ? "collisions" : "particle-steps", p.seconds_left);
@@ -65,9 +74,9 @@ int run(const Arguments& args) {
   const auto result = hard ? hard::run_hard_case(c, run_options) : soft::run_soft_case(c, run_options);
   if (!result.finished) {
     fmt::print(stderr,
-               "\rbagnold run: stopped by signal {} after {} steps; the checkpoint is in {}: run the same "
+               "\rbagnold run: stopped by signal {} after {} {}; the checkpoint is in {}: run the same "
                "command again to continue\n",
-               stop_signal.load(), result.steps, out.string());
+               stop_signal.load(), result.steps, hard ? "collisions" : "steps", out.string());
     return exit_failure;
   }
   if (result.summary.find_column("state") && result.summary.at(0, "state").text() == "collapsed")

@@ -532,6 +532,17 @@ void check_run(const Case& c) {
   if (!(rate > 0) && !r.measure_time)
     throw InputError("run.measure_time is missing: a run without shear (flow.shear_rate = 0) needs it, a number in "
                      "(0, inf)");
+  if (r.sample_interval) {
+    const char* measure_name = rate > 0 ? "measure_strain" : "measure_time";
+    const double measure = rate > 0 ? *r.measure_strain : *r.measure_time;
+    const double least = measure / RunSection::most_samples;
+    if (!(*r.sample_interval <= measure) || !(*r.sample_interval >= least))
+      throw InputError(fmt::format("run.sample_interval = {} {} the measurement (run.{} = {}): expected a value in "
+                                   "[{:.6g}, {}], from at most {:.0e} samples to one",
+                                   *r.sample_interval,
+                                   *r.sample_interval > measure ? "is longer than" : "takes too many samples of",
+                                   measure_name, measure, least, measure, RunSection::most_samples));
+  }
 }
 
 } // namespace

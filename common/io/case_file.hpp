@@ -81,11 +81,15 @@ struct EngineSection {
 // sample_interval, snapshot_interval and checkpoint_interval use the same unit as the run.
 // After parse_case the warm-up of the run's kind is always set (0 when not given).
 struct RunSection {
+  // At most this many samples in a measurement: each is kept until the run ends (for the block
+  // averages and the timeseries), so an interval too short for the measurement would fill the memory.
+  static constexpr double most_samples = 1e6;
+
   std::optional<double> warmup_strain;   // >= 0, with shear
   std::optional<double> measure_strain;  // > 0, with shear; required then
   std::optional<double> warmup_time;     // >= 0, without shear
   std::optional<double> measure_time;    // > 0, without shear; required then
-  std::optional<double> sample_interval; // > 0; empty: the engine's own choice
+  std::optional<double> sample_interval; // in [measure / most_samples, measure]; empty: the engine's own choice
   double snapshot_interval = 0.0;        // >= 0; 0 = no snapshots
   double checkpoint_interval = 0.0;      // >= 0; 0 = no checkpoints
 

@@ -55,6 +55,11 @@ public:
 
   // The stress over the window (volume V, duration T); then starts a new window.
   StressSample<D> finish(double volume, double duration);
+  // Drops what the window holds and starts a new one.
+  void clear() {
+    kinetic_.setZero();
+    contact_.setZero();
+  }
 
 private:
   Mat<D> kinetic_ = Mat<D>::Zero();

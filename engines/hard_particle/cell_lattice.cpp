@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 
 #include "common/errors.hpp"
 
@@ -9,19 +10,40 @@ namespace bagnold::hard {
 
 namespace {
 int mod(int a, int n) { return ((a % n) + n) % n; }
+
+template <int D>
+bool displaced(const Box<D>& box) {
+  return box.shear_rate() != 0.0 || box.offset() != 0.0;
+}
+
+// Cells the engine needs along an axis: 4 (a 3-cell stencil that never sees a cell twice), 5 along x
+// under shear (the sheared stencil's 4 columns and one to spare).
+int cells_needed(int axis, bool sheared) { return (axis == 0 && sheared) ? 5 : 4; }
+
+// The cell width: at least min_cell_size, and wide enough that there are at most about 8 cells a
+// particle (at least 1024 cells; a cell holds some 180 bytes): in a dilute box cells of the contact size
+// would be mostly empty and their memory unbounded (N = 500 at nu = 1e-5: 2.6e7 cells, 1.3 GB), while
+// wider cells only add candidates that are far away. It binds below nu of about 0.065 with cells of one
+// diameter (cell mode) and 0.016 with lists. Never so wide that an axis gets fewer cells than needed.
+template <int D>
+double cell_width(const Box<D>& box, double min_cell_size, std::size_t particle_count) {
+  const double most_cells = std::max(8.0 * static_cast<double>(particle_count), 1024.0);
+  double w = std::pow(box.volume() / most_cells, 1.0 / D);
+  for (int k = 0; k < D; ++k) w = std::min(w, box.length(k) / cells_needed(k, displaced(box)));
+  return std::max(min_cell_size, w);
+}
 } // namespace
 
 template <int D>
 CellLattice<D>::CellLattice(const Box<D>& box, double min_cell_size, std::size_t particle_count)
-    : grid_(box, min_cell_size), sheared_(box.shear_rate() != 0.0 || box.offset() != 0.0) {
+    : grid_(box, cell_width(box, min_cell_size, particle_count)), sheared_(displaced(box)) {
   for (int k = 0; k < D; ++k) {
-    const int needed = (k == 0 && sheared_) ? 5 : 4;
+    const int needed = cells_needed(k, sheared_);
     if (grid_.cells_per_side()[k] < needed)
       throw InputError(fmt::format("the hard-particle engine needs at least {} cells of width >= {} along {} "
                                    "(the box is {} long): use more particles or a larger box",
                                    needed, min_cell_size, "xyz"[k], box.length(k)));
   }
-  (void)particle_count;
   count_.assign(grid_.cell_count(), 0);
   slots_.assign(grid_.cell_count() * capacity_, none);
   stencil_.resize(grid_.cell_count());

@@ -33,8 +33,9 @@ class CellLattice {
 public:
   static constexpr std::uint32_t none = 0xffffffffu;
 
-  // Cells at least min_cell_size wide (the largest contact distance). The boundary rows are treated as
-  // sheared when the box shears or has a non-zero offset.
+  // Cells at least min_cell_size wide (the largest contact distance), wider in a dilute box so that there
+  // are at most about 8 cells a particle (at least 1024; cell_lattice.cpp). The boundary rows are treated
+  // as sheared when the box shears or has a non-zero offset.
   CellLattice(const Box<D>& box, double min_cell_size, std::size_t particle_count);
 
   [[nodiscard]] const CellGrid<D>& grid() const { return grid_; }

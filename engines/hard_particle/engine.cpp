@@ -133,7 +133,7 @@ HardEngine<D, Calendar>::HardEngine(const ParticleSet<D>& particles, const Box<D
 
   calendar_.reset(order_); // ties by the caller's index, wherever particles are stored
   for (std::uint32_t i = 0; i < n; ++i) predict(i);
-  next_sample_ = config_.sample_interval;
+  next_sample_ = config_.sample_from_start ? config_.sample_interval : never;
   require_in_range("engine.reorder_interval", config_.reorder_interval, Range{0.0, 1e9});
   reorder_every_ = static_cast<std::uint64_t>(std::ceil(config_.reorder_interval * static_cast<double>(n)));
   next_reorder_ = first_reorder_after(0);
@@ -660,6 +660,15 @@ void HardEngine<D, Calendar>::sample() {
 }
 
 template <int D, class Calendar>
+void HardEngine<D, Calendar>::begin_measurement() {
+  (void)particles(); // every flight up to now into the window that closes here
+  stress_.clear();
+  window_start_ = now_;
+  window_collisions_ = 0;
+  next_sample_ = now_ + config_.sample_interval;
+}
+
+template <int D, class Calendar>
 void HardEngine<D, Calendar>::watchdog() {
   // Collision rate per particle over the span since the last check against watchdog_factor times the
   // Enskog rate at the present temperature: a cooling gas slows down with its temperature, a collapsing
@@ -716,6 +725,13 @@ template <int D, class Calendar>
 RunState HardEngine<D, Calendar>::advance_to(double t) {
   require_in_range("advance_to.t", t, Range{now_, INFINITY, false, true});
   return run(t, ~std::uint64_t{0});
+}
+
+template <int D, class Calendar>
+RunState HardEngine<D, Calendar>::advance_to(double t, std::uint64_t most_collisions) {
+  require_in_range("advance_to.t", t, Range{now_, INFINITY, false, true});
+  const std::uint64_t room = ~std::uint64_t{0} - counts_.collisions;
+  return run(t, counts_.collisions + std::min(most_collisions, room));
 }
 
 template <int D, class Calendar>

@@ -89,8 +89,14 @@ public:
 
   // Runs until time t (or until the watchdog finds the run collapsed) and returns the state.
   RunState advance_to(double t);
+  // The same, but stops early once `most_collisions` more collisions have happened (time() < t then), so
+  // that a caller can look up between bounded stretches; resumed with advance_to, the events are the same.
+  RunState advance_to(double t, std::uint64_t most_collisions);
   // Runs until `n` more collisions have happened (benchmarks), or collapse.
   RunState advance_collisions(std::uint64_t n);
+  // Opens a fresh stress window at time() and samples every sample_interval from here on (the end of a
+  // run's warm-up; with HardEngineConfig::sample_from_start = false the first samples).
+  void begin_measurement();
 
   [[nodiscard]] double time() const { return now_; }
   [[nodiscard]] RunState state() const { return state_; }

@@ -45,6 +45,10 @@ struct HardEngineConfig {
 
   // Time between measurement samples (each closes a stress window and records temperatures).
   double sample_interval = 1.0;
+  // Samples from time 0 on; false: none until HardEngine::begin_measurement() (a run's warm-up, whose
+  // samples would be dropped: each costs O(N), and a short interval over a long warm-up would spend the
+  // run's time and memory on them).
+  bool sample_from_start = true;
 
   // Watchdog: every watchdog_events events (0: 20 N, at least 10^4) the collision rate per particle
   // over that span is compared with watchdog_factor times the Enskog rate at the present temperature

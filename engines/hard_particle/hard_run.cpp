@@ -45,6 +45,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   // A study calibrates beta0 against the soft law's oblique collisions (studies/tangential_calibration).
   if (c.engine.beta0) config.law.beta0 = *c.engine.beta0;
   config.sample_interval = interval * time_per_unit;
+  config.sample_from_start = false; // the warm-up's samples would be dropped: none until it ends
   const std::size_t n = init.particles.size();
   HardEngine<D> engine(init.particles, init.box, config);
 
@@ -103,6 +104,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
     next_checkpoint = engine.time() / time_per_unit + c.run.checkpoint_interval;
   };
   if (warmed_up && done_pieces == 0) {
+    engine.begin_measurement();
     collisions_before = engine.counts().collisions;
     tc_elastic_before = engine.counts().tc_elastic;
   }
@@ -123,13 +125,36 @@ RunResult run(const Case& c, const RunOptions& opt) {
     return share_above(k.collisions - collisions_before, k.tc_elastic - tc_elastic_before, limit);
   };
   bool dominated = false;
+  // This process's share (a continued run's rate and time left count from where it continued).
+  const std::uint64_t collisions_at_start = engine.counts().collisions;
+  const double start_progress = engine.time() / time_per_unit;
+  const auto rate = [&](double seconds) {
+    return static_cast<double>(engine.counts().collisions - collisions_at_start) / seconds;
+  };
+  auto stopped = [&] {
+    RunResult r;
+    r.steps = engine.counts().collisions;
+    r.wall_seconds = seconds_since(start);
+    return r;
+  };
   while (done_pieces < boundaries.size() && engine.state() == RunState::running && !dominated) {
     const double target = boundaries[done_pieces];
-    engine.advance_to(target * time_per_unit);
+    // In stretches of at most opt.stop_check_collisions, so that a stop request is honoured within about
+    // a second however long a piece is (a hot or large system); a checkpoint written mid-piece holds the
+    // piece unfinished, and the continued run finishes it with the same events.
+    const std::uint64_t stretch = std::max<std::uint64_t>(opt.stop_check_collisions, 1);
+    while (engine.advance_to(target * time_per_unit, stretch) == RunState::running &&
+           engine.time() < target * time_per_unit) {
+      if (opt.stop_requested && opt.stop_requested()) {
+        if (folder) write_checkpoint();
+        return stopped();
+      }
+    }
     ++done_pieces;
     if (!warmed_up && target >= warmup) {
       warmed_up = true;
-      skip = engine.samples().size();
+      engine.begin_measurement();
+      skip = engine.samples().size(); // 0, but for a checkpoint written before the warm-up went unsampled
       collisions_before = engine.counts().collisions;
       tc_elastic_before = engine.counts().tc_elastic;
     }
@@ -142,18 +167,13 @@ RunResult run(const Case& c, const RunOptions& opt) {
     }
     if (opt.progress) {
       const double elapsed = seconds_since(start);
-      opt.progress({target, total, static_cast<double>(engine.counts().collisions) / elapsed,
-                    elapsed * (total - target) / std::max(target, 1e-300)});
+      const double done_here = target - start_progress;
+      opt.progress({target, total, rate(elapsed), elapsed * (total - target) / std::max(done_here, 1e-300)});
     }
     const bool more = done_pieces < boundaries.size() && engine.state() == RunState::running && !dominated;
     const bool stop = more && opt.stop_requested && opt.stop_requested();
     if (folder && more && (stop || (checkpointing && target >= next_checkpoint))) write_checkpoint();
-    if (stop) {
-      RunResult stopped;
-      stopped.steps = engine.counts().collisions;
-      stopped.wall_seconds = seconds_since(start);
-      return stopped;
-    }
+    if (stop) return stopped();
   }
   // Both end a run without a usable measurement: observables are NaN, the state says why.
   const bool collapsed = engine.state() == RunState::collapsed || dominated;
@@ -231,7 +251,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
                   std::hypot(sum.pressure.error / sum.pressure.mean, sum.temperature.error / sum.temperature.mean));
   b.add("temperature", collapsed ? NAN : sum.temperature.mean);
   b.add("wall_seconds", wall);
-  b.add("collisions_per_second", static_cast<double>(engine.counts().collisions) / wall);
+  b.add("collisions_per_second", rate(wall)); // of this process (a continued run: since it continued)
 
   RunResult result;
   result.finished = true;

@@ -125,3 +125,22 @@ TEST_CASE("too few cells is an input error", "[hard][cells]") {
   REQUIRE_THROWS_WITH(CellLattice<2>(Box<2>(Vec<2>(4.5, 8.0), 1.0), 1.0, 1), Catch::Contains("at least 5 cells"));
   REQUIRE_NOTHROW(CellLattice<2>(Box<2>(Vec<2>(4.5, 8.0)), 1.0, 1));
 }
+
+TEMPLATE_TEST_CASE_SIG("a dilute box gets wider cells, about 8 a particle, never fewer than needed", "[hard][cells]",
+                       ((int D), D), 2, 3) {
+  // 500 particles of diameter 1 at nu = 1e-5: cells of a diameter would number (L / 1)^D.
+  const double side = D == 3 ? 2950.0 : 2.0e4;
+  const std::size_t n = 500;
+  const double shear = GENERATE(0.0, 0.5);
+  const Box<D> box(Vec<D>::Constant(side), shear);
+  const CellLattice<D> lattice(box, 1.0, n);
+  CHECK(static_cast<double>(lattice.cell_count()) <= 8.0 * n);
+  CHECK(static_cast<double>(lattice.cell_count()) >= 8.0 * n / std::pow(2.0, D)); // floor per side loses < 2^D
+  for (int k = 0; k < D; ++k) CHECK(lattice.width(k) >= 1.0);
+  // A dense box keeps cells of the contact size (the cap does not bind).
+  const CellLattice<D> dense(Box<D>(Vec<D>::Constant(12.0), shear), 1.0, n);
+  CHECK(dense.width(0) == Approx(1.0));
+  // A small dilute system keeps the 4 (5 along x under shear) cells per side the engine needs.
+  const CellLattice<D> few(Box<D>(Vec<D>::Constant(side)), 1.0, 2);
+  for (int k = 0; k < D; ++k) CHECK(few.cells(k) >= 4);
+}

@@ -154,6 +154,52 @@ TEST_CASE("the TC model is on by default for a dissipative law and needs t_c", "
   REQUIRE_FALSE(HardEngine<2>(s.particles, s.box, config).tc_model());
 }
 
+TEST_CASE("without sampling from the start, samples begin at begin_measurement, one window per interval",
+          "[hard][engine]") {
+  auto s = fluid<3>(300, 0.3, 45);
+  HardEngineConfig config; // elastic
+  config.sample_interval = 0.25;
+  config.sample_from_start = false;
+  HardEngine<3> engine(s.particles, s.box, config);
+  REQUIRE(engine.advance_to(3.0) == RunState::running);
+  CHECK(engine.samples().empty()); // the warm-up costs no samples, however short the interval
+  const auto collisions_before = engine.counts().collisions;
+  engine.begin_measurement();
+  REQUIRE(engine.advance_to(5.0) == RunState::running);
+  REQUIRE(engine.samples().size() == 8);
+  CHECK(engine.samples().front().time == Approx(3.25).epsilon(1e-12));
+  // The first window is the interval after the measurement began, not a stretch into the warm-up.
+  CHECK(engine.samples().front().duration == Approx(0.25).epsilon(1e-12));
+  double rate_sum = 0.0;
+  for (const auto& sample : engine.samples()) rate_sum += sample.collision_rate * sample.duration;
+  // Every measured collision is in exactly one window: sum of rate x duration = 2 N_coll / N.
+  CHECK(rate_sum == Approx(2.0 * static_cast<double>(engine.counts().collisions - collisions_before) / 300.0));
+}
+
+TEST_CASE("advance_to in stretches of a few collisions gives the same events as in one", "[hard][engine]") {
+  auto s = fluid<3>(300, 0.3, 46);
+  HardEngineConfig config;
+  config.sample_interval = 0.5;
+  HardEngine<3> whole(s.particles, s.box, config);
+  HardEngine<3> stretched(s.particles, s.box, config);
+  REQUIRE(whole.advance_to(2.0) == RunState::running);
+  REQUIRE(stretched.advance_to(2.0, 37) == RunState::running);
+  CHECK(stretched.counts().collisions == 37); // stopped early, before t
+  CHECK(stretched.time() < 2.0);
+  while (stretched.time() < 2.0) REQUIRE(stretched.advance_to(2.0, 37) == RunState::running);
+  CHECK(stretched.time() == whole.time());
+  CHECK(stretched.counts().collisions == whole.counts().collisions);
+  CHECK(stretched.counts().events() == whole.counts().events());
+  const auto& a = whole.particles();
+  const auto& b = stretched.particles();
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    CHECK(a.position[i] == b.position[i]);
+    CHECK(a.velocity[i] == b.velocity[i]);
+  }
+  REQUIRE(whole.samples().size() == stretched.samples().size());
+  CHECK(whole.samples().back().stress.pressure() == stretched.samples().back().stress.pressure());
+}
+
 TEST_CASE("the neighbour-list shell: 0.3 by default, smaller where the box holds no more, as given if set",
           "[hard][engine]") {
   const HardEngineConfig automatic;

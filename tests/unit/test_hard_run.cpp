@@ -73,3 +73,39 @@ TEST_CASE("the hard summary records the neighbour search and the shell it used",
   CHECK(summary.at(0, "neighbour_search").text() == "lists");
   CHECK(summary.at(0, "shell").number() == hard::HardEngineConfig::default_shell);
 }
+
+TEST_CASE("a hard run stopped within a piece continues to the very same results", "[hard][run][checkpoint]") {
+  test::ScratchDir dir("hard-run-mid-piece");
+  const Case c = parse_case(
+      "[state]\nN = 300\nnu = 0.3\nseed = 5\n[material]\ne = 1\n[flow]\nshear_rate = 0\n"
+      "[engine]\ntype = hard\ntc_model = off\n[run]\nwarmup_time = 0.5\nmeasure_time = 1.5\nsample_interval = 0.05\n");
+  int asked = 0;
+  RunOptions straight;
+  straight.out = dir / "straight";
+  straight.stop_check_collisions = 5; // a piece holds some 15 collisions here
+  straight.stop_requested = [&] { return ++asked < 0; };
+  REQUIRE(hard::run_hard_case(c, straight).finished);
+  CHECK(asked > 400); // asked within the 201 pieces, not only between them
+
+  int calls = 0;
+  RunOptions stopping = straight;
+  stopping.out = dir / "resumed";
+  stopping.stop_requested = [&] { return ++calls == asked / 2; };
+  const auto stopped = hard::run_hard_case(c, stopping);
+  REQUIRE_FALSE(stopped.finished);
+  REQUIRE(std::filesystem::exists(dir / "resumed" / "checkpoint.bin"));
+  RunOptions again;
+  again.out = dir / "resumed";
+  REQUIRE(hard::run_hard_case(c, again).finished);
+
+  const auto a = read_csv(dir / "straight" / "summary.csv");
+  const auto b = read_csv(dir / "resumed" / "summary.csv");
+  REQUIRE(a.header() == b.header());
+  for (const auto& column : a.header()) {
+    if (timing_column(column)) continue;
+    INFO(column);
+    CHECK(a.at(0, column).text() == b.at(0, column).text());
+  }
+  CHECK(read_file(dir / "straight" / "timeseries.csv") == read_file(dir / "resumed" / "timeseries.csv"));
+  CHECK(a.at(0, "state").text() == "ok");
+}
