@@ -1,6 +1,9 @@
 #include "common/io/results_folder.hpp"
 
 #include <stdexcept>
+#include <string>
+#include <system_error>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -22,6 +25,21 @@ std::filesystem::path ResultsFolder::snapshot_path(std::size_t index, std::strin
 }
 
 void ResultsFolder::write_case(const Case& c) const { write_file_atomically(case_path(), to_ini(c)); }
+
+void ResultsFolder::begin_fresh_run(const Case& c) const {
+  std::error_code ec;
+  for (const auto& file : {summary_path(), time_series_path()}) std::filesystem::remove(file, ec);
+  const auto snapshots = dir_ / "snapshots";
+  if (std::filesystem::is_directory(snapshots, ec)) {
+    std::vector<std::filesystem::path> frames;
+    for (const auto& entry : std::filesystem::directory_iterator(snapshots, ec)) {
+      const std::string name = entry.path().filename().string();
+      if (entry.is_regular_file(ec) && name.starts_with("frame_")) frames.push_back(entry.path());
+    }
+    for (const auto& frame : frames) std::filesystem::remove(frame, ec);
+  }
+  write_case(c);
+}
 
 void ResultsFolder::write_summary(const CsvTable& summary) const {
   if (summary.row_count() != 1)

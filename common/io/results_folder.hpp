@@ -35,6 +35,10 @@ public:
   [[nodiscard]] std::filesystem::path snapshot_path(std::size_t index, std::string_view extension) const;
 
   void write_case(const Case& c) const;
+  // A run that starts here from the beginning: what an earlier run left (summary.csv, timeseries.csv,
+  // snapshots/frame_*) is removed, so that none of it sits beside the new case.ini as if it were the
+  // new run's, and the case is written. Other files in the folder are left alone.
+  void begin_fresh_run(const Case& c) const;
   // std::logic_error unless the table has exactly one data row.
   void write_summary(const CsvTable& summary) const;
   [[nodiscard]] TimeSeriesWriter time_series(const std::vector<std::string>& header) const;

@@ -86,7 +86,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
     warmed_up = in.get_u64("run.warmed_up") == 1;
     if (done_pieces > boundaries.size()) in.fail("run.pieces_done is beyond the run");
   } else if (folder) {
-    folder->write_case(c);
+    folder->begin_fresh_run(c);
   }
   const bool checkpointing = folder && c.run.checkpoint_interval > 0;
   double next_checkpoint = engine.time() / time_per_unit + c.run.checkpoint_interval;

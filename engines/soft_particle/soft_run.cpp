@@ -125,7 +125,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
 
   std::optional<ResultsFolder> folder;
   if (!opt.out.empty()) folder.emplace(opt.out);
-  if (folder && !std::filesystem::exists(folder->checkpoint_path())) folder->write_case(c);
+  if (folder && !std::filesystem::exists(folder->checkpoint_path())) folder->begin_fresh_run(c);
   const auto start = Clock::now();
   auto last_report = start;
   const double total = warmup + measure;

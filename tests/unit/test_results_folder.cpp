@@ -56,3 +56,26 @@ TEST_CASE("a results folder under a regular file is refused with its path", "[re
   write_file_atomically(tmp.path() / "plainfile", "x");
   REQUIRE_THROWS_WITH(ResultsFolder(tmp.path() / "plainfile" / "run"), Catch::Contains("plainfile"));
 }
+
+TEST_CASE("a fresh run removes what an earlier run left, and nothing else", "[results]") {
+  test::ScratchDir tmp("results-folder-fresh");
+  const ResultsFolder folder(tmp.path() / "run");
+  const Case first = parse_case(sheared_case, {"state.N=500"});
+  folder.write_case(first);
+  CsvTable summary({"tau_bagnold"});
+  summary.add_row({1.0});
+  folder.write_summary(summary);
+  folder.time_series({"strain", "tau_bagnold"}).flush();
+  for (std::size_t k = 0; k < 5; ++k) write_file_atomically(folder.snapshot_path(k, "extxyz"), "frame");
+  write_file_atomically(folder.path() / "notes.txt", "mine");
+  write_file_atomically(folder.path() / "snapshots" / "rendering.png", "mine");
+
+  const Case second = parse_case(sheared_case, {"state.N=600"});
+  folder.begin_fresh_run(second);
+  CHECK(read_case(folder.case_path()) == second);
+  CHECK_FALSE(std::filesystem::exists(folder.summary_path()));
+  CHECK_FALSE(std::filesystem::exists(folder.time_series_path()));
+  for (std::size_t k = 0; k < 5; ++k) CHECK_FALSE(std::filesystem::exists(folder.snapshot_path(k, "extxyz")));
+  CHECK(read_file(folder.path() / "notes.txt") == "mine");
+  CHECK(read_file(folder.path() / "snapshots" / "rendering.png") == "mine");
+}
