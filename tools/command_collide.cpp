@@ -34,7 +34,8 @@ template <int D>
 int collide_hard_in(const po::variables_map& vm) {
   const double mass = require_in_range("--mass", vm["mass"].as<double>(), Range::positive());
   const double radius = require_in_range("--radius", vm["radius"].as<double>(), Range::positive());
-  const double speed = require_in_range("--vn", vm["vn"].as<double>(), Range::positive());
+  // Energies go as m vn^2: beyond 1e100 they would overflow to inf and the energy loss to nan.
+  const double speed = require_in_range("--vn", vm["vn"].as<double>(), Range::open_closed(0.0, 1e100));
   const double degrees = require_in_range("--angle", vm["angle"].as<double>(), Range{0.0, 90.0, false, true});
   const double mu = require_in_range("--mu", vm["mu"].as<double>(), Range::non_negative());
   const double ks = require_in_range("--ks-over-k", vm["ks-over-k"].as<double>(), Range::non_negative());
@@ -90,7 +91,8 @@ po::options_description describe() {
   po::options_description options(
       "bagnold collide [options]\n\n"
       "One binary collision of two equal spheres through the soft engine (velocity Verlet at\n"
-      "dt = dt_fraction * t_c, contact beginning a fraction `phase` into a step). Prints a CSV table:\n"
+      "dt = dt_fraction * t_c, contact beginning a fraction `phase` into a step), or with --engine hard\n"
+      "the hard engine's instantaneous operator (columns: docs/collide.md). Soft: prints a CSV table:\n"
       "predicted (Npb1/Npb2) and measured restitution e and contact time t_c, e_error = measured -\n"
       "predicted, tc_error = measured/predicted - 1; for oblique impacts (--angle) the tangential\n"
       "restitution beta = -g_t'/g_t of the contact point against Walton's model, and the spin after.\n"
@@ -118,6 +120,23 @@ po::options_description describe() {
 // The hard engine's collision operator applied once: two spheres at contact, the relative velocity at
 // the impact angle, Walton's law from --e, --mu and beta0 (--beta0, or the tangential spring's).
 int collide_hard(const po::variables_map& vm) {
+  // The soft collision's options have no meaning for the instantaneous operator: refused, not ignored.
+  for (const char* soft_only : {"K", "tc", "dt-fraction", "phase"})
+    if (vm.count(soft_only) && !vm[soft_only].defaulted())
+      throw InputError(fmt::format("--{} is for the soft engine's integrated collision: --engine hard applies the "
+                                   "instantaneous operator (--e, --mu, --beta0, --ks-over-k, --vn, --angle, --mass, "
+                                   "--radius, --dimension)",
+                                   soft_only));
+  if (vm["clamp"].as<bool>())
+    throw InputError("--clamp is for the soft engine's integrated collision: --engine hard applies the instantaneous "
+                     "operator");
+  if (vm.count("beta0")) {
+    require_in_range("--beta0", vm["beta0"].as<double>(), Range::closed(-1.0, 1.0));
+    if (!(vm["mu"].as<double>() > 0.0))
+      throw InputError(fmt::format("--beta0 = {} needs --mu > 0 (got --mu = {}): smooth spheres take no tangential "
+                                   "impulse, so beta0 would be ignored",
+                                   vm["beta0"].as<double>(), vm["mu"].as<double>()));
+  }
   const int dimension = vm["dimension"].as<int>();
   if (dimension != 2 && dimension != 3)
     throw InputError(fmt::format("--dimension = {} is invalid: expected 2 or 3", dimension));

@@ -494,6 +494,12 @@ void check_engine(const Case& c) {
     throw InputError(fmt::format("engine.tc = {} is the TC model's contact time, but engine.tc_model = 'off': "
                                  "expected tc_model = 'on' or no tc",
                                  *e.tc));
+  // Hard particles at rest in an unsheared box never meet: no event would ever come, and every observable
+  // would be 0/0.
+  if (e.type == EngineType::hard && !(c.flow.shear_rate > 0) && c.state.temperature && !(*c.state.temperature > 0))
+    throw InputError(fmt::format("state.temperature = {} with flow.shear_rate = 0: hard particles at rest never "
+                                 "collide; expected a temperature in (0, inf) (or shear)",
+                                 *c.state.temperature));
 }
 
 struct RunLength {

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <utility>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -164,6 +165,21 @@ TEST_CASE("bagnold collide and bench with the hard engine", "[cli]") {
   CHECK(column(rows[0], rows[1], "beta_measured") ==
         Approx(-1 + 0.3 * 1.9 * 3.5 / std::tan(70 * 3.14159265358979 / 180)));
   CHECK(column(rows[0], rows[1], "energy_loss") == Approx(column(rows[0], rows[1], "energy_loss_formula")));
+  // Options the operator cannot use are refused, naming the option, not ignored.
+  for (const auto& [options, message] : std::vector<std::pair<std::string, std::string>>{
+           {"--beta0 1.5 --mu 0.5", "--beta0 = 1.5 is outside the allowed range [-1, 1]"},
+           {"--beta0 0.5", "--beta0 = 0.5 needs --mu > 0"},
+           {"--K 100", "--K is for the soft engine's integrated collision"},
+           {"--tc 0.01", "--tc is for the soft engine's"},
+           {"--dt-fraction 0.1", "--dt-fraction is for the soft engine's"},
+           {"--phase 0.5", "--phase is for the soft engine's"},
+           {"--clamp", "--clamp is for the soft engine's"},
+           {"--vn 1e300", "--vn = 1e+300 is outside the allowed range (0, 1e+100]"}}) {
+    INFO(options);
+    const auto refused = run_bagnold("collide --engine hard " + options);
+    CHECK(refused.status == 2);
+    CHECK_THAT(refused.out, Catch::Contains(message));
+  }
   const auto bench = run_bagnold("bench hard --N 500 --collisions 20");
   CHECK(bench.status == 0);
   CHECK_THAT(bench.out, Catch::Contains("collisions_per_second"));
