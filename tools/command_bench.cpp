@@ -1,17 +1,22 @@
 // bagnold bench soft|hard: the throughput of either engine on a standard case, in timed windows on one
 // state, or (--scaling) on states of several sizes timed in turns.
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <system_error>
 #include <vector>
 
 #include <fmt/format.h>
 
 #include "common/errors.hpp"
 #include "common/io/csv.hpp"
+#include "common/packing.hpp"
 #include "engines/hard_particle/bench.hpp"
 #include "engines/soft_particle/soft_bench.hpp"
 
@@ -49,6 +54,31 @@ void report_windows(const std::vector<double>& cpu_rates, long requested, const 
              count, median, sorted.front(), sorted.back());
 }
 
+// Options of the other engine's benchmark, given by the user (not left at their defaults), are refused
+// rather than ignored: a benchmark that silently ran another case than asked would mislead.
+void refuse_other_engine_options(const po::variables_map& vm, std::initializer_list<const char*> names,
+                                 std::string_view engine, std::string_view other) {
+  for (const char* name : names)
+    if (vm.count(name) && !vm[name].defaulted())
+      throw InputError(fmt::format("--{} is an option of bench {}, not of bench {}", name, other, engine));
+}
+
+// --seed as a whole number in [0, 2^64 - 1] (program_options would wrap "-1" around to 2^64 - 1).
+std::uint64_t seed_option(const po::variables_map& vm) {
+  const std::string& text = vm["seed"].as<std::string>();
+  std::uint64_t seed = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), seed);
+  if (text.empty() || ec != std::errc{} || end != text.data() + text.size())
+    throw InputError(
+        fmt::format("--seed = '{}' is invalid: expected a whole number in [0, 18446744073709551615]", text));
+  return seed;
+}
+
+// --nu within what the packing accepts, named as the option.
+double nu_option(double nu, int dimension) {
+  return require_in_range("--nu", nu, Range::open_closed(0.0, dimension == 2 ? packing_max_nu<2> : packing_max_nu<3>));
+}
+
 // bench hard: collisions (and all events) per second for elastic or inelastic spheres; defaults N = 4000,
 // nu = 0.45, e = 1, no shear (the standard cases), 250 timed collisions per particle.
 hard::HardBenchSpec hard_spec(const po::variables_map& vm) {
@@ -59,15 +89,20 @@ hard::HardBenchSpec hard_spec(const po::variables_map& vm) {
   const long n = vm.count("N") && !vm["N"].defaulted() ? vm["N"].as<long>() : 4000;
   if (n < 2) throw InputError(fmt::format("--N = {} is outside the allowed range [2, inf)", n));
   spec.N = static_cast<std::size_t>(n);
-  spec.nu = vm["nu"].defaulted() ? 0.45 : vm["nu"].as<double>();
+  refuse_other_engine_options(vm, {"kstar", "steps", "warmup-steps", "mu"}, "hard", "soft");
+  spec.nu = vm["nu"].defaulted() ? 0.45 : nu_option(vm["nu"].as<double>(), spec.dimension);
   spec.e = vm["e"].defaulted() ? 1.0 : require_in_range("--e", vm["e"].as<double>(), Range::open_closed(0.0, 1.0));
   spec.shear_rate = vm.count("shear") ? 1.0 : 0.0;
+  if (vm.count("shear") && vm.count("shell"))
+    throw InputError(fmt::format("--shell = {} sets the neighbour lists' shell, but with --shear the hard engine "
+                                 "searches cells (lists are used without shear only): leave one out",
+                                 vm["shell"].as<double>()));
   spec.collisions_per_particle =
       require_in_range("--collisions", vm["collisions"].as<double>(), Range::open_closed(0.0, 1e9));
   const auto calendar = vm["calendar"].as<std::string>();
   if (!hard::parse_calendar_kind(calendar, spec.calendar))
     fail_input("--calendar", calendar, "auto, heap, buckets or boost");
-  spec.seed = vm["seed"].as<std::uint64_t>();
+  spec.seed = seed_option(vm);
   spec.windows = vm["windows"].as<long>();
   if (vm.count("shell"))
     spec.shell = require_in_range("--shell", vm["shell"].as<double>(), Range::open_closed(0.0, 1.0));
@@ -186,13 +221,14 @@ soft::BenchSpec soft_spec(const po::variables_map& vm) {
   const long n = vm["N"].as<long>();
   if (n < 2) throw InputError(fmt::format("--N = {} is outside the allowed range [2, inf)", n));
   spec.N = static_cast<std::size_t>(n);
-  spec.nu = vm["nu"].as<double>();
+  refuse_other_engine_options(vm, {"collisions", "shear", "shell", "calendar"}, "soft", "hard");
+  spec.nu = nu_option(vm["nu"].as<double>(), spec.dimension);
   spec.kstar = vm["kstar"].as<double>();
   spec.steps = vm["steps"].as<long>();
   spec.warmup_steps = std::max(0L, vm["warmup-steps"].as<long>());
   spec.e = vm["e"].as<double>();
   spec.mu = vm["mu"].as<double>();
-  spec.seed = vm["seed"].as<std::uint64_t>();
+  spec.seed = seed_option(vm);
   spec.windows = vm["windows"].as<long>();
   return spec;
 }
@@ -277,7 +313,7 @@ int bench(const Arguments& args) {
       "warmup-steps", po::value<long>()->default_value(500),
       "untimed steps first")("e", po::value<double>()->default_value(0.7),
                              "restitution")("mu", po::value<double>()->default_value(0.5), "friction")(
-      "dimension", po::value<int>()->default_value(3), "2 or 3")("seed", po::value<std::uint64_t>()->default_value(1),
+      "dimension", po::value<int>()->default_value(3), "2 or 3")("seed", po::value<std::string>()->default_value("1"),
                                                                  "seed of the packing")(
       "collisions", po::value<double>()->default_value(250.0),
       "hard: timed collisions per particle")("shear", "hard: impose Lees-Edwards shear (e < 1 then uses the TC model)")(

@@ -180,6 +180,21 @@ TEST_CASE("bagnold collide and bench with the hard engine", "[cli]") {
     CHECK(refused.status == 2);
     CHECK_THAT(refused.out, Catch::Contains(message));
   }
+  // The benchmark refuses what it would otherwise ignore or wrap around, naming the option.
+  for (const auto& [command, message] : std::vector<std::pair<std::string, std::string>>{
+           {"bench hard --N 300 --seed -1", "--seed = '-1' is invalid"},
+           {"bench hard --N 300 --mu 0.3", "--mu is an option of bench soft, not of bench hard"},
+           {"bench hard --N 300 --steps 10", "--steps is an option of bench soft"},
+           {"bench hard --N 300 --shear --shell 0.2", "--shell = 0.2 sets the neighbour lists' shell"},
+           {"bench hard --N 300 --nu 0.99", "--nu = 0.99 is outside the allowed range (0, 0.62]"},
+           {"bench soft --N 300 --collisions 5", "--collisions is an option of bench hard, not of bench soft"},
+           {"bench soft --N 300 --calendar heap", "--calendar is an option of bench hard"},
+           {"bench soft --N 300 --nu 0.7", "--nu = 0.7 is outside the allowed range (0, 0.62]"}}) {
+    INFO(command);
+    const auto refused = run_bagnold(command);
+    CHECK(refused.status == 2);
+    CHECK_THAT(refused.out, Catch::Contains(message));
+  }
   const auto bench = run_bagnold("bench hard --N 500 --collisions 20");
   CHECK(bench.status == 0);
   CHECK_THAT(bench.out, Catch::Contains("collisions_per_second"));
