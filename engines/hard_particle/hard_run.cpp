@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 #include <fmt/format.h>
@@ -47,7 +48,14 @@ RunResult run(const Case& c, const RunOptions& opt) {
   config.sample_interval = interval * time_per_unit;
   config.sample_from_start = false; // the warm-up's samples would be dropped: none until it ends
   const std::size_t n = init.particles.size();
-  HardEngine<D> engine(init.particles, init.box, config);
+  // The engine's own checks speak of its cells and boxes; the user set state.N and state.nu.
+  std::optional<HardEngine<D>> made;
+  try {
+    made.emplace(init.particles, init.box, config);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("state.N = {} at state.nu = {}: {}", n, *c.state.nu, e.what()));
+  }
+  HardEngine<D>& engine = *made;
 
   std::optional<ResultsFolder> folder;
   if (!opt.out.empty()) folder.emplace(opt.out);

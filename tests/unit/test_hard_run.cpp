@@ -3,6 +3,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "common/errors.hpp"
 #include "common/io/atomic_file.hpp"
 #include "common/io/case_file.hpp"
 #include "common/io/csv.hpp"
@@ -108,4 +109,12 @@ TEST_CASE("a hard run stopped within a piece continues to the very same results"
   }
   CHECK(read_file(dir / "straight" / "timeseries.csv") == read_file(dir / "resumed" / "timeseries.csv"));
   CHECK(a.at(0, "state").text() == "ok");
+}
+
+TEST_CASE("a box too small for the hard engine is refused naming state.N and state.nu", "[hard][run][input]") {
+  const Case c = parse_case("[state]\nN = 20\nnu = 0.3\n[material]\ne = 1\n[flow]\nshear_rate = 0\n"
+                            "[engine]\ntype = hard\ntc_model = off\n[run]\nmeasure_time = 1\n");
+  REQUIRE_THROWS_AS(hard::run_hard_case(c, RunOptions{}), InputError);
+  REQUIRE_THROWS_WITH(hard::run_hard_case(c, RunOptions{}),
+                      Catch::Contains("state.N = 20 at state.nu = 0.3") && Catch::Contains("needs at least 4 cells"));
 }
