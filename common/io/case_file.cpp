@@ -8,6 +8,8 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <string>
+#include <string_view>
 #include <system_error>
 #include <type_traits>
 #include <utility>
@@ -652,7 +654,30 @@ PackingSpec packing_spec(const Case& c) {
 
 void check_case_can_run(const Case& c) {
   validate_case(c);
+  // Units: the engines compute in the case's own units, and a double holds about 1e-308 to 1e308. The
+  // scales a run forms from its inputs (diameter, mass, stress, time) then enter products of a few of
+  // them (d^D, m v^2, sums of r dp over a window), so each must lie within [1e-100, 1e100]: far outside,
+  // a run would overflow or underflow on the way and report nan, inf or no collisions as if they were
+  // results (material.rho_p = 1e300 gave nan stresses, material.d = 1e-100 no collisions).
+  const auto within_units = [](std::string_view scale, double value, const std::string& inputs) {
+    if (!(std::abs(value) >= 1e-100 && std::abs(value) <= 1e100))
+      throw InputError(fmt::format("{} give a {} of {:.3g}, outside the [1e-100, 1e100] a run can compute with: "
+                                   "choose units nearer the particles' own (diameter, mass and shear time of order 1)",
+                                   inputs, scale, value));
+  };
+  const std::string size = fmt::format("material.d = {}, material.rho_p = {}", c.material.d, c.material.rho_p);
+  within_units("diameter", c.material.d, size);
+  within_units("particle mass", particle_mass(c.state.D, c.material.d, c.material.rho_p), size);
   const Material material(material_input(c));
+  if (c.flow.shear_rate > 0) {
+    const std::string sheared = fmt::format("{}, flow.shear_rate = {}", size, c.flow.shear_rate);
+    within_units("shear time 1 / shear_rate", 1.0 / c.flow.shear_rate, sheared);
+    within_units("Bagnold stress scale rho_p d^2 shear_rate^2", material.bagnold_stress_scale(), sheared);
+  }
+  if (material.has_stiffness()) within_units("contact time", material.contact_time(), size + " and the stiffness");
+  if (c.state.temperature && *c.state.temperature > 0)
+    within_units("initial temperature", *c.state.temperature,
+                 fmt::format("state.temperature = {}", *c.state.temperature));
   // Explicit stepping of the dashpot is unstable once one step's damping kick C dt / m_eff reaches 1:
   // the run would not fail, it would blow up (energies of 1e25) and report nonsense as a result.
   if (c.engine.type == EngineType::soft && material.has_stiffness() && !material.hertz_law()) {

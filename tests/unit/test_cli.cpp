@@ -222,6 +222,16 @@ TEST_CASE("bagnold run checks the case file, the material and the packing before
   const auto unknown = run_bagnold("run " + cases + "sheared_soft_3d.ini --set state.colour=blue");
   CHECK(unknown.status == 2);
   CHECK_THAT(unknown.out, Catch::Contains("state.colour"));
+  // Units a double cannot compute in are refused, naming the inputs, instead of giving nan results.
+  for (const auto& [set, message] : std::vector<std::pair<std::string, std::string>>{
+           {"material.rho_p=1e300", "give a particle mass of 5.24e+299"},
+           {"material.d=1e-120", "material.d = 1e-120"},
+           {"flow.shear_rate=1e120", "give a shear time 1 / shear_rate of 1e-120"}}) {
+    INFO(set);
+    const auto refused = run_bagnold("run " + cases + "sheared_soft_3d.ini --set " + set);
+    CHECK(refused.status == 2);
+    CHECK_THAT(refused.out, Catch::Contains(message) && Catch::Contains("choose units"));
+  }
   const auto missing = run_bagnold("run /nonexistent/case.ini");
   CHECK(missing.status == 2);
   CHECK_THAT(missing.out, Catch::Contains("cannot read case file '/nonexistent/case.ini'"));
