@@ -228,7 +228,10 @@ TEST_CASE("bagnold run checks the case file, the material and the packing before
            {"material.d=1e-120", "material.d = 1e-120"},
            {"flow.shear_rate=1e120", "give a shear time 1 / shear_rate of 1e-120"}}) {
     INFO(set);
-    const auto refused = run_bagnold("run " + cases + "sheared_soft_3d.ini --set " + set);
+    std::string command = "run " + cases;
+    command += "sheared_soft_3d.ini --set ";
+    command += set;
+    const auto refused = run_bagnold(command);
     CHECK(refused.status == 2);
     CHECK_THAT(refused.out, Catch::Contains(message) && Catch::Contains("choose units"));
   }
