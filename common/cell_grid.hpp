@@ -6,7 +6,9 @@
 // for_each_pair). In the top and bottom cell rows the stencil across y is shifted by the box's offset
 // and widened to the cells the shifted range touches. Directions with fewer than three cells are
 // searched whole, without visiting a cell twice, so small boxes work too.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -22,6 +24,16 @@ public:
   // Cell layout for this box and interaction range (> 0). The range must not exceed half of any
   // box length (minimum image would be ambiguous).
   CellGrid(const Box<D>& box, double min_cell_size);
+
+  // A cell size for `particles` particles: min_cell_size, or wider in a dilute box so that there are at
+  // most about `per_particle` cells a particle. Cells of the interaction range would be mostly empty
+  // there, and their number grows as 1 / nu (soft engine, N = 300 at nu = 1e-7: 7 GB; at 1e-9 the
+  // allocation failed); wider cells only add candidates that are far away.
+  static double dilute_width(const Box<D>& box, double min_cell_size, std::size_t particles,
+                             double per_particle = 8.0) {
+    const double most = std::max(per_particle * static_cast<double>(particles), 1.0);
+    return std::max(min_cell_size, std::pow(box.volume() / most, 1.0 / D));
+  }
 
   // Bins the positions (which must be inside the box) and remembers the box's current offset.
   void build(const Box<D>& box, const std::vector<Vec<D>>& positions);

@@ -19,7 +19,7 @@ void NeighbourList<D>::build(Box<D>& box, std::vector<Vec<D>>& positions, std::v
                              double time) {
   for (std::size_t i = 0; i < positions.size(); ++i) box.wrap(positions[i], velocities[i]);
   const double range = cutoff_ + skin_;
-  CellGrid<D> grid(box, range);
+  CellGrid<D> grid(box, CellGrid<D>::dilute_width(box, range, positions.size()));
   // The particles binned by cell, each cell's in increasing order, and the box's offset for the stencils.
   grid.build(box, positions);
   const std::size_t n = positions.size();

@@ -301,7 +301,7 @@ void SoftEngine<D>::sort_particles() {
   // cells (up to half of all the particles, growing and shrinking with the offset).
   auto& p = particles_;
   for (std::size_t i = 0; i < p.size(); ++i) box_.wrap(p.position[i], p.velocity[i]);
-  CellGrid<D> grid(box_, list_.cutoff() + list_.skin());
+  CellGrid<D> grid(box_, CellGrid<D>::dilute_width(box_, list_.cutoff() + list_.skin(), p.size()));
   const auto& cells = grid.cells_per_side();
   std::vector<std::pair<std::size_t, std::uint32_t>> keyed(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) {

@@ -22,15 +22,16 @@ PairSet brute_force_pairs(const Box<D>& box, const std::vector<Vec<D>>& x, doubl
   return pairs;
 }
 
+// width: the cells' least size (0: the range itself).
 template <int D>
-void check_grid(const Vec<D>& L, double offset, std::size_t n, std::uint64_t seed) {
+void check_grid(const Vec<D>& L, double offset, std::size_t n, std::uint64_t seed, double width = 0.0) {
   const double range = 1.0;
   test::TestRandom rng(seed);
   Box<D> box(L, 1.0, offset);
   std::vector<Vec<D>> x(n);
   for (auto& xi : x) xi = rng.in_box<D>(L);
 
-  CellGrid<D> grid(box, range);
+  CellGrid<D> grid(box, width > 0.0 ? width : range);
   grid.build(box, x);
   PairSet found;
   std::size_t yielded = 0;
@@ -86,4 +87,20 @@ TEST_CASE("cell grid rejects an interaction range above half the box", "[cell_gr
   Box<2> box(Vec<2>(3.0, 1.5));
   REQUIRE_THROWS_WITH(CellGrid<2>(box, 1.0), Catch::Contains("exceeds half the box length 1.5 in direction y"));
   REQUIRE_THROWS_WITH(CellGrid<2>(box, -1.0), Catch::Contains("cell_grid.min_cell_size = -1"));
+}
+
+TEMPLATE_TEST_CASE_SIG("a dilute box gets wider cells, about 8 a particle, and still every pair in range",
+                       "[cell_grid]", ((int D), D), 2, 3) {
+  const std::size_t n = 600;
+  // nu of about 0.01: cells of the range would be some 45 (3D) a particle.
+  const Vec<D> L = Vec<D>::Constant(D == 3 ? 30.0 : 200.0);
+  const Box<D> box(L);
+  const double width = CellGrid<D>::dilute_width(box, 1.0, n);
+  CHECK(width > 1.0);
+  const CellGrid<D> grid(box, width);
+  CHECK(static_cast<double>(grid.cell_count()) <= 8.0 * n);
+  test::TestRandom offsets(6);
+  for (int trial = 0; trial < 4; ++trial) check_grid<D>(L, offsets.uniform(0, L[0]), n, 200 + trial, width);
+  // A dense box keeps cells of the range.
+  CHECK(CellGrid<D>::dilute_width(Box<D>(Vec<D>::Constant(10.0)), 1.0, n) == 1.0);
 }
