@@ -21,8 +21,8 @@ struct RunOptions {
   std::filesystem::path out;                        // results folder; empty: write nothing
   std::function<void(const RunProgress&)> progress; // called about once per second; may be empty
   std::function<void(const std::string&)> warn;     // warnings (e.g. a large dt_fraction)
-  // Asked after every sample: true stops the run after writing a checkpoint into `out` (SIGTERM,
-  // SIGINT); a later run of the same case into the same folder continues from it.
+  // Asked after every sample (soft) or piece (hard): true stops the run after writing a checkpoint into
+  // `out` (SIGTERM, SIGINT); a later run of the same case into the same folder continues from it.
   std::function<bool()> stop_requested;
   // Hard engine: also asked every this many collisions within a stretch between samples, so that a
   // long stretch (a hot or large system) still stops within about a second; at least 1.

@@ -280,7 +280,10 @@ const std::vector<Key>& keys() {
       real_key<run, &R::measure_strain>("run", "measure_strain", "strain measured (with shear)", positive),
       real_key<run, &R::warmup_time>("run", "warmup_time", "time before measuring (without shear)", non_negative),
       real_key<run, &R::measure_time>("run", "measure_time", "time measured (without shear)", positive),
-      real_key<run, &R::sample_interval>("run", "sample_interval", "between samples (default: the engine's)", positive),
+      real_key<run, &R::sample_interval>("run", "sample_interval",
+                                         "between samples, at most the measurement and at least a millionth of it "
+                                         "(default: the engine's)",
+                                         positive),
       real_key<run, &R::snapshot_interval>("run", "snapshot_interval", "between snapshots; 0 = none", non_negative),
       real_key<run, &R::checkpoint_interval>("run", "checkpoint_interval", "between checkpoints; 0 = none",
                                              non_negative),

@@ -656,7 +656,8 @@ void HardEngine<D, Calendar>::sample() {
   window_start_ = now_;
   window_collisions_ = 0;
   ++counts_.samples;
-  next_sample_ += config_.sample_interval;
+  ++samples_on_grid_;
+  next_sample_ = sample_origin_ + static_cast<double>(samples_on_grid_ + 1) * config_.sample_interval;
 }
 
 template <int D, class Calendar>
@@ -665,6 +666,8 @@ void HardEngine<D, Calendar>::begin_measurement() {
   stress_.clear();
   window_start_ = now_;
   window_collisions_ = 0;
+  sample_origin_ = now_;
+  samples_on_grid_ = 0;
   next_sample_ = now_ + config_.sample_interval;
 }
 

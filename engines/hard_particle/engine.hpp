@@ -105,6 +105,8 @@ public:
   // order they were given.
   const ParticleSet<D>& particles();
   [[nodiscard]] const std::vector<HardSample<D>>& samples() const { return samples_; }
+  // When the next sample is due (never before begin_measurement without sample_from_start).
+  [[nodiscard]] double next_sample_time() const { return next_sample_; }
   [[nodiscard]] const EventCounts& counts() const { return counts_; }
   [[nodiscard]] HardSummary summary(std::size_t skip = 0) const;
   [[nodiscard]] bool tc_model() const { return tc_ > 0.0; }
@@ -227,6 +229,10 @@ private:
   double next_shift_ = never;
 
   double next_sample_ = never;
+  // Sample times sample_origin_ + k sample_interval (k = samples_on_grid_ + 1 next): a sum of intervals
+  // would drift by rounding, and the measurement's last sample land past the run's end.
+  double sample_origin_ = 0.0;
+  std::uint64_t samples_on_grid_ = 0;
   double window_start_ = 0.0;
   std::uint64_t window_collisions_ = 0;
   StressAccumulator<D> stress_;

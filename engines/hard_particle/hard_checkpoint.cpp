@@ -211,6 +211,8 @@ void HardEngine<D, Calendar>::save(CheckpointWriter& out) const {
   // Sampling: the open window (the accumulator's sums: finish with V = T = 1 scales by exactly 1) and
   // the samples so far.
   out.put_f64("hard.sample.next", next_sample_);
+  out.put_f64("hard.sample.origin", sample_origin_);
+  out.put_u64("hard.sample.grid_count", samples_on_grid_);
   out.put_f64("hard.sample.window_start", window_start_);
   out.put_u64("hard.sample.window_collisions", window_collisions_);
   StressAccumulator<D> window = stress_;
@@ -349,7 +351,10 @@ void HardEngine<D, Calendar>::restore(const CheckpointReader& in) {
   bool same_cells = cells_per_side.size() == static_cast<std::size_t>(D);
   for (int k = 0; same_cells && k < D; ++k)
     same_cells = cells_per_side[static_cast<std::size_t>(k)] == static_cast<std::uint64_t>(lattice.cells(k));
-  if (!same_cells) in.fail("section hard.lattice.cells does not match the cell lattice of the saved particles");
+  if (!same_cells)
+    in.fail("section hard.lattice.cells does not match the cell lattice of the saved particles (a checkpoint of a "
+            "dilute box, nu below about 0.065, written before 2026-12-18 when its cells were narrower, cannot "
+            "continue: run the case afresh)");
   const std::uint32_t cell_count = static_cast<std::uint32_t>(lattice.cell_count());
   const auto cell = u64s(in, "hard.cell", n, cell_count - 1);
   const auto shift = u64(in, "hard.lattice.shift", static_cast<std::uint64_t>(lattice.cells(0) - 1));
@@ -426,6 +431,11 @@ void HardEngine<D, Calendar>::restore(const CheckpointReader& in) {
   const auto shift_count = static_cast<std::int64_t>(in.get_u64("hard.shear.shift_count"));
   const double next_shift = in.get_f64("hard.shear.next_shift");
   const double next_sample = in.get_f64("hard.sample.next");
+  // Sample times are origin + k interval; a checkpoint written before they were (2026-12-18) holds only
+  // the next one, which then becomes the grid's first.
+  const bool has_grid = in.has("hard.sample.origin");
+  const double sample_origin = has_grid ? in.get_f64("hard.sample.origin") : next_sample - config_.sample_interval;
+  const std::uint64_t samples_on_grid = has_grid ? in.get_u64("hard.sample.grid_count") : 0;
   const double window_start = in.get_f64("hard.sample.window_start");
   const std::uint64_t window_collisions = in.get_u64("hard.sample.window_collisions");
   const std::uint64_t events_since_check = in.get_u64("hard.watchdog.events_since_check");
@@ -478,6 +488,8 @@ void HardEngine<D, Calendar>::restore(const CheckpointReader& in) {
   next_shift_ = next_shift;
 
   next_sample_ = next_sample;
+  sample_origin_ = sample_origin;
+  samples_on_grid_ = samples_on_grid;
   window_start_ = window_start;
   window_collisions_ = window_collisions;
   // The open window: kinetic sums added as one integral, the collisional ones row by row (e_k (x) row_k

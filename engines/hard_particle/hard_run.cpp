@@ -111,7 +111,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
     out.write(folder->checkpoint_path());
     next_checkpoint = engine.time() / time_per_unit + c.run.checkpoint_interval;
   };
-  if (warmed_up && done_pieces == 0) {
+  if (warmed_up && done_pieces == 0 && !saved) { // a checkpoint written within the first piece has begun
     engine.begin_measurement();
     collisions_before = engine.counts().collisions;
     tc_elastic_before = engine.counts().tc_elastic;
@@ -182,6 +182,14 @@ RunResult run(const Case& c, const RunOptions& opt) {
     const bool stop = more && opt.stop_requested && opt.stop_requested();
     if (folder && more && (stop || (checkpointing && target >= next_checkpoint))) write_checkpoint();
     if (stop) return stopped();
+  }
+  // The measurement's last sample is due at its end, but origin + k interval may round to an ulp past the
+  // end: the run then goes on to it (as the soft engine, it takes floor(measure / interval) samples).
+  if (engine.state() == RunState::running && !dominated && warmed_up) {
+    const auto due = static_cast<std::size_t>(std::floor(measure / interval + 1e-9));
+    const double end = total * time_per_unit;
+    if (engine.samples().size() - skip < due && engine.next_sample_time() - end <= 1e-9 * config.sample_interval)
+      engine.advance_to(engine.next_sample_time());
   }
   // Both end a run without a usable measurement: observables are NaN, the state says why.
   const bool collapsed = engine.state() == RunState::collapsed || dominated;

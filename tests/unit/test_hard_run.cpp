@@ -77,9 +77,13 @@ TEST_CASE("the hard summary records the neighbour search and the shell it used",
 
 TEST_CASE("a hard run stopped within a piece continues to the very same results", "[hard][run][checkpoint]") {
   test::ScratchDir dir("hard-run-mid-piece");
-  const Case c = parse_case(
-      "[state]\nN = 300\nnu = 0.3\nseed = 5\n[material]\ne = 1\n[flow]\nshear_rate = 0\n"
-      "[engine]\ntype = hard\ntc_model = off\n[run]\nwarmup_time = 0.5\nmeasure_time = 1.5\nsample_interval = 0.05\n");
+  // Without a warm-up too: a stop within the first piece is then already in the measurement.
+  const std::string warmup = GENERATE("0", "0.5");
+  const bool first_piece = GENERATE(true, false);
+  INFO("warmup_time = " << warmup << (first_piece ? ", stopped in the first piece" : ", stopped half-way"));
+  const Case c = parse_case("[state]\nN = 300\nnu = 0.3\nseed = 5\n[material]\ne = 1\n[flow]\nshear_rate = 0\n"
+                            "[engine]\ntype = hard\ntc_model = off\n[run]\nwarmup_time = " +
+                            warmup + "\nmeasure_time = 1.5\nsample_interval = 0.05\n");
   int asked = 0;
   RunOptions straight;
   straight.out = dir / "straight";
@@ -91,7 +95,7 @@ TEST_CASE("a hard run stopped within a piece continues to the very same results"
   int calls = 0;
   RunOptions stopping = straight;
   stopping.out = dir / "resumed";
-  stopping.stop_requested = [&] { return ++calls == asked / 2; };
+  stopping.stop_requested = [&] { return ++calls == (first_piece ? 1 : asked / 2); };
   const auto stopped = hard::run_hard_case(c, stopping);
   REQUIRE_FALSE(stopped.finished);
   REQUIRE(std::filesystem::exists(dir / "resumed" / "checkpoint.bin"));
@@ -117,4 +121,27 @@ TEST_CASE("a box too small for the hard engine is refused naming state.N and sta
   REQUIRE_THROWS_AS(hard::run_hard_case(c, RunOptions{}), InputError);
   REQUIRE_THROWS_WITH(hard::run_hard_case(c, RunOptions{}),
                       Catch::Contains("state.N = 20 at state.nu = 0.3") && Catch::Contains("needs at least 4 cells"));
+}
+
+TEST_CASE("a hard run takes floor(measure / interval) samples, the last at the run's end", "[hard][run]") {
+  test::ScratchDir dir("hard-run-samples");
+  struct Schedule {
+    const char* run;
+    std::size_t samples;
+    double first, last; // time of the first and the last row: warm-up + interval, and the end
+  };
+  const Schedule s = GENERATE(Schedule{"warmup_time = 5\nmeasure_time = 20\nsample_interval = 0.05\n", 400, 5.05, 25.0},
+                              Schedule{"warmup_time = 0\nmeasure_time = 3\nsample_interval = 0.7\n", 4, 0.7, 2.8},
+                              Schedule{"warmup_time = 0.1\nmeasure_time = 3\nsample_interval = 3\n", 1, 3.1, 3.1});
+  INFO(s.run);
+  const Case c = parse_case(std::string("[state]\nN = 300\nnu = 0.3\nseed = 5\n[material]\ne = 1\n[flow]\n"
+                                        "shear_rate = 0\n[engine]\ntype = hard\ntc_model = off\n[run]\n") +
+                            s.run);
+  RunOptions options;
+  options.out = dir / "run";
+  REQUIRE(hard::run_hard_case(c, options).finished);
+  const auto series = read_csv(dir / "run" / "timeseries.csv");
+  REQUIRE(series.row_count() == s.samples);
+  CHECK(series.at(0, "time").number() == Approx(s.first).epsilon(1e-12));
+  CHECK(series.at(s.samples - 1, "time").number() == Approx(s.last).epsilon(1e-12));
 }
