@@ -10,6 +10,7 @@
 #include "engines/hard_particle/engine_config.hpp"
 #include "engines/hard_particle/hard_run.hpp"
 #include "tests/support/scratch_dir.hpp"
+#include "tests/support/tables.hpp"
 
 using namespace bagnold;
 
@@ -18,7 +19,11 @@ const char* sheared_case =
     "[state]\nN = 300\nnu = 0.3\nseed = 9\n[material]\ne = 0.9\nmu = 0.3\n[flow]\nkstar = 1e5\n"
     "[engine]\ntype = hard\n[run]\nwarmup_strain = 1\nmeasure_strain = 2\nsample_interval = 0.05\n"
     "checkpoint_interval = 0.5\nsnapshot_interval = 0.5\n";
-bool timing_column(const std::string& name) { return name == "wall_seconds" || name == "collisions_per_second"; }
+// The finished runs in folders a and b wrote the same summary (timing columns aside) and time series.
+void check_same_outputs(const std::filesystem::path& a, const std::filesystem::path& b) {
+  CHECK(test::csv_without_timing(a / "summary.csv") == test::csv_without_timing(b / "summary.csv"));
+  CHECK(read_file(a / "timeseries.csv") == read_file(b / "timeseries.csv"));
+}
 } // namespace
 
 TEST_CASE("a stopped hard run continues from its checkpoint to the very same results", "[hard][run][checkpoint]") {
@@ -41,15 +46,8 @@ TEST_CASE("a stopped hard run continues from its checkpoint to the very same res
   again.out = dir / "resumed";
   REQUIRE(hard::run_hard_case(c, again).finished);
 
+  check_same_outputs(dir / "straight", dir / "resumed");
   const auto a = read_csv(dir / "straight" / "summary.csv");
-  const auto b = read_csv(dir / "resumed" / "summary.csv");
-  REQUIRE(a.header() == b.header());
-  for (const auto& column : a.header()) {
-    if (timing_column(column)) continue;
-    INFO(column);
-    CHECK(a.at(0, column).text() == b.at(0, column).text());
-  }
-  CHECK(read_file(dir / "straight" / "timeseries.csv") == read_file(dir / "resumed" / "timeseries.csv"));
   for (const char* frame : {"frame_000000.extxyz", "frame_000004.extxyz"})
     CHECK(read_file(dir / "straight" / "snapshots" / frame) == read_file(dir / "resumed" / "snapshots" / frame));
   // A short start-up run (physics is checked in test_hard_engine): the stresses are positive.
@@ -103,15 +101,8 @@ TEST_CASE("a hard run stopped within a piece continues to the very same results"
   again.out = dir / "resumed";
   REQUIRE(hard::run_hard_case(c, again).finished);
 
+  check_same_outputs(dir / "straight", dir / "resumed");
   const auto a = read_csv(dir / "straight" / "summary.csv");
-  const auto b = read_csv(dir / "resumed" / "summary.csv");
-  REQUIRE(a.header() == b.header());
-  for (const auto& column : a.header()) {
-    if (timing_column(column)) continue;
-    INFO(column);
-    CHECK(a.at(0, column).text() == b.at(0, column).text());
-  }
-  CHECK(read_file(dir / "straight" / "timeseries.csv") == read_file(dir / "resumed" / "timeseries.csv"));
   CHECK(a.at(0, "state").text() == "ok");
 }
 
