@@ -91,6 +91,13 @@ hard::HardBenchSpec hard_spec(const po::variables_map& vm) {
   spec.N = static_cast<std::size_t>(n);
   refuse_other_engine_options(vm, {"kstar", "steps", "warmup-steps", "mu"}, "hard", "soft");
   spec.nu = vm["nu"].defaulted() ? 0.45 : nu_option(vm["nu"].as<double>(), spec.dimension);
+  // The benchmark times collisions, and in a dilute gas each costs ~2.6 / nu other events (shell exits):
+  // at nu = 1e-7 its warm-up alone, 10 collisions per particle, would take days.
+  if (spec.nu < 0.01)
+    throw InputError(fmt::format("--nu = {} is outside the range bench hard allows, [0.01, {}]: below 0.01 a "
+                                 "collision costs more than 260 other events and the benchmark would take hours "
+                                 "(time a dilute gas with bagnold run)",
+                                 spec.nu, spec.dimension == 2 ? packing_max_nu<2> : packing_max_nu<3>));
   spec.e = vm["e"].defaulted() ? 1.0 : require_in_range("--e", vm["e"].as<double>(), Range::open_closed(0.0, 1.0));
   spec.shear_rate = vm.count("shear") ? 1.0 : 0.0;
   if (vm.count("shear") && vm.count("shell"))

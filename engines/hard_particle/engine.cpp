@@ -675,11 +675,17 @@ template <int D, class Calendar>
 void HardEngine<D, Calendar>::watchdog() {
   // Collision rate per particle over the span since the last check against watchdog_factor times the
   // Enskog rate at the present temperature: a cooling gas slows down with its temperature, a collapsing
-  // cluster (McNamara & Young) runs away from it, and a run whose time stands still is collapsed.
+  // cluster (McNamara & Young) runs away from it, and a run whose time stands still is collapsed. The
+  // rate must also come from at least least_collisions_ collisions: in a dilute gas a span expects far
+  // less than one (N = 300 at nu = 1e-7: 1e-5), and the first collision was a rate a thousand times the
+  // bound. A healthy span that expects mu collisions holds 20 or more with a probability below
+  // mu^20 / 20! (4e-33 at mu = 0.2, where the bound, 100 mu, reaches 20), while a collapse makes nearly
+  // every one of a span's 10^4 or more events a collision.
   events_since_check_ = 0;
   const double n = static_cast<double>(body_.size());
   const double dt = now_ - time_at_check_;
-  const double rate = 2.0 * static_cast<double>(counts_.collisions - collisions_at_check_) / (n * dt);
+  const std::uint64_t collisions = counts_.collisions - collisions_at_check_;
+  const double rate = 2.0 * static_cast<double>(collisions) / (n * dt);
   double sum_mc2 = 0.0, sum_m = 0.0;
   for (const std::uint32_t i : index_of_) { // in the caller's order: the sum does not depend on storage
     sum_mc2 += mass_[i] * box_.peculiar_velocity(position_now(i), body_[i].v).squaredNorm();
@@ -688,7 +694,7 @@ void HardEngine<D, Calendar>::watchdog() {
   const double T = sum_mc2 / (D * sum_m);
   const double bound =
       config_.watchdog_factor * enskog_collision_rate<D>(n / box_.volume(), mean_diameter_, solid_fraction_, T);
-  if (!(dt > 0.0) || (bound > 0.0 && rate > bound)) state_ = RunState::collapsed;
+  if (!(dt > 0.0) || (bound > 0.0 && rate > bound && collisions >= least_collisions_)) state_ = RunState::collapsed;
   time_at_check_ = now_;
   collisions_at_check_ = counts_.collisions;
 }

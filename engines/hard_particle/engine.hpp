@@ -240,6 +240,7 @@ private:
 
   RunState state_ = RunState::running;
   std::uint64_t watchdog_events_ = 0, events_since_check_ = 0, collisions_at_check_ = 0;
+  static constexpr std::uint64_t least_collisions_ = 20; // for the watchdog's rate (watchdog())
   double time_at_check_ = 0.0, mean_diameter_ = 0.0, solid_fraction_ = 0.0;
 
   EventCounts counts_;

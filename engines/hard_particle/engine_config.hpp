@@ -52,8 +52,9 @@ struct HardEngineConfig {
 
   // Watchdog: every watchdog_events events (0: 20 N, at least 10^4) the collision rate per particle
   // over that span is compared with watchdog_factor times the Enskog rate at the present temperature
-  // (clusters raise the local rate by g0 ratios of order 10); beyond it, or with simulated time
-  // standing still, the run ends as `collapsed`.
+  // (clusters raise the local rate by g0 ratios of order 10); beyond it, from at least 20 collisions
+  // in the span (a dilute gas's span may expect far less than one), or with simulated time standing
+  // still, the run ends as `collapsed`.
   std::uint64_t watchdog_events = 0;
   double watchdog_factor = 100.0;
 

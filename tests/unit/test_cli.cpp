@@ -187,6 +187,7 @@ TEST_CASE("bagnold collide and bench with the hard engine", "[cli]") {
            {"bench hard --N 300 --steps 10", "--steps is an option of bench soft"},
            {"bench hard --N 300 --shear --shell 0.2", "--shell = 0.2 sets the neighbour lists' shell"},
            {"bench hard --N 300 --nu 0.99", "--nu = 0.99 is outside the allowed range (0, 0.62]"},
+           {"bench hard --N 300 --nu 1e-7", "--nu = 1e-07 is outside the range bench hard allows, [0.01, 0.62]"},
            {"bench soft --N 300 --collisions 5", "--collisions is an option of bench hard, not of bench soft"},
            {"bench soft --N 300 --calendar heap", "--calendar is an option of bench hard"},
            {"bench soft --N 300 --nu 0.7", "--nu = 0.7 is outside the allowed range (0, 0.62]"}}) {

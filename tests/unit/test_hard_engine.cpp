@@ -140,6 +140,24 @@ TEMPLATE_TEST_CASE_SIG(
   REQUIRE(engine.min_gap() > -1e-9);
 }
 
+TEST_CASE("the watchdog does not call a dilute gas collapsed when a span that expects much less than one "
+          "collision holds one",
+          "[hard][engine][collapse]") {
+  // N = 300 at nu = 1e-5: 0.02 collisions per unit time in all, ~1600 shell exits per unit time, so a
+  // span of 100 events expects ~1e-3 collisions and the watchdog's bound (100 times that) is below one:
+  // each of the 20 collisions below was a rate beyond the bound.
+  auto s = fluid<3>(300, 1e-5, 47);
+  HardEngineConfig config;
+  config.law = CollisionLaw::smooth(1.0);
+  config.sample_interval = 1e4;
+  config.watchdog_events = 100;
+  HardEngine<3> engine(s.particles, s.box, config);
+  REQUIRE(engine.advance_collisions(20) == RunState::running);
+  REQUIRE(engine.counts().collisions == 20);
+  INFO("events per collision " << static_cast<double>(engine.counts().events()) / 20.0);
+  REQUIRE(engine.counts().events() > std::uint64_t{200000}); // the spans held 1e-2 collisions or fewer on average
+}
+
 TEST_CASE("the TC model is on by default for a dissipative law and needs t_c", "[hard][engine]") {
   auto s = fluid<2>(200, 0.3, 44);
   HardEngineConfig config;
