@@ -100,20 +100,19 @@ HardEngine<D, Calendar>::HardEngine(const ParticleSet<D>& particles, const Box<D
   });
   invert_order();
   body_.resize(n);
-  mass_.resize(n);
   inertia_.resize(n);
   spin_.resize(n);
-  last_collision_.assign(n, -never);
   count_.assign(n, 0);
+  hot_.assign(n, Hot{});
+  last_collision_.assign(n, -never);
+  wall_.assign(n, Wall{});
   cell_.resize(n);
-  collision_.resize(n);
-  crossing_.resize(n);
   for (std::uint32_t k = 0; k < n; ++k) {
     const std::uint32_t i = order_[k];
     Vec<D> x = particles.position[i], v = particles.velocity[i];
     box_.wrap(x, v);
     body_[k] = {x, 0.0, v, particles.radius[i]};
-    mass_[k] = particles.mass[i];
+    hot_[k].mass = particles.mass[i];
     inertia_[k] = particles.inertia[i];
     spin_[k] = particles.spin[i];
     cell_[k] = cell_of(x);
@@ -183,15 +182,14 @@ void HardEngine<D, Calendar>::reorder() {
     });
   assert(k == n && "every particle is in one cell");
   permute(body_, from);
-  permute(mass_, from);
   permute(inertia_, from);
-  permute(last_collision_, from);
   permute(spin_, from);
   permute(count_, from);
+  permute(hot_, from);
+  permute(last_collision_, from);
+  permute(wall_, from);
   permute(cell_, from);
-  permute(collision_, from);
-  for (CollisionPrediction& c : collision_) c.partner = to[c.partner];
-  permute(crossing_, from);
+  for (Hot& h : hot_) h.collision.partner = to[h.collision.partner];
   permute(shells_, from);
   permute(mark_, from);
   permute(order_, from);
@@ -231,7 +229,7 @@ void HardEngine<D, Calendar>::advance(std::uint32_t i) {
   if (dt == 0.0) return;
   // Exact time integral of m C (x) C over the flight (C_x drifts under shear as y changes).
   stress_.add_kinetic_integral(
-      free_flight_kinetic_integral<D>(mass_[i], box_.peculiar_velocity(b.x, b.v), b.v.y(), box_.shear_rate(), dt));
+      free_flight_kinetic_integral<D>(hot_[i].mass, box_.peculiar_velocity(b.x, b.v), b.v.y(), box_.shear_rate(), dt));
   b.x += b.v * dt;
   b.t = now_;
 }
@@ -298,7 +296,7 @@ void HardEngine<D, Calendar>::search_candidates(std::uint32_t i, const std::uint
   }
   // Only the approaching ones pay for the root, with the same arithmetic, in the candidates' order (the
   // first of equal times wins, as before).
-  double best_time = collision_[i].time;
+  double best_time = hot_[i].collision.time;
   std::uint32_t best_partner = none_;
   // Two at a time in lanes again (the divisions and the root of both in flight together), then the times
   // taken in the candidates' order.
@@ -331,7 +329,7 @@ void HardEngine<D, Calendar>::search_candidates(std::uint32_t i, const std::uint
       best_partner = j;
     }
   }
-  if (best_partner != none_) collision_[i] = {best_time, best_partner, count_[best_partner]};
+  if (best_partner != none_) hot_[i].collision = {best_time, best_partner, count_[best_partner]};
 }
 
 template <int D, class Calendar>
@@ -358,7 +356,7 @@ void HardEngine<D, Calendar>::build_lists() {
 template <int D, class Calendar>
 void HardEngine<D, Calendar>::predict_shell_exit(std::uint32_t i) {
   const double tau = sphere_exit_time(Vec<D>(position_now(i) - shells_[i].centre), body_[i].v, shell_);
-  crossing_[i] = {tau == never ? never : now_ + tau, 0, 0};
+  hot_[i].crossing_time = tau == never ? never : now_ + tau;
 }
 
 template <int D, class Calendar>
@@ -426,7 +424,7 @@ void HardEngine<D, Calendar>::exit_shell(std::uint32_t i) {
   // i's velocity is unchanged: pairs with old neighbours were predicted when i or they last changed.
   // Only new neighbours need a prediction, unless i's own prediction has gone stale.
   if (stale(i)) {
-    collision_[i] = {};
+    hot_[i].collision = {};
     search_candidates(i, neighbours_.data(i), neighbours_.size(i));
   } else {
     search_candidates(i, fresh_.data(), fresh_.size());
@@ -439,12 +437,13 @@ template <int D, class Calendar>
 void HardEngine<D, Calendar>::predict_crossing(std::uint32_t i) {
   const CellExit e = cell_exit<D>(position_now(i), body_[i].v, lattice_.lower_corner(lattice_.coordinates_of(cell_[i])),
                                   lattice_.grid().cell_size());
-  crossing_[i] = {e.time == never ? never : now_ + e.time, e.axis, e.direction};
+  hot_[i].crossing_time = e.time == never ? never : now_ + e.time;
+  wall_[i] = {e.axis, e.direction};
 }
 
 template <int D, class Calendar>
 void HardEngine<D, Calendar>::predict(std::uint32_t i) {
-  collision_[i] = {};
+  hot_[i].collision = {};
   if (lists_) {
     search_candidates(i, neighbours_.data(i), neighbours_.size(i));
     predict_shell_exit(i);
@@ -473,15 +472,13 @@ void HardEngine<D, Calendar>::predict(std::uint32_t i) {
 // in. So the misses overlap instead of queueing. Hints only: nothing computed depends on them. The
 // records of one particle, its listed bodies and a shell exit's candidate shells are read with touch(),
 // not prefetched: the prefetches were mostly dropped (see touch; N = 1e5 +16 % for the own records,
-// +19 % more for the bodies and shells). The rows a shell exit edits, the partner's mass and last
-// collision time and the heap's lower levels stay prefetches: as loads they cost 2-4 % (neighbours lie
-// in nearby pages, the heap's 1.6 MB is few pages). Only from prefetch_from particles on (state of
+// +19 % more for the bodies and shells). The rows a shell exit edits and the heap's lower levels stay
+// prefetches: as loads they cost 2-4 % (neighbours lie in nearby pages, the heap's 1.6 MB is few pages). Only from prefetch_from particles on (state of
 // several MB, beyond the 1 MB L2): below, the data is cached and the extra instructions cost
 // (N = 4000: -12 %; N = 1e4: +7-12 %).
 template <int D, class Calendar>
 void HardEngine<D, Calendar>::prefetch_own(std::uint32_t i) const {
-  touch(&collision_[i]);
-  touch(&crossing_[i]);
+  touch(&hot_[i]);
   touch(&body_[i]);
   if constexpr (requires(const Calendar& c) { c.slot_address(i); })
     if (const void* slot = calendar_.slot_address(i)) touch(slot);
@@ -498,11 +495,9 @@ void HardEngine<D, Calendar>::prefetch_listed_bodies(std::uint32_t i) const {
 
 template <int D, class Calendar>
 void HardEngine<D, Calendar>::prefetch_event(std::uint32_t i) const {
-  if (collision_[i].time <= crossing_[i].time) {
-    const std::uint32_t j = collision_[i].partner;
+  if (hot_[i].collision.time <= hot_[i].crossing_time) {
+    const std::uint32_t j = hot_[i].collision.partner;
     prefetch_own(j);
-    __builtin_prefetch(&mass_[j]);
-    __builtin_prefetch(&last_collision_[j]);
     prefetch_listed_bodies(i);
   } else {
     for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) neighbours_.prefetch(*it);
@@ -511,9 +506,9 @@ void HardEngine<D, Calendar>::prefetch_event(std::uint32_t i) const {
 
 template <int D, class Calendar>
 void HardEngine<D, Calendar>::handle(std::uint32_t i) {
-  if (collision_[i].time <= crossing_[i].time) {
-    const std::uint32_t j = collision_[i].partner;
-    if (count_[j] != collision_[i].partner_count) {
+  if (hot_[i].collision.time <= hot_[i].crossing_time) {
+    const std::uint32_t j = hot_[i].collision.partner;
+    if (count_[j] != hot_[i].collision.partner_count) {
       ++counts_.stale;
       if (prefetch_) prefetch_listed_bodies(i);
       predict(i);
@@ -521,8 +516,6 @@ void HardEngine<D, Calendar>::handle(std::uint32_t i) {
     }
     if (prefetch_) {
       prefetch_own(j);
-      __builtin_prefetch(&mass_[j]);
-      __builtin_prefetch(&last_collision_[j]);
       prefetch_listed_bodies(i);
     }
     collide(i, j);
@@ -553,13 +546,14 @@ void HardEngine<D, Calendar>::collide(std::uint32_t i, std::uint32_t j) {
   const bool elastic = tc_ > 0.0 && (now_ - last_collision_[i] < tc_ || now_ - last_collision_[j] < tc_);
   Vec<D> J;
   if (smooth_) {
-    J = smooth_impulse<D>(n, g, mass_[i] * mass_[j] / (mass_[i] + mass_[j]), elastic ? 1.0 : config_.law.e);
-    bi.v += J / mass_[i];
-    bj.v -= J / mass_[j];
+    J = smooth_impulse<D>(n, g, hot_[i].mass * hot_[j].mass / (hot_[i].mass + hot_[j].mass),
+                          elastic ? 1.0 : config_.law.e);
+    bi.v += J / hot_[i].mass;
+    bj.v -= J / hot_[j].mass;
   } else {
     // j as seen through its image: velocity v_i - g, so the operator sees the true relative velocity.
-    const CollisionBody<D> ci{bi.v, spin_[i], mass_[i], inertia_[i], bi.radius};
-    const CollisionBody<D> cj{bi.v - g, spin_[j], mass_[j], inertia_[j], bj.radius};
+    const CollisionBody<D> ci{bi.v, spin_[i], hot_[i].mass, inertia_[i], bi.radius};
+    const CollisionBody<D> cj{bi.v - g, spin_[j], hot_[j].mass, inertia_[j], bj.radius};
     const CollisionOutcome<D> out = rough_collision<D>(n, ci, cj, elastic ? tc_elastic_law() : config_.law);
     J = out.impulse;
     bi.v += out.dv_i;
@@ -580,7 +574,7 @@ template <int D, class Calendar>
 void HardEngine<D, Calendar>::cross(std::uint32_t i) {
   advance(i);
   Body& b = body_[i];
-  const int axis = crossing_[i].axis, dir = crossing_[i].direction;
+  const int axis = wall_[i].axis, dir = wall_[i].direction;
   const std::uint32_t old_cell = cell_[i];
   std::array<int, D> c = lattice_.coordinates_of(old_cell);
   c[axis] += dir;
@@ -688,8 +682,8 @@ void HardEngine<D, Calendar>::watchdog() {
   const double rate = 2.0 * static_cast<double>(collisions) / (n * dt);
   double sum_mc2 = 0.0, sum_m = 0.0;
   for (const std::uint32_t i : index_of_) { // in the caller's order: the sum does not depend on storage
-    sum_mc2 += mass_[i] * box_.peculiar_velocity(position_now(i), body_[i].v).squaredNorm();
-    sum_m += mass_[i];
+    sum_mc2 += hot_[i].mass * box_.peculiar_velocity(position_now(i), body_[i].v).squaredNorm();
+    sum_m += hot_[i].mass;
   }
   const double T = sum_mc2 / (D * sum_m);
   const double bound =
@@ -784,11 +778,11 @@ double HardEngine<D, Calendar>::min_gap() {
 template <int D, class Calendar>
 double HardEngine<D, Calendar>::memory_bytes() const {
   const double n = static_cast<double>(body_.size());
-  // Per particle: body, mass/inertia/last collision, spin, count and cell, the storage order both ways,
-  // two predictions and the output copy; the calendar, the cells and the neighbour lists are counted
+  // Per particle: body, the hot record (predictions, mass), inertia, last collision, the crossing's wall,
+  // spin, count and cell, the storage order both ways and the output copy; the calendar, the cells and the neighbour lists are counted
   // below.
-  const double per_particle = sizeof(Body) + 3 * sizeof(double) + sizeof(Angular<D>) + 4 * sizeof(std::uint32_t) +
-                              sizeof(CollisionPrediction) + sizeof(CrossingPrediction) +
+  const double per_particle = sizeof(Body) + sizeof(Hot) + 2 * sizeof(double) + sizeof(Wall) + sizeof(Angular<D>) +
+                              4 * sizeof(std::uint32_t) +
                               (2 * sizeof(Vec<D>) + sizeof(Angular<D>) + 3 * sizeof(double));
   const auto calendar = static_cast<double>(calendar_.bytes());
   const double cells =

@@ -140,11 +140,6 @@ private:
     std::uint32_t partner = 0;
     std::uint32_t partner_count = 0;
   };
-  struct CrossingPrediction {
-    double time = never;
-    int axis = 0;
-    int direction = 0;
-  };
 
   RunState run(double t_end, std::uint64_t collision_target);
   void set_clock(double t);
@@ -165,9 +160,9 @@ private:
   void build_lists();
   void exit_shell(std::uint32_t i);
   void predict_shell_exit(std::uint32_t i);
-  void schedule(std::uint32_t i) { calendar_.update(i, std::min(collision_[i].time, crossing_[i].time)); }
+  void schedule(std::uint32_t i) { calendar_.update(i, std::min(hot_[i].collision.time, hot_[i].crossing_time)); }
   [[nodiscard]] bool stale(std::uint32_t i) const {
-    return collision_[i].time != never && count_[collision_[i].partner] != collision_[i].partner_count;
+    return hot_[i].collision.time != never && count_[hot_[i].collision.partner] != hot_[i].collision.partner_count;
   }
   void handle(std::uint32_t i);
   void prefetch_own(std::uint32_t i) const;
@@ -199,11 +194,28 @@ private:
   std::vector<std::uint32_t> morton_cells_; // cells along the Morton curve (the storage order)
   std::uint64_t reorder_every_ = 0;         // collisions between re-sorts (0: never)
   std::uint64_t next_reorder_ = 0;
-  std::vector<double> mass_, inertia_, last_collision_;
+  // What an event reads of its own particles, two to a cache line: beyond the caches every line of a
+  // particle's is a miss and a page walk of its own, and in separate arrays these were four. 32 bytes,
+  // not a line each with everything a particle owns: within the caches a neighbour's record then shares
+  // the line (a 64-byte record was 1-2 % slower at N = 4000 for 4 % faster at 1e6).
+  struct alignas(32) Hot {
+    CollisionPrediction collision;
+    double crossing_time = never; // the shell exit (lists) or the cell crossing (cells)
+    double mass = 0.0;
+  };
+  // The wall a cell crossing goes through (cells mode).
+  struct Wall {
+    int axis = 0;
+    int direction = 0;
+  };
+  std::vector<Hot> hot_;
+  std::vector<double> inertia_, last_collision_; // the last one read only with the TC model
+  std::vector<Wall> wall_;
+  std::vector<std::uint32_t> cell_;
   std::vector<Angular<D>> spin_;
-  std::vector<std::uint32_t> count_, cell_;
-  std::vector<CollisionPrediction> collision_;
-  std::vector<CrossingPrediction> crossing_;
+  // Apart from Hot: a stale check and a prediction read the partner's count, and 16 counts to a line
+  // make a neighbourhood's counts a few lines.
+  std::vector<std::uint32_t> count_;
   CellLattice<D> lattice_;
   Calendar calendar_;
   std::vector<std::uint32_t> scratch_cells_;

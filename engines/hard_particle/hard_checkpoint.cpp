@@ -136,7 +136,7 @@ void HardEngine<D, Calendar>::save(CheckpointWriter& out) const {
   save_particles(out, particles_, "hard.output");
 
   // Particles in internal order.
-  std::vector<double> x, t, v, radius, spin, collision_time, crossing_time;
+  std::vector<double> x, t, v, radius, spin, mass, collision_time, crossing_time;
   std::vector<std::uint64_t> order(order_.begin(), order_.end()), count(count_.begin(), count_.end()),
       cell(cell_.begin(), cell_.end()), partner, partner_count, axis, direction;
   for (std::size_t i = 0; i < n; ++i) {
@@ -146,12 +146,13 @@ void HardEngine<D, Calendar>::save(CheckpointWriter& out) const {
     put_vec<D>(v, b.v);
     radius.push_back(b.radius);
     put_angular<D>(spin, spin_[i]);
-    collision_time.push_back(collision_[i].time);
-    partner.push_back(collision_[i].partner);
-    partner_count.push_back(collision_[i].partner_count);
-    crossing_time.push_back(crossing_[i].time);
-    axis.push_back(static_cast<std::uint64_t>(crossing_[i].axis));
-    direction.push_back(static_cast<std::uint64_t>(crossing_[i].direction + 1));
+    mass.push_back(hot_[i].mass);
+    collision_time.push_back(hot_[i].collision.time);
+    partner.push_back(hot_[i].collision.partner);
+    partner_count.push_back(hot_[i].collision.partner_count);
+    crossing_time.push_back(hot_[i].crossing_time);
+    axis.push_back(static_cast<std::uint64_t>(wall_[i].axis));
+    direction.push_back(static_cast<std::uint64_t>(wall_[i].direction + 1));
   }
   out.put_u64s("hard.order", order);
   out.put_f64s("hard.body.position", x);
@@ -159,7 +160,7 @@ void HardEngine<D, Calendar>::save(CheckpointWriter& out) const {
   out.put_f64s("hard.body.velocity", v);
   out.put_f64s("hard.body.radius", radius);
   out.put_f64s("hard.spin", spin);
-  out.put_f64s("hard.mass", mass_);
+  out.put_f64s("hard.mass", mass);
   out.put_f64s("hard.inertia", inertia_);
   out.put_f64s("hard.last_collision", last_collision_);
   out.put_u64s("hard.collision_count", count);
@@ -454,12 +455,13 @@ void HardEngine<D, Calendar>::restore(const CheckpointReader& in) {
     body_[i] = {vec_at<D>(x, i), t[i], vec_at<D>(v, i), radius[i]};
     spin_[i] = angular_at<D>(spin, i);
     count_[i] = static_cast<std::uint32_t>(count[i]);
+    hot_[i].mass = mass[i];
     cell_[i] = static_cast<std::uint32_t>(cell[i]);
-    collision_[i] = {collision_time[i], static_cast<std::uint32_t>(partner[i]),
-                     static_cast<std::uint32_t>(partner_count[i])};
-    crossing_[i] = {crossing_time[i], static_cast<int>(axis[i]), static_cast<int>(direction[i]) - 1};
+    hot_[i].collision = {collision_time[i], static_cast<std::uint32_t>(partner[i]),
+                         static_cast<std::uint32_t>(partner_count[i])};
+    hot_[i].crossing_time = crossing_time[i];
+    wall_[i] = {static_cast<int>(axis[i]), static_cast<int>(direction[i]) - 1};
   }
-  mass_ = std::move(mass);
   inertia_ = std::move(inertia);
   last_collision_ = std::move(last_collision);
   invert_order();
