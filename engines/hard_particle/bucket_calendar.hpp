@@ -211,11 +211,14 @@ private:
     // The width from the spread of the earliest entries: the q-th earliest of them lies about
     // q / per_bucket buckets from the origin.
     const std::size_t q = std::min<std::size_t>(records.size() - 1, 16 * static_cast<std::size_t>(per_bucket_));
-    std::vector<double> times(records.size());
-    for (std::size_t k = 0; k < records.size(); ++k) times[k] = records[k].time;
-    std::nth_element(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(q), times.end());
-    const double t_q = times[q];
-    const double earliest = *std::min_element(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(q) + 1);
+    // On the records themselves, not on a copy of their times: the copy was a fresh 8 bytes a particle
+    // each epoch (pages the kernel zeroes on first touch). The records' order changes, which changes
+    // nothing: the heap orders by (time, rank), and a particle's duplicates are told apart by its slot.
+    const auto by_time = [](const CalendarEntry& a, const CalendarEntry& b) { return a.time < b.time; };
+    std::nth_element(records.begin(), records.begin() + static_cast<std::ptrdiff_t>(q), records.end(), by_time);
+    const double t_q = records[q].time;
+    const double earliest =
+        std::min_element(records.begin(), records.begin() + static_cast<std::ptrdiff_t>(q) + 1, by_time)->time;
     double width = (t_q - earliest) * per_bucket_ / static_cast<double>(std::max<std::size_t>(q, 1));
     // All tied (or one entry): any width holds them in one bucket.
     if (!(width > 0.0) || !std::isfinite(width)) width = std::max(std::abs(earliest), 1.0);
