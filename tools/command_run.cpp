@@ -61,6 +61,7 @@ int run(const Arguments& args) {
     fmt::print(stderr, "{}bagnold run: warning: {}\n", on_progress_line ? "\n" : "", w);
     on_progress_line = false;
   };
+  for (const std::string& w : ignored_engine_keys(c)) run_options.warn(w);
   run_options.progress = [&](const soft::RunProgress& p) {
     on_progress_line = true;
     fmt::print(stderr, "\r{} {:.4g} of {:.4g} ({:.0f} %), {:.3g} {}/s, {:.0f} s left   ",

@@ -655,6 +655,26 @@ PackingSpec packing_spec(const Case& c) {
   return spec;
 }
 
+std::vector<std::string> ignored_engine_keys(const Case& c) {
+  const EngineSection& e = c.engine;
+  const EngineSection defaults;
+  std::vector<std::string> out;
+  const auto ignored = [&](std::string_view key, const std::string& value) {
+    out.push_back(fmt::format("engine.{} = {} is a key of the {} engine; this {} run does not use it", key, value,
+                              e.type == EngineType::hard ? "soft" : "hard", to_string(e.type)));
+  };
+  if (e.type == EngineType::hard) {
+    if (e.dt_fraction != defaults.dt_fraction) ignored("dt_fraction", fmt::format("{}", e.dt_fraction));
+    if (e.skin != defaults.skin) ignored("skin", fmt::format("{}", e.skin));
+  } else {
+    if (e.tc_model != defaults.tc_model) ignored("tc_model", e.tc_model ? "on" : "off");
+    if (e.tc) ignored("tc", fmt::format("{}", *e.tc));
+    if (e.beta0) ignored("beta0", fmt::format("{}", *e.beta0));
+    if (e.tc_share_limit) ignored("tc_share_limit", fmt::format("{}", *e.tc_share_limit));
+  }
+  return out;
+}
+
 void check_case_can_run(const Case& c) {
   validate_case(c);
   // Units: the engines compute in the case's own units, and a double holds about 1e-308 to 1e308. The

@@ -141,6 +141,26 @@ TEST_CASE("a hard engine needs no stiffness when the TC model's time is given or
                       Contains("flow.kstar") && Contains("flow.K") && Contains("exactly one"));
 }
 
+TEST_CASE("keys of the other engine set away from their defaults are named, not ignored silently", "[case_file]") {
+  CHECK(ignored_engine_keys(parse_case(sheared)).empty());
+  CHECK(ignored_engine_keys(parse_case(sheared, {"engine.type=hard"})).empty());
+  // The resolved case of either engine holds the other's keys at their defaults: nothing to say.
+  CHECK(ignored_engine_keys(parse_case(to_ini(parse_case(sheared, {"engine.type=hard"})))).empty());
+  const auto hard = ignored_engine_keys(
+      parse_case(sheared, {"engine.type=hard", "engine.skin=0.5", "engine.dt_fraction=0.01", "engine.tc=1e-4"}));
+  REQUIRE(hard.size() == 2);
+  CHECK_THAT(hard[0], Contains("engine.dt_fraction = 0.01 is a key of the soft engine; this hard run does not use it"));
+  CHECK_THAT(hard[1], Contains("engine.skin = 0.5"));
+  const auto soft = ignored_engine_keys(
+      parse_case(sheared, {"engine.tc=1e-4", "engine.beta0=0.3", "engine.tc_share_limit=0.5", "engine.skin=0.5"}));
+  REQUIRE(soft.size() == 3);
+  CHECK_THAT(soft[0], Contains("engine.tc = 0.0001 is a key of the hard engine; this soft run does not use it"));
+  CHECK_THAT(soft[1], Contains("engine.beta0 = 0.3"));
+  CHECK_THAT(soft[2], Contains("engine.tc_share_limit = 0.5"));
+  CHECK_THAT(ignored_engine_keys(parse_case(sheared, {"engine.tc_model=off"})).at(0),
+             Contains("engine.tc_model = off"));
+}
+
 TEST_CASE("to_ini writes the fully resolved case and reads back exactly", "[case_file]") {
   SECTION("awkward doubles") {
     const double value = GENERATE(0.1, 1e-300, 2.0 / 7.0, 1.0 / 3.0, 5e-324, 1e300, 0.30000000000000004, 123456789.0);

@@ -144,6 +144,16 @@ TEST_CASE("bagnold run runs a hard case, and labels a collapsing one instead of 
   CHECK(summary.at(0, "engine").text() == "hard");
   CHECK(summary.at(0, "compressibility").number() > 1.0);
   CHECK(std::filesystem::exists(dir / "cooling" / "timeseries.csv"));
+  // A key of the soft engine in a hard run is named in a warning.
+  const auto skin = run_bagnold("run " + cases +
+                                "cooling_hard_2d.ini --set state.N=200 --set run.measure_time=0.5 "
+                                "--set run.sample_interval=0.05 --set engine.skin=0.4 --out " +
+                                (dir / "skin").string());
+  INFO(skin.out);
+  CHECK(skin.status == 0);
+  CHECK_THAT(skin.out, Catch::Contains("warning: engine.skin = 0.4 is a key of the soft engine; this hard run "
+                                       "does not use it"));
+  CHECK_THAT(r.out, !Catch::Contains("warning"));
   // Dense, strongly inelastic, no TC model: inelastic collapse, detected and labelled.
   const auto collapse = run_bagnold("run " + cases +
                                     "sheared_soft_3d.ini --set engine.type=hard --set state.N=500 "
