@@ -195,7 +195,7 @@ private:
   std::uint64_t reorder_every_ = 0;         // collisions between re-sorts (0: never)
   std::uint64_t next_reorder_ = 0;
   // What an event reads of its own particles, two to a cache line: beyond the caches every line of a
-  // particle's is a miss and a page walk of its own, and in separate arrays these were four. 32 bytes,
+  // particle's is a miss and a page walk of its own, and in separate arrays these were three. 32 bytes,
   // not a line each with everything a particle owns: within the caches a neighbour's record then shares
   // the line (a 64-byte record was 1-2 % slower at N = 4000 for 4 % faster at 1e6).
   struct alignas(32) Hot {
