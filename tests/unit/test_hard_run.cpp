@@ -24,6 +24,16 @@ void check_same_outputs(const std::filesystem::path& a, const std::filesystem::p
   CHECK(test::csv_without_timing(a / "summary.csv") == test::csv_without_timing(b / "summary.csv"));
   CHECK(read_file(a / "timeseries.csv") == read_file(b / "timeseries.csv"));
 }
+// Runs c with `stopping`, which must stop it with a checkpoint, continues it in the same folder without
+// a stop, and checks that it ends with the outputs of the uninterrupted run in `straight`.
+void stop_continue_and_compare(const Case& c, const RunOptions& stopping, const std::filesystem::path& straight) {
+  REQUIRE_FALSE(hard::run_hard_case(c, stopping).finished);
+  REQUIRE(std::filesystem::exists(stopping.out / "checkpoint.bin"));
+  RunOptions again;
+  again.out = stopping.out;
+  REQUIRE(hard::run_hard_case(c, again).finished);
+  check_same_outputs(straight, stopping.out);
+}
 } // namespace
 
 TEST_CASE("a stopped hard run continues from its checkpoint to the very same results", "[hard][run][checkpoint]") {
@@ -40,13 +50,7 @@ TEST_CASE("a stopped hard run continues from its checkpoint to the very same res
   RunOptions stopping;
   stopping.out = dir / "resumed";
   stopping.stop_requested = [&] { return ++pieces == 57; }; // in the measurement (the warm-up is 67 pieces)
-  REQUIRE_FALSE(hard::run_hard_case(c, stopping).finished);
-  REQUIRE(std::filesystem::exists(dir / "resumed" / "checkpoint.bin"));
-  RunOptions again;
-  again.out = dir / "resumed";
-  REQUIRE(hard::run_hard_case(c, again).finished);
-
-  check_same_outputs(dir / "straight", dir / "resumed");
+  stop_continue_and_compare(c, stopping, dir / "straight");
   const auto a = read_csv(dir / "straight" / "summary.csv");
   for (const char* frame : {"frame_000000.extxyz", "frame_000004.extxyz"})
     CHECK(read_file(dir / "straight" / "snapshots" / frame) == read_file(dir / "resumed" / "snapshots" / frame));
@@ -94,14 +98,7 @@ TEST_CASE("a hard run stopped within a piece continues to the very same results"
   RunOptions stopping = straight;
   stopping.out = dir / "resumed";
   stopping.stop_requested = [&] { return ++calls == (first_piece ? 1 : asked / 2); };
-  const auto stopped = hard::run_hard_case(c, stopping);
-  REQUIRE_FALSE(stopped.finished);
-  REQUIRE(std::filesystem::exists(dir / "resumed" / "checkpoint.bin"));
-  RunOptions again;
-  again.out = dir / "resumed";
-  REQUIRE(hard::run_hard_case(c, again).finished);
-
-  check_same_outputs(dir / "straight", dir / "resumed");
+  stop_continue_and_compare(c, stopping, dir / "straight");
   const auto a = read_csv(dir / "straight" / "summary.csv");
   CHECK(a.at(0, "state").text() == "ok");
 }
