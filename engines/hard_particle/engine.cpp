@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
 
 #include "common/errors.hpp"
 #include "common/observables/temperature.hpp"
@@ -367,12 +370,15 @@ void HardEngine<D, Calendar>::exit_shell(std::uint32_t i) {
   Body& b = body_[i];
   box_.wrap(b.x, b.v); // no shear in list mode: a periodic shift only
   shells_[i].centre = b.x;
-  ++epoch_;
-  for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) {
-    mark_[*it] = epoch_; // listed before: its pair prediction with i is already known
-    neighbours_.remove(*it, i);
+  // Two stamps per rebuild: "listed before" and "listed before and kept". Stamps older than both are
+  // below them; when the counter would wrap, every stamp is cleared first.
+  if (epoch_ > std::numeric_limits<std::uint32_t>::max() - 2) {
+    std::fill(mark_.begin(), mark_.end(), 0U);
+    epoch_ = 0;
   }
-  neighbours_.clear(i);
+  epoch_ += 2;
+  const std::uint32_t listed = epoch_ - 1, kept_listed = epoch_;
+  for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) mark_[*it] = listed;
   const std::array<int, D> coordinates = lattice_.grid().cell_coordinates(b.x);
   const std::uint32_t cell = lattice_.index(coordinates);
   if (cell != cell_[i]) {
@@ -413,13 +419,24 @@ void HardEngine<D, Calendar>::exit_shell(std::uint32_t i) {
     candidates_[kept] = j;
     kept += (image_.squared_distance(ci, sj.centre) < reach * reach && j != i) ? 1 : 0;
   }
+  // Only the rows of the neighbours that join or leave are edited: one that stays keeps i where it was
+  // in its row (most do: the centre moved by a shell width), so its row is neither read nor written.
   fresh_.clear();
   for (std::size_t k = 0; k < kept; ++k) {
     const std::uint32_t j = candidates_[k];
-    neighbours_.push(i, j);
-    neighbours_.push(j, i);
-    if (mark_[j] != epoch_) fresh_.push_back(j);
+    if (mark_[j] == listed) {
+      mark_[j] = kept_listed; // its pair prediction with i is already known
+    } else {
+      neighbours_.push(j, i);
+      fresh_.push_back(j);
+    }
   }
+  for (std::uint32_t o = 0; o < neighbours_.size(i); ++o) {
+    const std::uint32_t j = neighbours_.data(i)[o];
+    if (mark_[j] != kept_listed) neighbours_.remove(j, i);
+  }
+  neighbours_.clear(i);
+  for (std::size_t k = 0; k < kept; ++k) neighbours_.push(i, candidates_[k]);
   ++counts_.list_rebuilds;
   // i's velocity is unchanged: pairs with old neighbours were predicted when i or they last changed.
   // Only new neighbours need a prediction, unless i's own prediction has gone stale.
@@ -468,11 +485,11 @@ void HardEngine<D, Calendar>::predict(std::uint32_t i) {
 // early is asked for early, two events ahead: while an event runs, the particle of the event after next
 // (the calendar's third entry) has its own records asked for, and the next one (the second entry),
 // whose records came in meanwhile, the next level: its listed bodies, its partner's records, or for a
-// shell exit the rows it will edit. At a collision the partner's listed bodies follow once its row is
+// shell exit its old neighbours' rows. At a collision the partner's listed bodies follow once its row is
 // in. So the misses overlap instead of queueing. Hints only: nothing computed depends on them. The
 // records of one particle, its listed bodies and a shell exit's candidate shells are read with touch(),
 // not prefetched: the prefetches were mostly dropped (see touch; N = 1e5 +16 % for the own records,
-// +19 % more for the bodies and shells). The rows a shell exit edits and the heap's lower levels stay
+// +19 % more for the bodies and shells). A shell exit's old neighbours' rows and the heap's lower levels stay
 // prefetches: as loads they cost 2-4 % (neighbours lie in nearby pages, the heap's 1.6 MB is few pages). Only from prefetch_from particles on (state of
 // several MB, beyond the 1 MB L2): below, the data is cached and the extra instructions cost
 // (N = 4000: -12 %; N = 1e4: +7-12 %).
@@ -523,7 +540,8 @@ void HardEngine<D, Calendar>::handle(std::uint32_t i) {
     predict(i);
     predict(j);
   } else if (lists_) {
-    // The old neighbours' rows, which exit_shell edits first.
+    // The old neighbours' rows: exit_shell edits those of the ones that leave. Asking for all of them
+    // measured 1.4 % better at N = 1e5 than asking for none.
     if (prefetch_)
       for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) neighbours_.prefetch(*it);
     exit_shell(i);
@@ -773,6 +791,32 @@ double HardEngine<D, Calendar>::min_gap() {
       });
   }
   return gap;
+}
+
+template <int D, class Calendar>
+std::string HardEngine<D, Calendar>::list_fault() const {
+  if (!lists_) return {};
+  const auto n = static_cast<std::uint32_t>(body_.size());
+  std::vector<std::uint8_t> listed(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    std::fill(listed.begin(), listed.end(), std::uint8_t{0});
+    for (const std::uint32_t* it = neighbours_.begin(i); it != neighbours_.end(i); ++it) {
+      const std::uint32_t j = *it;
+      if (j >= n || j == i) return fmt::format("particle {} lists {}", i, j);
+      if (listed[j]++ != 0) return fmt::format("particle {} lists {} twice", i, j);
+      if (std::find(neighbours_.begin(j), neighbours_.end(j), i) == neighbours_.end(j))
+        return fmt::format("particle {} lists {}, which does not list it", i, j);
+    }
+    for (std::uint32_t j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const double reach = body_[i].radius + body_[j].radius + 2.0 * shell_;
+      const bool overlap = image_.squared_distance(shells_[i].centre, shells_[j].centre) < reach * reach;
+      if (overlap != (listed[j] != 0))
+        return fmt::format("particle {} {} {}, whose shell {} its own", i, overlap ? "misses" : "lists", j,
+                           overlap ? "overlaps" : "does not overlap");
+    }
+  }
+  return {};
 }
 
 template <int D, class Calendar>

@@ -23,6 +23,7 @@
 // (free_flight_kinetic_integral), collisional stress sum r_ij (x) dp_i, both in a StressAccumulator
 // window closed at each sample; temperatures; collision rate per particle.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "common/box.hpp"
@@ -116,6 +117,10 @@ public:
   [[nodiscard]] double shell() const { return lists_ ? *config_.shell : 0.0; }
   // Smallest |r_ij| / (a_i + a_j) - 1 over all neighbour pairs at time() (negative = overlap).
   [[nodiscard]] double min_gap();
+  // Test aid, O(N^2): empty when every neighbour list holds exactly the particles whose shells overlap
+  // its particle's (|c_i - c_j| < a_i + a_j + 2 shell, minimum image), each once and never itself, and
+  // the lists are symmetric; else the first discrepancy found. Always empty with cells.
+  [[nodiscard]] std::string list_fault() const;
 
   // Complete state (hard_checkpoint.cpp), sections "hard.*": a restored engine continues with the
   // identical event sequence (particles, predictions, calendar, cells, lists, clocks, samples, stress

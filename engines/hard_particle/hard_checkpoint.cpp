@@ -379,7 +379,7 @@ void HardEngine<D, Calendar>::restore(const CheckpointReader& in) {
   for (std::size_t k = 0; k < n; ++k)
     lattice.insert(static_cast<std::uint32_t>(members[k]), static_cast<std::uint32_t>(cell[members[k]]));
 
-  // Neighbour lists: symmetric, no self-pairs (exit_shell relies on both).
+  // Neighbour lists: symmetric, no self-pairs, no repeats (exit_shell relies on all three).
   const std::size_t listed_particles = lists_ ? n : 0;
   const double shell = in.get_f64("hard.lists.shell");
   // The same product as the constructor's, so equal bit for bit in a checkpoint that is whole.
@@ -390,6 +390,12 @@ void HardEngine<D, Calendar>::restore(const CheckpointReader& in) {
   const auto length = u64s(in, "hard.lists.length", listed_particles, n);
   const auto mark = u64s(in, "hard.lists.mark", listed_particles, u32_max);
   const std::uint64_t epoch = u64(in, "hard.lists.epoch", u32_max);
+  // A rebuild stamps its old neighbours above every earlier stamp; one above the counter could pass for
+  // a stamp of the next rebuild and hide a new neighbour from its prediction.
+  for (std::size_t i = 0; i < mark.size(); ++i)
+    if (mark[i] > epoch)
+      in.fail(fmt::format("section hard.lists.mark holds {} for particle {}, above hard.lists.epoch ({})", mark[i], i,
+                          epoch));
   std::vector<std::uint64_t> listed = in.get_u64s("hard.lists.members");
   std::vector<std::vector<std::uint32_t>> neighbours(listed_particles);
   {
@@ -411,6 +417,8 @@ void HardEngine<D, Calendar>::restore(const CheckpointReader& in) {
     std::sort(pairs.begin(), pairs.end());
     std::sort(mirrored.begin(), mirrored.end());
     if (pairs != mirrored) in.fail("section hard.lists.members holds neighbour lists that are not symmetric");
+    if (std::adjacent_find(pairs.begin(), pairs.end()) != pairs.end())
+      in.fail("section hard.lists.members lists a neighbour twice in one list");
   }
 
   const auto window_kinetic = f64s(in, "hard.sample.kinetic", static_cast<std::size_t>(D) * D);

@@ -313,6 +313,41 @@ TEMPLATE_TEST_CASE_SIG("storage re-sorts do not change the dynamics", "[hard][ch
   REQUIRE(checkpoint_of(a) != checkpoint_of(b)); // the storage orders did differ
 }
 
+// Each shell exit takes two fresh rebuild stamps from a 32-bit counter, which a long run wraps (at some
+// 10^5 exits a second, in about six hours). A restore with the counter a few stamps below its end must go
+// on through the wrap with the same events as the same checkpoint with the counter where it was, and
+// with lists that hold exactly the overlapping shells, even where old stamps equal the first new ones.
+TEMPLATE_TEST_CASE_SIG("the rebuild stamps wrap without changing the events or the lists", "[hard][checkpoint]",
+                       ((int D), D), 2, 3) {
+  const std::size_t N = 400;
+  auto s = fluid<D>(N, 0.35, 79);
+  HardEngineConfig config;
+  config.sample_interval = 0.25;
+  HardEngine<D> a(s.particles, s.box, config);
+  REQUIRE(a.advance_collisions(5 * N) == RunState::running);
+  const std::string bytes = checkpoint_of(a);
+  const std::uint64_t u32_max = 0xffffffffULL;
+  for (std::uint64_t below = 1; below <= 16; ++below) {
+    INFO("stamp counter " << below << " below its end");
+    std::string near_end = rewrite_section(
+        bytes, "hard.lists.epoch", [&](CheckpointWriter& w) { w.put_u64("hard.lists.epoch", u32_max - below); });
+    // Old stamps equal to the first "listed before" stamp after the wrap, which must not pass for it.
+    const std::vector<std::uint64_t> mark(N, 1);
+    near_end =
+        rewrite_section(near_end, "hard.lists.mark", [&](CheckpointWriter& w) { w.put_u64s("hard.lists.mark", mark); });
+    HardEngine<D> b(s.particles, s.box, config), c(s.particles, s.box, config);
+    b.restore(reader(bytes));
+    c.restore(reader(near_end));
+    REQUIRE(b.advance_collisions(5 * N) == RunState::running);
+    REQUIRE(c.advance_collisions(5 * N) == RunState::running);
+    REQUIRE(c.counts().list_rebuilds > a.counts().list_rebuilds + 10);
+    require_same(b, c);
+    CHECK(c.list_fault().empty());
+    const std::uint64_t epoch = reader(checkpoint_of(c)).get_u64("hard.lists.epoch");
+    CHECK(epoch < 2 * c.counts().list_rebuilds); // wrapped: counted from zero since
+  }
+}
+
 TEMPLATE_TEST_CASE_SIG("damaged checkpoints and checkpoints of another configuration are refused", "[hard][checkpoint]",
                        ((int D), D), 2, 3) {
   const std::size_t N = 300;
@@ -377,6 +412,36 @@ TEMPLATE_TEST_CASE_SIG("damaged checkpoints and checkpoints of another configura
       std::string asym = rewrite_section(bytes, "hard.lists.members",
                                          [&](CheckpointWriter& w) { w.put_u64s("hard.lists.members", members); });
       refused(asym, "symmetric");
+    }
+    {
+      // A particle listed twice by a neighbour that is listed twice by it: symmetric, but a repeat.
+      const CheckpointReader in = reader(bytes);
+      auto length = in.get_u64s("hard.lists.length");
+      auto members = in.get_u64s("hard.lists.members");
+      std::vector<std::vector<std::uint64_t>> rows(N);
+      for (std::size_t i = 0, k = 0; i < N; ++i)
+        for (std::uint64_t m = 0; m < length[i]; ++m) rows[i].push_back(members[k++]);
+      std::size_t i = 0;
+      while (rows[i].empty()) ++i;
+      const std::uint64_t j = rows[i][0];
+      rows[i].push_back(j);
+      rows[j].push_back(i);
+      ++length[i];
+      ++length[j];
+      members.clear();
+      for (const auto& row : rows) members.insert(members.end(), row.begin(), row.end());
+      std::string twice = rewrite_section(bytes, "hard.lists.members",
+                                          [&](CheckpointWriter& w) { w.put_u64s("hard.lists.members", members); });
+      twice = rewrite_section(twice, "hard.lists.length",
+                              [&](CheckpointWriter& w) { w.put_u64s("hard.lists.length", length); });
+      refused(twice, "twice");
+      // A rebuild stamp above the stamp counter.
+      const std::uint64_t epoch = in.get_u64("hard.lists.epoch");
+      std::vector<std::uint64_t> mark = in.get_u64s("hard.lists.mark");
+      mark[N / 2] = epoch + 1;
+      refused(
+          rewrite_section(bytes, "hard.lists.mark", [&](CheckpointWriter& w) { w.put_u64s("hard.lists.mark", mark); }),
+          "hard.lists.epoch");
     }
     CheckpointWriter foreign; // e.g. a soft-engine checkpoint
     save_particles<D>(foreign, s.particles, "soft.particles");

@@ -218,6 +218,28 @@ TEST_CASE("advance_to in stretches of a few collisions gives the same events as 
   CHECK(whole.samples().back().stress.pressure() == stretched.samples().back().stress.pressure());
 }
 
+// A shell exit edits only the rows of the neighbours that join or leave: after many of them every list
+// must still hold exactly the particles whose shells overlap, each once, symmetrically. Polydisperse, so
+// that the reach differs from pair to pair.
+TEMPLATE_TEST_CASE_SIG("shell exits keep every neighbour list equal to the overlapping shells", "[hard][engine]",
+                       ((int D), D), 2, 3) {
+  Random rng(61);
+  InitialState<D> s = make_packing<D>({600, D == 2 ? 0.6 : 0.4, 1.0, 0.3}, rng, 0.0);
+  set_maxwellian_velocities<D>(s.particles, rng, 1.0);
+  HardEngineConfig config;
+  config.sample_interval = 1.0;
+  HardEngine<D> engine(s.particles, s.box, config);
+  REQUIRE(engine.shell() > 0.0);
+  REQUIRE(engine.list_fault().empty());
+  for (int leg = 0; leg < 4; ++leg) {
+    REQUIRE(engine.advance_collisions(static_cast<std::uint64_t>(leg + 1) * 3000) == RunState::running);
+    INFO("after " << engine.counts().collisions << " collisions, " << engine.counts().list_rebuilds << " rebuilds");
+    REQUIRE(engine.list_fault().empty());
+  }
+  REQUIRE(engine.counts().list_rebuilds > 1000);
+  REQUIRE(engine.min_gap() > -1e-10);
+}
+
 TEST_CASE("the neighbour-list shell: 0.3 by default, smaller where the box holds no more, as given if set",
           "[hard][engine]") {
   const HardEngineConfig automatic;
