@@ -77,6 +77,7 @@ private:
   // Scratch of the const queries: a CellGrid is not to be shared between threads (none is; each list
   // build, packing and engine has its own).
   mutable std::vector<std::size_t> scratch_;
+  mutable std::vector<std::size_t> candidate_cells_; // for_each_candidate's stencil (no allocation a call)
   // stencil()'s per-axis cell lists, kept so that a stencil per cell allocates nothing (a list build
   // asks for one per occupied cell).
   mutable std::vector<int> xs_, xs_plain_, zs_, xs_all_;
@@ -85,9 +86,8 @@ private:
 template <int D>
 template <class F>
 void CellGrid<D>::for_each_candidate(const Vec<D>& x, F&& f) const {
-  std::vector<std::size_t> cells;
-  stencil(cell_coordinates(x), cells);
-  for (std::size_t c : cells) for_each_in_cell(c, f);
+  stencil(cell_coordinates(x), candidate_cells_);
+  for (std::size_t c : candidate_cells_) for_each_in_cell(c, f);
 }
 
 template <int D>
