@@ -233,3 +233,38 @@ TEST_CASE("BucketCalendar keeps the far future out of its heap and pops in order
   REQUIRE(buckets.top().time == never);
   REQUIRE(now < 1e5);
 }
+
+// The look-ahead's guess (the engine reads the next events' records early): the second and third
+// entries by (time, rank). The reference: the same calendar, copied, its top taken off in turn; once
+// only unscheduled particles are left (at +inf, which a top's invalidation does not move), the guess
+// need only say +inf.
+TEST_CASE("HeapCalendar::following() names the second and third entries", "[hard][calendar]") {
+  const std::size_t n = GENERATE(2, 3, 5, 100, 1000);
+  test::TestRandom rng(5 + n);
+  HeapCalendar c;
+  c.reset(permutation(n, 17 + n));
+  for (int round = 0; round < 200; ++round) {
+    for (int k = 0; k < 20; ++k) {
+      const std::size_t i = static_cast<std::size_t>(rng.uniform() * static_cast<double>(n)) % n;
+      if (rng.uniform() < 0.2) c.invalidate(i);
+      else c.update(i, std::floor(rng.uniform() * 8.0) / 4.0); // exact ties
+    }
+    HeapCalendar copy = c;
+    std::vector<CalendarEntry> order;
+    for (std::size_t k = 0; k < 3; ++k) {
+      const CalendarEntry e = copy.top();
+      if (k >= n || e.time == never) {
+        order.push_back({});
+      } else {
+        order.push_back(e);
+        copy.invalidate(e.particle);
+      }
+    }
+    const Following f = c.following();
+    INFO("round " << round);
+    REQUIRE(f.second.time == order[1].time);
+    if (order[1].time != never) REQUIRE(f.second == order[1]);
+    REQUIRE(f.third.time == order[2].time);
+    if (order[2].time != never) REQUIRE(f.third == order[2]);
+  }
+}
