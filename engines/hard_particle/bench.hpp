@@ -30,8 +30,8 @@ struct HardBenchSpec {
   double shear_rate = 0.0;   // > 0: Lees-Edwards shear (then e < 1 uses the TC model)
   double tc_duration = 1e-6; // the TC model's t_c when e < 1 (far below the mean free time)
   double collisions_per_particle = 250.0;
-  std::optional<double> shell; // neighbour-list shell (no shear); unset: the engine's (HardEngineConfig)
-  double reorder_interval = HardEngineConfig{}.reorder_interval; // collisions per particle between re-sorts
+  std::optional<double> shell;            // neighbour-list shell (no shear); unset: the engine's (HardEngineConfig)
+  std::optional<double> reorder_interval; // collisions per particle between re-sorts; unset: the engine's
   // The engine's calendar (all pop the same events).
   CalendarKind calendar = CalendarKind::automatic;
   long windows = 1; // timed windows of collisions_per_particle each, one after the other

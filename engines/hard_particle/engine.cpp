@@ -136,8 +136,9 @@ HardEngine<D, Calendar>::HardEngine(const ParticleSet<D>& particles, const Box<D
   calendar_.reset(order_); // ties by the caller's index, wherever particles are stored
   for (std::uint32_t i = 0; i < n; ++i) predict(i);
   next_sample_ = config_.sample_from_start ? config_.sample_interval : never;
-  require_in_range("engine.reorder_interval", config_.reorder_interval, Range{0.0, 1e9});
-  reorder_every_ = static_cast<std::uint64_t>(std::ceil(config_.reorder_interval * static_cast<double>(n)));
+  const double reorder_interval = config_.reorder_interval_for(n);
+  require_in_range("engine.reorder_interval", reorder_interval, Range{0.0, 1e9});
+  reorder_every_ = static_cast<std::uint64_t>(std::ceil(reorder_interval * static_cast<double>(n)));
   next_reorder_ = first_reorder_after(0);
 
   // Watchdog: Enskog rates need the number density, mean diameter and solid fraction.

@@ -1,6 +1,7 @@
 #pragma once
 // What a hard-particle run needs beyond particles and box: the collision law, the TC model, sampling
 // and the collapse watchdog.
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string_view>
@@ -40,8 +41,17 @@ struct HardEngineConfig {
   // Storage re-sort: every reorder_interval collisions per particle (0: never) the particles' storage is
   // renumbered along the Morton curve of their cells again, as the order the engine starts with decays
   // by diffusion (a prediction reads ~10-40 partners; scattered, each is a cache miss at large N). It
-  // renames particles only, so the dynamics is bit for bit the same with any interval.
-  double reorder_interval = 10.0;
+  // renames particles only, so the dynamics is bit for bit the same with any interval. Unset: 30 below
+  // reorder_often_from particles, 10 from there, where a decayed order costs more than a re-sort
+  // (time-sliced A/B, 30 against 10: N = 4000 1.032, 1e5 1.029, 3e5 1.017, 1e6 0.994;
+  // docs/hard-engine.md).
+  std::optional<double> reorder_interval;
+  static constexpr std::size_t reorder_often_from = 524288;
+  // The interval used for n particles.
+  [[nodiscard]] double reorder_interval_for(std::size_t n) const {
+    if (reorder_interval) return *reorder_interval;
+    return n < reorder_often_from ? 30.0 : 10.0;
+  }
 
   // Time between measurement samples (each closes a stress window and records temperatures).
   double sample_interval = 1.0;

@@ -413,3 +413,17 @@ TEST_CASE("the benchmark driver runs a short elastic and a sheared case", "[hard
   spec.dimension = 2;
   REQUIRE_FALSE(bench_hard(spec).front().collapsed);
 }
+
+TEST_CASE("the storage re-sort interval: 30 collisions per particle below 524288 particles, 10 from there, "
+          "as given if set",
+          "[hard][engine]") {
+  HardEngineConfig config;
+  CHECK(config.reorder_interval_for(1000) == 30.0);
+  CHECK(config.reorder_interval_for(HardEngineConfig::reorder_often_from - 1) == 30.0);
+  CHECK(config.reorder_interval_for(HardEngineConfig::reorder_often_from) == 10.0);
+  CHECK(config.reorder_interval_for(1000000) == 10.0);
+  config.reorder_interval = 0.0; // never
+  CHECK(config.reorder_interval_for(1000000) == 0.0);
+  config.reorder_interval = 3.0;
+  CHECK(config.reorder_interval_for(1000) == 3.0);
+}
