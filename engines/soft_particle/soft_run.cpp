@@ -129,8 +129,13 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const auto start = Clock::now();
   auto last_report = start;
   const double total = warmup + measure;
+  // Steps to target_time; false if a stop was requested first. Asked every step, not only between samples:
+  // a warm-up, or one interval of a long one, may take hours, and a stop must be honoured within a step.
+  // Stepping stops only between steps, and a checkpoint then holds the interval unfinished (the
+  // engine's stress window included); the continued run takes the same steps to the same sample.
   auto advance = [&](double target_time) {
     while (engine.time() < target_time) {
+      if (opt.stop_requested && opt.stop_requested()) return false;
       engine.step(engine.time() + engine.dt() >= target_time);
       if ((engine.steps() & 255u) == 0 && opt.progress && seconds_since(last_report) > 1.0) {
         last_report = Clock::now();
@@ -140,6 +145,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
                       elapsed * (total - done) / std::max(done, 1e-300)});
       }
     }
+    return true;
   };
 
   // A checkpoint in the results folder of this very case continues the run; one of another case is
@@ -166,8 +172,17 @@ RunResult run(const Case& c, const RunOptions& opt) {
 
   // Warm-up, in pieces between checkpoints (pieces do not change the trajectory: observing a step only
   // records observables).
+  auto stopped = [&] {
+    RunResult r;
+    r.steps = engine.steps();
+    r.wall_seconds = seconds_since(start);
+    return r;
+  };
   while (!run_state.warmed_up && engine.time() < warmup * time_per_unit) {
-    advance(std::min(warmup, next_checkpoint) * time_per_unit);
+    if (!advance(std::min(warmup, next_checkpoint) * time_per_unit)) {
+      if (folder) write_checkpoint();
+      return stopped();
+    }
     if (checkpointing && engine.time() / time_per_unit >= next_checkpoint && engine.time() < warmup * time_per_unit)
       write_checkpoint();
   }
@@ -195,7 +210,13 @@ RunResult run(const Case& c, const RunOptions& opt) {
     for (std::size_t k = 0; k < run_state.samples_done; ++k) timeseries->append(series_row(k));
   }
   for (std::size_t k = run_state.samples_done + 1; k <= samples; ++k) {
-    advance((warmup + static_cast<double>(k) * interval) * time_per_unit);
+    if (!advance((warmup + static_cast<double>(k) * interval) * time_per_unit)) {
+      if (folder) {
+        if (timeseries) timeseries->flush();
+        write_checkpoint();
+      }
+      return stopped();
+    }
     const SoftSample<D> s = engine.sample();
     engine.reset_stress_average(); // the next sample's contact stress averages the next interval
     const double progress = engine.time() / time_per_unit;
@@ -224,12 +245,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
       if (timeseries) timeseries->flush();
       write_checkpoint();
     }
-    if (stop) {
-      RunResult stopped;
-      stopped.steps = engine.steps();
-      stopped.wall_seconds = seconds_since(start);
-      return stopped;
-    }
+    if (stop) return stopped();
   }
   if (timeseries) timeseries->flush();
   const double measured_time = engine.time() - measure_start;

@@ -31,33 +31,41 @@ TEST_CASE("a stopped soft run continues from its checkpoint to the very same res
   REQUIRE(straight.finished);
   CHECK_FALSE(std::filesystem::exists(dir / "straight" / "checkpoint.bin")); // removed when finished
 
-  // Stop after the seventh sample (a checkpoint is written), then run the same case again.
-  int samples = 0;
+  // A stop is asked for before every step (and after every sample): the 7th ask falls in the warm-up,
+  // the one at 60 % of the steps inside a sample interval of the measurement (a third is warm-up). A
+  // checkpoint is written where it stops, and running the same case again finishes it.
+  const std::uint64_t at_step = GENERATE_COPY(std::uint64_t{7}, straight.steps * 6 / 10);
+  INFO("stop at ask " << at_step);
+  const auto resumed = dir / ("resumed-" + std::to_string(at_step));
+  std::uint64_t asks = 0;
   soft::RunOptions stopping;
-  stopping.out = dir / "resumed";
-  stopping.stop_requested = [&] { return ++samples == 7; };
+  stopping.out = resumed;
+  stopping.stop_requested = [&] { return ++asks == at_step; };
   const auto first = soft::run_soft_case(c, stopping);
   CHECK_FALSE(first.finished);
-  REQUIRE(std::filesystem::exists(dir / "resumed" / "checkpoint.bin"));
-  CHECK_FALSE(std::filesystem::exists(dir / "resumed" / "summary.csv"));
+  // It stopped there: every step and each of the 20 samples asked once.
+  CHECK(first.steps < at_step);
+  CHECK(first.steps + 21 >= at_step);
+  REQUIRE(std::filesystem::exists(resumed / "checkpoint.bin"));
+  CHECK_FALSE(std::filesystem::exists(resumed / "summary.csv"));
   soft::RunOptions again;
-  again.out = dir / "resumed";
+  again.out = resumed;
   const auto second = soft::run_soft_case(c, again);
   REQUIRE(second.finished);
   CHECK(second.steps == straight.steps);
 
   const auto a = read_csv(dir / "straight" / "summary.csv");
-  const auto b = read_csv(dir / "resumed" / "summary.csv");
+  const auto b = read_csv(resumed / "summary.csv");
   REQUIRE(a.header() == b.header());
   for (const auto& column : a.header()) {
     if (timing_column(column)) continue;
     INFO(column);
     CHECK(a.at(0, column).text() == b.at(0, column).text());
   }
-  CHECK(read_file(dir / "straight" / "timeseries.csv") == read_file(dir / "resumed" / "timeseries.csv"));
+  CHECK(read_file(dir / "straight" / "timeseries.csv") == read_file(resumed / "timeseries.csv"));
   CHECK(read_file(dir / "straight" / "snapshots" / "frame_000001.extxyz") ==
-        read_file(dir / "resumed" / "snapshots" / "frame_000001.extxyz"));
-  CHECK(read_file(dir / "straight" / "case.ini") == read_file(dir / "resumed" / "case.ini"));
+        read_file(resumed / "snapshots" / "frame_000001.extxyz"));
+  CHECK(read_file(dir / "straight" / "case.ini") == read_file(resumed / "case.ini"));
 }
 
 TEST_CASE("a checkpoint of another case in the results folder is refused, not mixed in", "[soft][run][input]") {
