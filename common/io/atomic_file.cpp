@@ -181,13 +181,23 @@ std::size_t remove_stale_temporaries(const std::filesystem::path& dir) {
   return removed;
 }
 
-std::string read_file(const std::filesystem::path& path) {
+std::string read_file(const std::filesystem::path& path, std::string_view kind) {
+  const std::string what = kind.empty() ? std::string("read") : fmt::format("read {}", kind);
   const int raw = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (raw < 0) {
     const int err = errno;
-    fail_path("read", path, os_reason(err));
+    fail_path(what, path, os_reason(err));
   }
   FileDescriptor fd(raw);
+  // A regular file ends where its size says. Anything else (a pipe, a device) may never end (/dev/zero
+  // as a case file read forever; as a checkpoint it filled the memory): read up to a limit.
+  struct stat info {};
+  if (::fstat(fd.get(), &info) != 0) {
+    const int err = errno;
+    fail_path(what, path, os_reason(err));
+  }
+  if (S_ISDIR(info.st_mode)) fail_path(what, path, "it is a folder");
+  const bool regular = S_ISREG(info.st_mode);
   std::string out;
   char buffer[1 << 16];
   for (;;) {
@@ -196,9 +206,14 @@ std::string read_file(const std::filesystem::path& path) {
     if (n < 0) {
       if (errno == EINTR) continue;
       const int err = errno;
-      fail_path("read", path, os_reason(err));
+      fail_path(what, path, os_reason(err));
     }
     out.append(buffer, static_cast<std::size_t>(n));
+    if (!regular && out.size() > most_unsized_read_bytes)
+      fail_path(what, path,
+                fmt::format("it is not a regular file (a pipe or a device) and gave more than {} MiB, the most read "
+                            "from one",
+                            most_unsized_read_bytes >> 20));
   }
   return out;
 }

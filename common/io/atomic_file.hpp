@@ -27,8 +27,11 @@ void append_to_file(const std::filesystem::path& path, std::string_view bytes);
 // many it removed. The targets themselves were never touched by a killed write.
 std::size_t remove_stale_temporaries(const std::filesystem::path& dir);
 
-// The whole content of a file; InputError naming the path and the OS reason if it cannot be read.
-[[nodiscard]] std::string read_file(const std::filesystem::path& path);
+// The whole content of a file; InputError "cannot read [kind] 'path': reason" if it cannot be read, if
+// it is a folder, or if it is not a regular file (a pipe, a device) and gives more than
+// most_unsized_read_bytes.
+inline constexpr std::size_t most_unsized_read_bytes = std::size_t{64} << 20;
+[[nodiscard]] std::string read_file(const std::filesystem::path& path, std::string_view kind = {});
 
 // Creates `dir` and its parents if needed. InputError naming the folder if it cannot be created,
 // exists but is not a directory, or is not writable.

@@ -4,10 +4,8 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <map>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -18,6 +16,7 @@
 #include <fmt/format.h>
 
 #include "common/errors.hpp"
+#include "common/io/atomic_file.hpp"
 
 namespace bagnold {
 
@@ -594,13 +593,8 @@ Case read_case(const std::filesystem::path& file, const std::vector<std::string>
   std::error_code ec;
   if (std::filesystem::is_directory(file, ec))
     throw InputError(fmt::format("cannot read case file '{}': it is a directory", file.string()));
-  std::ifstream in(file, std::ios::binary);
-  if (!in)
-    throw InputError(fmt::format("cannot read case file '{}': it does not exist or is not readable", file.string()));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError(fmt::format("cannot read case file '{}': read error", file.string()));
-  return parse_case(text.str(), overrides, file.string());
+  // read_file: a pipe works (bagnold run <(...)), a device that never ends is refused at a limit.
+  return parse_case(read_file(file, "case file"), overrides, file.string());
 }
 
 std::string to_ini(const Case& c) {

@@ -249,6 +249,10 @@ TEST_CASE("bagnold run checks the case file, the material and the packing before
   const auto missing = run_bagnold("run /nonexistent/case.ini");
   CHECK(missing.status == 2);
   CHECK_THAT(missing.out, Catch::Contains("cannot read case file '/nonexistent/case.ini'"));
+  const auto endless = run_bagnold("run /dev/zero"); // read up to a limit, not for ever
+  CHECK(endless.status == 2);
+  CHECK_THAT(endless.out,
+             Catch::Contains("cannot read case file '/dev/zero'") && Catch::Contains("not a regular file"));
   CHECK(run_bagnold("run").status == 2);
 }
 

@@ -293,3 +293,17 @@ TEST_CASE("temporaries of killed writers are removed and a live writer's are kep
   CHECK(bagnold::remove_stale_temporaries(dir.path()) == 1);
   CHECK(dir.entries() == std::vector<std::string>{live, "notes.tmp", "summary.csv"});
 }
+
+TEST_CASE("read_file reads a device or pipe up to a limit and refuses one that does not end", "[io]") {
+  CHECK(read_file("/dev/null").empty()); // a device that ends
+  try {
+    (void)read_file("/dev/zero", "case file"); // one that never does: refused, not read forever
+    FAIL("no InputError");
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    CHECK_THAT(message, Catch::Contains("cannot read case file '/dev/zero'") && Catch::Contains("not a regular file") &&
+                            Catch::Contains("64 MiB"));
+  }
+  test::ScratchDir dir("read-file");
+  CHECK_THROWS_WITH(read_file(dir.path()), Catch::Contains("it is a folder"));
+}
