@@ -1,6 +1,7 @@
 // bagnold: hard- and soft-particle simulation of granular shear flow, and the regime map between them.
 #include <cstdio>
 #include <exception>
+#include <new>
 #include <string>
 #include <string_view>
 
@@ -58,6 +59,13 @@ int main(int argc, char** argv) {
     } catch (const boost::program_options::error& e) {
       fmt::print(stderr, "bagnold {}: error: {} (see `bagnold {} --help`)\n", name, e.what(), name);
       return exit_bad_input;
+    } catch (const std::bad_alloc&) {
+      // Not bad input as such (another machine may hold it), but the user's to fix: say what ran out.
+      fmt::print(stderr,
+                 "bagnold {}: failed: out of memory (std::bad_alloc): the case needs more memory than this "
+                 "machine could give; fewer particles (state.N, --N) need less\n",
+                 name);
+      return exit_failure;
     } catch (const std::exception& e) {
       fmt::print(stderr, "bagnold {}: failed: {}\n", name, e.what());
       return exit_failure;

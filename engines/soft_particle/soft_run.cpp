@@ -118,6 +118,16 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const RunSchedule schedule = run_schedule(c);
   const double time_per_unit = schedule.time_per_unit;
   const double warmup = schedule.warmup, measure = schedule.measure, interval = schedule.interval;
+  // A sample is taken at the step that reaches its time: with steps longer than the interval, samples
+  // would repeat one step's values under different strains (flow.kstar = 0.1 did, with state ok).
+  if (interval * time_per_unit < dt) {
+    const char* unit = sheared ? "strain" : "time";
+    throw InputError(fmt::format(
+        "run.sample_interval = {} ({}) is shorter than one time step ({:.3g} {}: engine.dt_fraction = {} of the "
+        "contact time): samples would repeat a step; allowed: at least one step (a stiffer flow.kstar or "
+        "flow.K, or a smaller engine.dt_fraction, shortens the step)",
+        interval, unit, dt / time_per_unit, unit, c.engine.dt_fraction));
+  }
   const std::size_t samples = std::max<std::size_t>(1, static_cast<std::size_t>(std::floor(measure / interval + 1e-9)));
   if (samples < 20 && opt.warn)
     opt.warn(fmt::format(
