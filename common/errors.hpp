@@ -10,10 +10,25 @@
 
 namespace bagnold {
 
-// Bad input (case file, command line, checkpoint): the command exits non-zero with what().
+// A message as printable text: control bytes become \xNN (line breaks and tabs stay). A NUL in a
+// value quoted by a message had cut what() off there, losing the reason and the allowed range.
+inline std::string printable(std::string_view message) {
+  std::string out;
+  out.reserve(message.size());
+  for (const char ch : message) {
+    const auto byte = static_cast<unsigned char>(ch);
+    if ((byte < 0x20 && ch != '\n' && ch != '\t') || byte == 0x7f) out += fmt::format("\\x{:02x}", byte);
+    else out += ch;
+  }
+  return out;
+}
+
+// Bad input (case file, command line, checkpoint): the command exits non-zero with what(), made
+// printable.
 class InputError : public std::runtime_error {
 public:
-  using std::runtime_error::runtime_error;
+  explicit InputError(const std::string& message) : std::runtime_error(printable(message)) {}
+  explicit InputError(const char* message) : std::runtime_error(printable(message)) {}
 };
 
 // Bounds of an allowed interval; open ends are written "(" / ")" in messages.

@@ -54,10 +54,10 @@ int main(int argc, char** argv) {
     try {
       return command.entry(args);
     } catch (const bagnold::InputError& e) {
-      fmt::print(stderr, "bagnold {}: error: {}\n", name, e.what());
+      fmt::print(stderr, "bagnold {}: error: {}\n", name, bagnold::printable(e.what()));
       return exit_bad_input;
     } catch (const boost::program_options::error& e) {
-      fmt::print(stderr, "bagnold {}: error: {} (see `bagnold {} --help`)\n", name, e.what(), name);
+      fmt::print(stderr, "bagnold {}: error: {} (see `bagnold {} --help`)\n", name, bagnold::printable(e.what()), name);
       return exit_bad_input;
     } catch (const std::bad_alloc&) {
       // Not bad input as such (another machine may hold it), but the user's to fix: say what ran out.
@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
                  name);
       return exit_failure;
     } catch (const std::exception& e) {
-      fmt::print(stderr, "bagnold {}: failed: {}\n", name, e.what());
+      fmt::print(stderr, "bagnold {}: failed: {}\n", name, bagnold::printable(e.what()));
       return exit_failure;
     }
   }
