@@ -7,6 +7,7 @@ add_library(bagnold_common
   packing.cpp
   contact_laws.cpp
   material.cpp
+  step_stability.cpp
   observables/stress.cpp
   observables/contacts.cpp
   observables/block_average.cpp

@@ -18,7 +18,7 @@ function(bagnold_unit_test name)
 endfunction()
 
 foreach(name
-    box cell_grid random packing contact_laws material
+    box cell_grid random packing contact_laws material step_stability
     stress contacts block_average case_file results_io snapshot checkpoint results_folder)
   bagnold_unit_test(${name})
 endforeach()

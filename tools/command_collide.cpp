@@ -25,9 +25,10 @@ namespace {
 const std::vector<double> default_restitutions{0.1, 0.3, 0.5, 0.7, 0.9, 0.99};
 
 std::vector<std::string> header() {
-  return {"engine",      "law",         "dimension",     "stiffness",   "damping",    "mass",       "vn",
-          "angle",       "dt_fraction", "phase",         "e_predicted", "e_measured", "e_error",    "tc_predicted",
-          "tc_measured", "tc_error",    "beta_measured", "beta_walton", "spin_after", "energy_loss"};
+  return {"engine",     "law",          "dimension",         "stiffness", "damping",       "mass",
+          "vn",         "angle",        "dt_fraction",       "phase",     "e_predicted",   "e_measured",
+          "e_error",    "tc_predicted", "tc_measured",       "tc_error",  "beta_measured", "beta_walton",
+          "spin_after", "energy_loss",  "tangential_damping"};
 }
 
 template <int D>
@@ -111,7 +112,10 @@ po::options_description describe() {
       "beta0", po::value<double>(), "hard: Walton's sticking restitution (default: from --ks-over-k)")(
       "dt-fraction", po::value<double>()->default_value(0.02), "time step as a fraction of t_c, (0, 0.5]")(
       "phase", po::value<double>()->default_value(0.0), "contact begins this fraction into a step, [0, 1)")(
-      "clamp", po::bool_switch(), "clamp the normal force at zero (no attraction): realised e")(
+      "tangential-damping", po::value<double>()->default_value(0.0),
+      "soft: tangential dashpot Cs as a fraction of the normal one C, >= 0 (acts with --mu > 0 and --angle > 0; "
+      "beta_walton leaves it out)")("clamp", po::bool_switch(),
+                                    "clamp the normal force at zero (no attraction): realised e")(
       "dimension", po::value<int>()->default_value(3), "2 (disks) or 3 (spheres)");
   return options;
 }
@@ -121,7 +125,7 @@ po::options_description describe() {
 // the impact angle, Walton's law from --e, --mu and beta0 (--beta0, or the tangential spring's).
 int collide_hard(const po::variables_map& vm) {
   // The soft collision's options have no meaning for the instantaneous operator: refused, not ignored.
-  for (const char* soft_only : {"K", "tc", "dt-fraction", "phase"})
+  for (const char* soft_only : {"K", "tc", "dt-fraction", "phase", "tangential-damping"})
     if (vm.count(soft_only) && !vm[soft_only].defaulted())
       throw InputError(fmt::format("--{} is for the soft engine's integrated collision: --engine hard applies the "
                                    "instantaneous operator (--e, --mu, --beta0, --ks-over-k, --vn, --angle, --mass, "
@@ -172,6 +176,8 @@ int collide(const Arguments& args) {
   setup.dt_fraction = vm["dt-fraction"].as<double>();
   setup.phase = vm["phase"].as<double>();
   setup.dimension = dimension;
+  setup.tangential_damping =
+      require_in_range("--tangential-damping", vm["tangential-damping"].as<double>(), Range::non_negative());
 
   CsvTable table(header());
   for (double e : restitutions) {
@@ -211,7 +217,8 @@ int collide(const Arguments& args) {
                    r.tangential_restitution,
                    walton,
                    r.spin_after,
-                   r.energy_loss_fraction});
+                   r.energy_loss_fraction,
+                   setup.tangential_damping});
   }
   std::fputs(table.str().c_str(), stdout);
   return exit_ok;

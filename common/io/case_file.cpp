@@ -17,6 +17,7 @@
 
 #include "common/errors.hpp"
 #include "common/io/atomic_file.hpp"
+#include "common/step_stability.hpp"
 
 namespace bagnold {
 
@@ -695,17 +696,11 @@ void check_case_can_run(const Case& c) {
   if (c.state.temperature && *c.state.temperature > 0)
     within_units("initial temperature", *c.state.temperature,
                  fmt::format("state.temperature = {}", *c.state.temperature));
-  // Explicit stepping of the dashpot is unstable once one step's damping kick C dt / m_eff reaches 1:
-  // the run would not fail, it would blow up (energies of 1e25) and report nonsense as a result.
-  if (c.engine.type == EngineType::soft && material.has_stiffness() && !material.hertz_law()) {
-    const double dt = c.engine.dt_fraction * material.contact_time();
-    const double kick = material.normal_law().C * dt / material.reference_pair().reduced;
-    if (kick >= 1.0)
-      throw InputError(
-          fmt::format("engine.dt_fraction = {} makes the dashpot unstable at material.e = {} (C dt / m_eff "
-                      "= {:.3g} >= 1): use engine.dt_fraction below {:.3g}",
-                      c.engine.dt_fraction, *c.material.e, kick, c.engine.dt_fraction / kick));
-  }
+  // A step the explicit integrator cannot take would not fail, it would make energy and report it as
+  // a result (step_stability.hpp).
+  if (c.engine.type == EngineType::soft && material.has_stiffness() && !material.hertz_law())
+    require_stable_step(material, c.engine.dt_fraction, c.material.tangential_damping,
+                        {"engine.dt_fraction", "material.e", "material.tangential_damping", "material.ks_over_k"});
   if (c.state.D == 2) check_packing_spec<2>(packing_spec(c));
   else check_packing_spec<3>(packing_spec(c));
 }

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "common/errors.hpp"
+#include "common/step_stability.hpp"
 #include "engines/soft_particle/soft_engine.hpp"
 
 namespace bagnold::soft {
@@ -16,6 +17,7 @@ void check(const PairCollisionSetup& s) {
   require_in_range("--angle", s.angle, Range{0.0, 0.5 * pi, false, true});
   require_in_range("--dt-fraction", s.dt_fraction, Range::closed(1e-6, 0.5));
   require_in_range("--phase", s.phase, Range{0.0, 1.0, false, true});
+  require_in_range("--tangential-damping", s.tangential_damping, Range::non_negative());
 }
 
 template <int D>
@@ -40,20 +42,17 @@ PairCollisionResult run(const Material& material, const PairCollisionSetup& s) {
       material.hertz_law() ? material.hertz_law()->elastic_contact_time(pair, 0.5 * a, gn) : material.contact_time();
   const double dt = s.dt_fraction * tc;
   // Inputs the integrator cannot honour are refused, not run: overlaps beyond half a radius (the
-  // spheres would pass through), a dashpot that explicit stepping makes unstable, steps lost in round-off.
+  // spheres would pass through), a step that explicit stepping makes unstable (unless the caller asks
+  // to see what it does), steps lost in round-off.
   const double deepest = material.hertz_law() ? material.hertz_law()->max_overlap(pair, 0.5 * a, gn)
                                               : gn * std::sqrt(pair.reduced / material.stiffness());
   if (deepest > 0.5 * a)
     throw InputError(fmt::format("--vn = {} would press the spheres {} deep, beyond half a radius ({}): lower --vn or "
                                  "raise --K",
                                  s.approach_speed, deepest, 0.5 * a));
-  if (!material.hertz_law()) {
-    const double kick = material.normal_law().C * dt / pair.reduced;
-    if (kick >= 1.0)
-      throw InputError(fmt::format("--dt-fraction = {} makes the dashpot unstable at e = {} (C dt / m_eff = {} >= 1): "
-                                   "use --dt-fraction below {}",
-                                   s.dt_fraction, material.input().restitution, kick, s.dt_fraction / kick));
-  }
+  if (s.check_step && !material.hertz_law())
+    require_stable_step(material, s.dt_fraction, s.tangential_damping,
+                        {"--dt-fraction", "--e", "--tangential-damping", "--ks-over-k"});
   if (gn * dt < 1e-9 * a)
     throw InputError(fmt::format("a step moves the spheres {} (less than 1e-9 of a radius): --K or --vn is too "
                                  "extreme for double precision",
@@ -78,6 +77,7 @@ PairCollisionResult run(const Material& material, const PairCollisionSetup& s) {
   settings.dt = dt;
   settings.skin = 0.2 * d;
   settings.spatial_sort = false; // keep sphere 0 at index 0
+  settings.tangential_damping = s.tangential_damping;
   SoftEngine<D> engine(std::move(p), box, material, settings);
   const long max_steps = static_cast<long>(std::ceil(20.0 / s.dt_fraction)) + 10;
   long steps = 0;

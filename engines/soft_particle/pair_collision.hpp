@@ -16,6 +16,10 @@ struct PairCollisionSetup {
   double dt_fraction = 0.02;   // dt = dt_fraction * t_c (t_c of this impact for Hertz)
   double phase = 0.0;          // [0, 1)
   int dimension = 3;
+  double tangential_damping = 0.0; // Cs / C, >= 0
+  // Refuse a step that makes a contact mode unstable (step_stability.hpp). Off only to measure what
+  // the integrator does beyond the limit, as the tests of the limit do.
+  bool check_step = true;
 };
 
 struct PairCollisionResult {

@@ -437,3 +437,31 @@ TEST_CASE("validate_case checks a case built in code", "[case_file]") {
   c.material.e = NAN;
   REQUIRE_THROWS_WITH(validate_case(c), Contains("material.e = nan"));
 }
+
+TEST_CASE("a soft case whose step the explicit integrator cannot take is refused before it runs", "[case_file]") {
+  struct Unstable {
+    std::vector<std::string> set;
+    std::vector<std::string> fragments;
+  };
+  const Unstable bad = GENERATE(
+      // e = 0.001 is unstable from dt_fraction = 0.0355 (a check of C dt / m_eff < 1 had allowed 0.072)
+      Unstable{{"material.e=0.001", "engine.dt_fraction=0.04"},
+               {"engine.dt_fraction = 0.04 makes the normal dashpot unstable at material.e = 0.001",
+                "use engine.dt_fraction below 0.0355"}},
+      Unstable{{"material.mu=0.5", "material.tangential_damping=40"},
+               {"material.tangential_damping = 40 makes the tangential dashpot unstable at engine.dt_fraction = 0.02",
+                "use material.tangential_damping below 33.8"}},
+      Unstable{{"material.mu=0.5", "material.ks_over_k=300"},
+               {"material.ks_over_k = 300 makes the tangential spring unstable", "use material.ks_over_k below"}});
+  const Case c = parse_case(sheared, bad.set, "case.ini");
+  std::string message = "<no error>";
+  try {
+    check_case_can_run(c);
+  } catch (const InputError& e) {
+    message = e.what();
+  }
+  for (const auto& fragment : bad.fragments) CHECK_THAT(message, Contains(fragment));
+  // Within the limits, and without friction for the tangential ones, the same case runs.
+  CHECK_NOTHROW(check_case_can_run(parse_case(sheared, {"material.e=0.001", "engine.dt_fraction=0.035"}, "case.ini")));
+  CHECK_NOTHROW(check_case_can_run(parse_case(sheared, {"material.tangential_damping=40"}, "case.ini")));
+}

@@ -93,7 +93,7 @@ TEST_CASE("bagnold rejects bad input with the option, the value and the range, a
       Bad{"collide --phase 1", "--phase = 1 is outside the allowed range [0, 1)"},
       Bad{"collide --dt-fraction 0.9", "--dt-fraction = 0.9 is outside the allowed range [1e-06, 0.5]"},
       Bad{"collide --vn 1000", "--vn = 1000 would press the spheres"},
-      Bad{"collide --e 1e-300", "makes the dashpot unstable at e = 1e-300"},
+      Bad{"collide --e 1e-300", "makes the normal dashpot unstable at --e = 1e-300"},
       Bad{"collide --K 1e300", "too extreme for double precision"},
       Bad{"collide --angle 90", "--angle = 90 is outside the allowed range [0, 90)"},
       Bad{"collide --mass 0", "--mass = 0 is outside the allowed range (0, inf)"},

@@ -246,3 +246,64 @@ TEST_CASE("soft engine: disks slide with Walton's Coulomb branch for q = 1/2", "
     CHECK(r.angular_momentum_error < 1e-12);
   }
 }
+
+namespace {
+// A collision with the step check off, to see what the integrator does on either side of the limit.
+soft::PairCollisionResult unchecked(const Material& m, double dt_fraction, double angle_degrees = 0.0,
+                                    double tangential_damping = 0.0) {
+  PairCollisionSetup s;
+  s.dt_fraction = dt_fraction;
+  s.angle = angle_degrees * pi / 180.0;
+  s.tangential_damping = tangential_damping;
+  s.dimension = m.dimension();
+  s.check_step = false;
+  return simulate_pair_collision(m, s);
+}
+
+std::string message_of_step(const Material& m, double dt_fraction, double tangential_damping = 0.0) {
+  PairCollisionSetup s;
+  s.dt_fraction = dt_fraction;
+  s.angle = 0.5;
+  s.tangential_damping = tangential_damping;
+  s.dimension = m.dimension();
+  try {
+    (void)simulate_pair_collision(m, s);
+  } catch (const InputError& error) {
+    return error.what();
+  }
+  return "";
+}
+} // namespace
+
+TEST_CASE("soft engine: beyond the explicit limit the normal dashpot makes energy, within it it does not",
+          "[soft][collide][step]") {
+  const Material m = linear(0.001);
+  // C dt / m_eff = 2 dt_fraction |ln e| meets 1/2 - (omega dt)^2 / 8 at dt_fraction = 0.03553.
+  const double limit = 0.03553;
+  CHECK(message_of_step(m, 0.99 * limit).empty());
+  CHECK_THAT(message_of_step(m, 1.01 * limit), Catch::Contains("makes the normal dashpot unstable"));
+  // Well inside the limit the step gives e = 0.001 within its first-order error (nearer the limit the
+  // step-to-step mode decays slowly: 0.0017 at 0.85 times it, 0.02 at 0.93).
+  CHECK(unchecked(m, 0.7 * limit).restitution_measured == Approx(0.001).margin(3e-4));
+  // Beyond it the spheres leave faster than they came (e was 1.6 at 1.4 times the limit); the check
+  // had allowed up to 2.0 times.
+  CHECK(unchecked(m, 1.4 * limit).restitution_measured > 1.0);
+}
+
+TEST_CASE("soft engine: beyond the explicit limit the tangential dashpot makes energy, within it it does not",
+          "[soft][collide][step]") {
+  // A contact that never slides (mu = 1e6), so that nothing caps the tangential force; e = 0.7 at
+  // dt = t_c / 50 puts the limit at a tangential damping of 10.0.
+  const int dimension = GENERATE(2, 3);
+  const Material m = linear(0.7, dimension, 1e6);
+  const double limit = dimension == 3 ? 10.0 : 11.67;
+  INFO("D = " << dimension);
+  CHECK(message_of_step(m, 0.02, 0.995 * limit).empty());
+  CHECK_THAT(message_of_step(m, 0.02, 1.005 * limit), Catch::Contains("makes the tangential dashpot unstable"));
+  const auto within = unchecked(m, 0.02, 30.0, 0.9 * limit);
+  CHECK(std::abs(within.tangential_restitution) < 1.0);
+  CHECK(within.energy_loss_fraction > 0.3);
+  const auto beyond = unchecked(m, 0.02, 30.0, 1.2 * limit);
+  CHECK(std::abs(beyond.tangential_restitution) > 10.0);
+  CHECK(beyond.energy_loss_fraction < 0.0);
+}
