@@ -15,7 +15,7 @@ namespace bagnold::studies {
 namespace {
 
 double number_or_nan(const std::string& text) {
-  if (text.empty() || text == "nan") return NAN;
+  if (text.empty() || text == "nan" || text == "-nan") return NAN;
   if (text == "inf") return INFINITY;
   if (text == "-inf") return -INFINITY;
   double x = NAN;
@@ -33,7 +33,19 @@ public:
     const auto it = cells_.find(column);
     return it == cells_.end() ? std::string{} : it->second;
   }
-  [[nodiscard]] double number(const std::string& column) const { return number_or_nan(text(column)); }
+  // A result as a number: an empty cell (a column of the other engine) and "nan" are NaN; any other text
+  // that is not a whole number in double's range means the table was edited or damaged, and is refused
+  // rather than entering the map as NaN.
+  [[nodiscard]] double number(const std::string& column) const {
+    const std::string cell = text(column);
+    const double x = number_or_nan(cell);
+    if (std::isnan(x) && !cell.empty() && cell != "nan" && cell != "-nan")
+      throw InputError(fmt::format("cases.csv: case {}: {} = '{}' is not a number (the table was edited or damaged): "
+                                   "remove cases.csv and run the study again, which takes the results from the "
+                                   "case folders and runs only the cases without a finished one",
+                                   printable(text("case_id")), column, printable(cell)));
+    return x;
+  }
   [[nodiscard]] Measured measured(const std::string& column) const { return {number(column), number(column + "_err")}; }
 
 private:

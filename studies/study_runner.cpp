@@ -9,6 +9,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <thread>
 #include <vector>
 
@@ -16,6 +17,7 @@
 
 #include "common/errors.hpp"
 #include "common/io/atomic_file.hpp"
+#include "common/io/csv.hpp"
 #include "engines/hard_particle/hard_run.hpp"
 #include "engines/soft_particle/soft_run.hpp"
 #include "studies/matched_cases.hpp"
@@ -46,7 +48,28 @@ std::string differences(const CaseRecord& stored, const StudyCase& now) {
   return out.empty() ? std::string("the case text differs") : out;
 }
 
+// The summary of a case's finished run of exactly this case text (case.ini the same, summary.csv
+// written and no checkpoint left), or nothing. A summary that cannot be read is nothing too: the case
+// then runs again and writes it afresh.
+std::optional<CsvTable> finished_summary(const fs::path& folder, const StudyCase& c) {
+  std::error_code ec;
+  if (!fs::exists(folder / "summary.csv", ec) || fs::exists(folder / "checkpoint.bin", ec) ||
+      !fs::exists(folder / "case.ini", ec))
+    return std::nullopt;
+  try {
+    if (read_file(folder / "case.ini") != c.text) return std::nullopt;
+    CsvTable summary = read_csv(folder / "summary.csv");
+    if (summary.row_count() != 1) return std::nullopt;
+    return summary;
+  } catch (const InputError&) {
+    return std::nullopt;
+  }
+}
+
 // The records a folder already holds that this study can use; InputError if it holds anything else.
+// A case's record comes from cases.csv, whose results must be those of the case's own summary.csv
+// where that is still there (a row edited by hand, or damaged, would otherwise enter the map), or,
+// for a case cases.csv lacks (the table removed, or lost), from its folder's finished run.
 std::map<std::string, CaseRecord> reusable_records(const fs::path& out, const std::vector<StudyCase>& cases) {
   std::map<std::string, CaseRecord> reusable;
   const fs::path table = out / "cases.csv";
@@ -55,18 +78,41 @@ std::map<std::string, CaseRecord> reusable_records(const fs::path& out, const st
   for (const auto& c : cases) by_id.emplace(c.id, &c);
   const auto hint = fmt::format("run into another folder (--out) or remove {} to start afresh", out.string());
   const bool table_exists = fs::exists(table, ec);
+  std::set<std::string> failed;
   for (auto& record : table_exists ? records_of(read_csv(table)) : std::vector<CaseRecord>{}) {
     const std::string id = value_in(record, "case_id");
     const auto it = by_id.find(id);
     if (it == by_id.end())
       throw InputError(fmt::format("{} holds case {}, which this study does not have (the sweep or the base case "
                                    "changed): {}",
-                                   out.string(), id, hint));
+                                   out.string(), printable(id), hint));
     if (value_in(record, "case_hash") != it->second->hash)
       throw InputError(fmt::format("{} holds case {} with other inputs ({}): {}", out.string(), id,
                                    differences(record, *it->second), hint));
-    if (value_in(record, "status") == "failed") continue; // tried again
+    if (value_in(record, "status") == "failed") { // tried again
+      failed.insert(id);
+      continue;
+    }
+    const fs::path folder = out / "cases" / id;
+    if (const auto summary = finished_summary(folder, *it->second))
+      for (std::size_t j = 0; j < summary->column_count(); ++j) {
+        const std::string& column = summary->header()[j];
+        const std::string own = summary->rows()[0][j].text(), listed = value_in(record, column);
+        if (listed != own)
+          throw InputError(fmt::format(
+              "{}: case {}: {} = '{}', but the case's own {} says '{}' (the table was edited or damaged): remove {} "
+              "and run the study again, which rebuilds it from the case folders without running them",
+              table.string(), id, column, printable(listed), (folder / "summary.csv").string(), printable(own),
+              table.string()));
+      }
     reusable.emplace(id, std::move(record));
+  }
+  for (const auto& c : cases) {
+    if (reusable.count(c.id) || failed.count(c.id)) continue;
+    if (const auto summary = finished_summary(out / "cases" / c.id, c)) {
+      const std::string state = summary->find_column("state") ? summary->at(0, "state").text() : "ok";
+      reusable.emplace(c.id, case_record(c, &*summary, state == "ok" ? "ok" : state));
+    }
   }
   // A case that was running when the study was stopped continues from its checkpoint: only if the
   // checkpoint is of this very case.

@@ -12,6 +12,8 @@
 #include <thread>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "common/errors.hpp"
 #include "common/io/atomic_file.hpp"
 #include "common/io/csv.hpp"
@@ -143,6 +145,63 @@ TEST_CASE("rerunning a finished study reuses every case and writes the same tabl
   // A stricter tolerance reclassifies from the same cases; nothing is run again.
   const auto strict = run_study(parse_study(tiny_study, {"study.tolerance=0.001"}), options_for(out));
   CHECK(strict.cases_run == 0);
+}
+
+TEST_CASE("a study whose cases.csv is lost takes its results from the case folders without running them", "[study]") {
+  test::ScratchDir dir("study");
+  const auto out = dir / "map";
+  const auto spec = parse_study(tiny_study);
+  run_study(spec, options_for(out));
+  const std::string cases = read_file(out / "cases.csv");
+  const std::string map = read_file(out / "regime_map.csv");
+  fs::remove(out / "cases.csv");
+  const auto r = run_study(spec, options_for(out));
+  CHECK(r.cases_reused == 3);
+  CHECK(r.cases_run == 0);
+  CHECK(read_file(out / "cases.csv") == cases);
+  CHECK(read_file(out / "regime_map.csv") == map);
+  // A case whose folder holds no finished run (here its summary is gone) runs again.
+  fs::remove(out / "cases.csv");
+  fs::remove(out / "cases" / "soft-nu0.3-kstar1e3" / "summary.csv");
+  const auto again = run_study(spec, options_for(out));
+  CHECK(again.cases_reused == 2);
+  CHECK(again.cases_run == 1);
+  CHECK(read_file(out / "regime_map.csv") == map);
+}
+
+TEST_CASE("an edited or damaged result in cases.csv is refused, not put into the map", "[study]") {
+  test::ScratchDir dir("study");
+  const auto out = dir / "map";
+  const auto spec = parse_study(tiny_study);
+  run_study(spec, options_for(out));
+  const std::string cases = read_file(out / "cases.csv");
+  const std::string own = read_csv(out / "cases.csv").at(0, "tau_bagnold").text();
+  const std::string id = read_csv(out / "cases.csv").at(0, "case_id").text();
+  const auto edit = [&](const std::string& value) {
+    std::string text = cases;
+    const auto at = text.find("," + own + ",");
+    REQUIRE(at != std::string::npos);
+    text.replace(at + 1, own.size(), value);
+    write_file_atomically(out / "cases.csv", text);
+  };
+  // Against the case's own summary.csv: any difference, a plausible number too.
+  for (const std::string value : {"garbage", "1e400", "0.5"}) {
+    edit(value);
+    CHECK_THROWS_WITH(run_study(spec, options_for(out)),
+                      Contains(fmt::format("case {}: tau_bagnold = '{}', but the case's own", id, value)) &&
+                          Contains(fmt::format("says '{}'", own)) && Contains("remove"));
+  }
+  // Without the case's folder only the table is left: a cell that is not a number is still refused.
+  fs::remove_all(out / "cases" / id);
+  edit("garbage");
+  CHECK_THROWS_WITH(run_study(spec, options_for(out)),
+                    Contains(fmt::format("case {}: tau_bagnold = 'garbage' is not a number", id)));
+  // Removing the table, as the messages say, runs the case whose folder is gone and reuses the others.
+  fs::remove(out / "cases.csv");
+  const auto r = run_study(spec, options_for(out));
+  CHECK(r.cases_reused == 2);
+  CHECK(r.cases_run == 1);
+  CHECK(read_csv(out / "cases.csv").at(0, "tau_bagnold").text() == own);
 }
 
 TEST_CASE("a changed parameter or sweep is refused instead of mixed with old results", "[study]") {
