@@ -15,6 +15,7 @@
 #include "engines/soft_particle/soft_run.hpp"
 #include "tools/commands.hpp"
 #include "tools/options.hpp"
+#include "tools/time_left_text.hpp"
 
 namespace bagnold::cli {
 
@@ -64,9 +65,9 @@ int run(const Arguments& args) {
   for (const std::string& w : ignored_engine_keys(c)) run_options.warn(w);
   run_options.progress = [&](const soft::RunProgress& p) {
     on_progress_line = true;
-    fmt::print(stderr, "\r{} {:.4g} of {:.4g} ({:.0f} %), {:.3g} {}/s, {:.0f} s left   ",
+    fmt::print(stderr, "\r{} {:.4g} of {:.4g} ({:.0f} %), {:.3g} {}/s, {} left   ",
                c.flow.shear_rate > 0 ? "strain" : "time", p.done, p.total, 100.0 * p.done / p.total, p.rate,
-               c.engine.type == EngineType::hard ? "collisions" : "particle-steps", p.seconds_left);
+               c.engine.type == EngineType::hard ? "collisions" : "particle-steps", time_left_text(p.seconds_left));
   };
   run_options.stop_requested = [] { return stop_signal != 0; };
   std::signal(SIGINT, request_stop);

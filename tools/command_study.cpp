@@ -18,6 +18,7 @@
 
 #include "tools/commands.hpp"
 #include "tools/options.hpp"
+#include "tools/time_left_text.hpp"
 
 namespace bagnold::cli {
 
@@ -51,18 +52,12 @@ std::filesystem::path plot_script(const char* argv0_hint) {
   return fs::path(BAGNOLD_SOURCE_DIR) / "tools" / "plot_regime_map.py";
 }
 
-std::string minutes(double seconds) {
-  if (!(seconds >= 0) || seconds > 1e7) return "?";
-  if (seconds < 90) return fmt::format("{:.0f} s", seconds);
-  return fmt::format("{:.1f} min", seconds / 60);
-}
-
 void show_progress(const studies::StudyProgress& p) {
   std::string running;
   for (const auto& [id, r] : p.running)
     running += fmt::format("{}{} {:.3g}/{:.3g}", running.empty() ? "" : ", ", id, r.done, r.total);
   fmt::print(stderr, "\r\033[K[{}/{} cases] {} | about {} left", p.cases_done, p.cases_total,
-             running.empty() ? "-" : running, minutes(p.seconds_left));
+             running.empty() ? "-" : running, time_left_text(p.seconds_left));
 }
 } // namespace
 

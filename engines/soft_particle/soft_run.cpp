@@ -128,6 +128,17 @@ RunResult run(const Case& c, const RunOptions& opt) {
         "flow.K, or a smaller engine.dt_fraction, shortens the step)",
         interval, unit, dt / time_per_unit, unit, c.engine.dt_fraction));
   }
+  // The clock adds dt each step: from 2^52 steps on, t + dt rounds back to t and the run would never
+  // end (run.measure_strain = 1e308 was accepted and showed a 300-digit time left).
+  constexpr double most_steps = 4503599627370496.0; // 2^52
+  if (const double steps = (warmup + measure) * time_per_unit / dt; !(steps < most_steps)) {
+    const char* unit = sheared ? "strain" : "time";
+    throw InputError(fmt::format("run.warmup_{} = {} and run.measure_{} = {} take {} time steps of {:.3g} {}, "
+                                 "more than the 2^52 its clock can count: allowed: at most {:.3g} {} in all",
+                                 unit, warmup, unit, measure,
+                                 std::isinf(steps) ? std::string("more than 1e308") : fmt::format("{:.3g}", steps),
+                                 dt / time_per_unit, unit, most_steps * dt / time_per_unit, unit));
+  }
   const std::size_t samples = std::max<std::size_t>(1, static_cast<std::size_t>(std::floor(measure / interval + 1e-9)));
   if (samples < 20 && opt.warn)
     opt.warn(fmt::format(

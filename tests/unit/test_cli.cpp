@@ -14,6 +14,7 @@
 #include "common/io/atomic_file.hpp"
 #include "common/io/csv.hpp"
 #include "tests/support/scratch_dir.hpp"
+#include "tools/time_left_text.hpp"
 
 namespace {
 struct Outcome {
@@ -354,4 +355,16 @@ TEST_CASE("bench --scaling times every size in turns with the same work per wind
     CHECK(r.status == 2);
     CHECK_THAT(r.out, Catch::Contains("--collisions"));
   }
+}
+
+TEST_CASE("progress lines give the time left in a unit that keeps it short", "[cli]") {
+  CHECK(bagnold::time_left_text(42.4) == "42 s");
+  CHECK(bagnold::time_left_text(600.0) == "10.0 min");
+  CHECK(bagnold::time_left_text(7200.0) == "2.0 h");
+  CHECK(bagnold::time_left_text(5.0 * 86400.0) == "5.0 days");
+  CHECK(bagnold::time_left_text(190.0 * 365.25 * 86400.0) == "190 years");
+  CHECK(bagnold::time_left_text(1e300) == "3.2e+292 years");
+  CHECK(bagnold::time_left_text(-1.0) == "?");
+  CHECK(bagnold::time_left_text(NAN) == "?");
+  CHECK(bagnold::time_left_text(INFINITY) == "?");
 }
