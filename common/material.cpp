@@ -20,7 +20,9 @@ void check_input(const MaterialInput& in) {
   require_in_range("material.rho_p", in.density, Range::positive());
   require_in_range("material.e", in.restitution, Range::open_closed(0.0, 1.0));
   require_in_range("material.mu", in.friction, Range::non_negative());
-  require_in_range("material.ks_over_k", in.ks_over_k, Range::non_negative());
+  // Bounded so that Ks stays finite: an infinite one made the tangential force NaN even without friction
+  // (inf x 0), and a collision that never ended.
+  require_in_range("material.ks_over_k", in.ks_over_k, Range::closed(0.0, 1e6));
   require_in_range("flow.shear_rate", in.shear_rate, Range::non_negative());
   const bool hertz = in.law == ContactLawKind::hertz;
   if (hertz && in.dimension != 3)

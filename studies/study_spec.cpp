@@ -71,7 +71,7 @@ constexpr std::array<StudyKey, 9> study_keys{{
                        std::string_view text) { s.hard_bridge = parse_on_off(field, text); }},
     {"hard_tc_fraction",
      [](StudySettings& s, std::string_view field, std::string_view text) {
-       s.hard_tc_fraction = require_in_range(field, parse_number(field, text), Range::open_closed(0.0, 1.0));
+       s.hard_tc_fraction = require_in_range(field, parse_number(field, text), Range::closed(1e-9, 1.0));
      }},
     {"tc_elastic_limit",
      [](StudySettings& s, std::string_view field, std::string_view text) {
@@ -126,6 +126,20 @@ void set_sweep(StudySpec& spec, std::string_view key, std::string_view text) {
   spec.sweep.push_back(std::move(axis));
 }
 
+// Twice the same value, also as two spellings of one number (0.3 and 0.30) or from a range whose ends
+// are equal (linspace(0.3, 0.3, 3)), would make two cases of one point.
+std::vector<std::string> unique_values(std::string_view field, std::string_view text, std::vector<std::string> values) {
+  std::map<std::string, std::string> seen;
+  for (const auto& v : values) {
+    double x = 0.0;
+    const auto [end, error] = std::from_chars(v.data(), v.data() + v.size(), x);
+    const std::string canonical = error == std::errc{} && end == v.data() + v.size() ? fmt::format("{}", x) : v;
+    if (const auto [it, fresh] = seen.emplace(canonical, v); !fresh)
+      throw InputError(fmt::format("{} = '{}' lists the same value twice ({} and {})", field, text, it->second, v));
+  }
+  return values;
+}
+
 } // namespace
 
 std::vector<std::string> parse_sweep_values(std::string_view field, std::string_view text) {
@@ -153,9 +167,10 @@ std::vector<std::string> parse_sweep_values(std::string_view field, std::string_
     std::vector<std::string> values;
     for (int i = 0; i < n; ++i) {
       const double f = n == 1 ? 0.0 : static_cast<double>(i) / (n - 1);
-      values.push_back(tidy(log ? std::exp(std::log(a) + f * (std::log(b) - std::log(a))) : a + f * (b - a)));
+      // (1 - f) a + f b rather than a + f (b - a): b - a overflows for ends near the largest double.
+      values.push_back(tidy(log ? std::exp((1.0 - f) * std::log(a) + f * std::log(b)) : (1.0 - f) * a + f * b));
     }
-    return values;
+    return unique_values(field, text, std::move(values));
   }
   std::vector<std::string> values;
   std::string_view rest = t;
@@ -170,17 +185,7 @@ std::vector<std::string> parse_sweep_values(std::string_view field, std::string_
     if (comma == std::string_view::npos) break;
     rest = rest.substr(comma + 1);
   }
-  // Twice the same value, also as two spellings of one number (0.3 and 0.30), would make two
-  // cases of one point.
-  std::map<std::string, std::string> seen;
-  for (const auto& v : values) {
-    double x = 0.0;
-    const auto [end, error] = std::from_chars(v.data(), v.data() + v.size(), x);
-    const std::string canonical = error == std::errc{} && end == v.data() + v.size() ? fmt::format("{}", x) : v;
-    if (const auto [it, fresh] = seen.emplace(canonical, v); !fresh)
-      throw InputError(fmt::format("{} = '{}' lists the same value twice ({} and {})", field, text, it->second, v));
-  }
-  return values;
+  return unique_values(field, text, std::move(values));
 }
 
 bool is_stiffness_key(std::string_view key) {

@@ -39,7 +39,7 @@ int collide_hard_in(const po::variables_map& vm) {
   const double speed = require_in_range("--vn", vm["vn"].as<double>(), Range::open_closed(0.0, 1e100));
   const double degrees = require_in_range("--angle", vm["angle"].as<double>(), Range{0.0, 90.0, false, true});
   const double mu = require_in_range("--mu", vm["mu"].as<double>(), Range::non_negative());
-  const double ks = require_in_range("--ks-over-k", vm["ks-over-k"].as<double>(), Range::non_negative());
+  const double ks = require_in_range("--ks-over-k", vm["ks-over-k"].as<double>(), Range::closed(0.0, 1e6));
   const std::vector<double> restitutions =
       vm.count("e") ? std::vector<double>{require_in_range("--e", vm["e"].as<double>(), Range::open_closed(0.0, 1.0))}
                     : default_restitutions;
@@ -107,8 +107,8 @@ po::options_description describe() {
       "mass m_p of each sphere")("radius", po::value<double>()->default_value(0.5), "radius of each sphere")(
       "vn", po::value<double>()->default_value(1.0),
       "approach speed |g|")("angle", po::value<double>()->default_value(0.0), "impact angle in degrees, [0, 90)")(
-      "mu", po::value<double>()->default_value(0.0),
-      "Coulomb friction")("ks-over-k", po::value<double>()->default_value(2.0 / 7.0), "tangential / normal spring")(
+      "mu", po::value<double>()->default_value(0.0), "Coulomb friction")(
+      "ks-over-k", po::value<double>()->default_value(2.0 / 7.0), "tangential / normal spring, [0, 1e6]")(
       "beta0", po::value<double>(), "hard: Walton's sticking restitution (default: from --ks-over-k)")(
       "dt-fraction", po::value<double>()->default_value(0.02), "time step as a fraction of t_c, (0, 0.5]")(
       "phase", po::value<double>()->default_value(0.0), "contact begins this fraction into a step, [0, 1)")(
@@ -161,14 +161,22 @@ int collide(const Arguments& args) {
   const int dimension = vm["dimension"].as<int>();
   if (dimension != 2 && dimension != 3)
     throw InputError(fmt::format("--dimension = {} is invalid: expected 2 or 3", dimension));
-  const double mass = require_in_range("--mass", vm["mass"].as<double>(), Range::positive());
-  const double radius = require_in_range("--radius", vm["radius"].as<double>(), Range::positive());
+  // Sizes within [1e-100, 1e100], as a case file's scales: the stiffness, density and step formed from
+  // them then stay within a double (--tc 1e-320 had been refused as flow.K = inf).
+  const Range units = Range::closed(1e-100, 1e100);
+  const double mass = require_in_range("--mass", vm["mass"].as<double>(), units);
+  const double radius = require_in_range("--radius", vm["radius"].as<double>(), units);
   const double degrees = require_in_range("--angle", vm["angle"].as<double>(), Range{0.0, 90.0, false, true});
   const std::vector<double> restitutions =
       vm.count("e") ? std::vector<double>{require_in_range("--e", vm["e"].as<double>(), Range::open_closed(0.0, 1.0))}
                     : default_restitutions;
-  if (vm.count("K")) require_in_range("--K", vm["K"].as<double>(), Range::positive());
-  if (vm.count("tc")) require_in_range("--tc", vm["tc"].as<double>(), Range::positive());
+  if (vm.count("K")) require_in_range("--K", vm["K"].as<double>(), units);
+  if (vm.count("tc")) require_in_range("--tc", vm["tc"].as<double>(), units);
+  const double volume = dimension == 2 ? ball_volume<2>(radius) : ball_volume<3>(radius);
+  if (!(mass / volume >= 1e-300 && mass / volume <= 1e300))
+    throw InputError(fmt::format("--mass = {} and --radius = {} give a density of {:.3g}, beyond what a double holds: "
+                                 "choose units nearer the spheres' own (mass and radius of order 1)",
+                                 mass, radius, mass / volume));
 
   soft::PairCollisionSetup setup;
   setup.approach_speed = vm["vn"].as<double>();
@@ -184,10 +192,10 @@ int collide(const Arguments& args) {
     MaterialInput in;
     in.dimension = dimension;
     in.diameter = 2.0 * radius;
-    in.density = mass / (dimension == 2 ? ball_volume<2>(radius) : ball_volume<3>(radius));
+    in.density = mass / volume;
     in.restitution = e;
     in.friction = require_in_range("--mu", vm["mu"].as<double>(), Range::non_negative());
-    in.ks_over_k = require_in_range("--ks-over-k", vm["ks-over-k"].as<double>(), Range::non_negative());
+    in.ks_over_k = require_in_range("--ks-over-k", vm["ks-over-k"].as<double>(), Range::closed(0.0, 1e6));
     in.clamp_attraction = vm["clamp"].as<bool>();
     in.shear_rate = 0.0;
     const PairMass pair = PairMass::equal(mass);

@@ -248,7 +248,8 @@ const std::vector<Key>& keys() {
       real_key<material, &M::rho_p>("material", "rho_p", "particle density", positive),
       real_key<material, &M::e>("material", "e", "normal restitution (required)", Range::open_closed(0.0, 1.0)),
       real_key<material, &M::mu>("material", "mu", "Coulomb friction", non_negative),
-      real_key<material, &M::ks_over_k>("material", "ks_over_k", "tangential / normal stiffness", non_negative),
+      real_key<material, &M::ks_over_k>("material", "ks_over_k", "tangential / normal stiffness",
+                                        Range::closed(0.0, 1e6)),
       word_key<material, &M::law, law_words>("material", "law", "soft contact law"),
       real_key<material, &M::youngs_modulus>("material", "youngs_modulus", "Young's modulus (hertz only)", positive),
       real_key<material, &M::poisson_ratio>("material", "poisson_ratio", "Poisson's ratio (hertz only)",
@@ -264,7 +265,7 @@ const std::vector<Key>& keys() {
 
       word_key<engine, &E::type, engine_words>("engine", "type", "soft (time-stepped) or hard (event-driven)"),
       real_key<engine, &E::dt_fraction>("engine", "dt_fraction", "soft: time step / contact time",
-                                        Range::open_closed(0.0, 0.2)),
+                                        Range::closed(1e-6, 0.2)),
       real_key<engine, &E::skin>("engine", "skin", "soft: neighbour-list skin in diameters", positive),
       word_key<engine, &E::tc_model, on_off_words>("engine", "tc_model", "hard: TC model against inelastic collapse"),
       real_key<engine, &E::tc>("engine", "tc", "hard: the TC model's contact time (default: from K)", positive),
@@ -686,12 +687,27 @@ void check_case_can_run(const Case& c) {
   const std::string size = fmt::format("material.d = {}, material.rho_p = {}", c.material.d, c.material.rho_p);
   within_units("diameter", c.material.d, size);
   within_units("particle mass", particle_mass(c.state.D, c.material.d, c.material.rho_p), size);
-  const Material material(material_input(c));
-  if (c.flow.shear_rate > 0) {
-    const std::string sheared = fmt::format("{}, flow.shear_rate = {}", size, c.flow.shear_rate);
-    within_units("shear time 1 / shear_rate", 1.0 / c.flow.shear_rate, sheared);
-    within_units("Bagnold stress scale rho_p d^2 shear_rate^2", material.bagnold_stress_scale(), sheared);
+  // Before the material, whose stiffness k* rho_p d^D shear_rate^2 would underflow to 0 and be named
+  // instead (flow.shear_rate = 4.9e-324 was refused as material.K = 0).
+  const std::string sheared = fmt::format("{}, flow.shear_rate = {}", size, c.flow.shear_rate);
+  if (c.flow.shear_rate > 0) within_units("shear time 1 / shear_rate", 1.0 / c.flow.shear_rate, sheared);
+  // Positions are held in the box's own units: in a box of 1e6 diameters a double still resolves
+  // 1e-10 of a diameter, enough for contacts; far beyond it, contacts are lost in round-off
+  // (state.nu = 1e-60 ran, with a temperature 40 % off), and beyond 1e308 the box is inf.
+  {
+    const double nu = c.state.nu.value_or(NAN);
+    const double ball = particle_mass(c.state.D, c.material.d, 1.0); // the volume (area in 2D)
+    const double side = std::pow(static_cast<double>(c.state.N) * ball / nu, 1.0 / c.state.D) / c.material.d;
+    constexpr double most_side = 1e6;
+    if (!(side <= most_side))
+      throw InputError(fmt::format(
+          "state.N = {} and state.nu = {} give a box {:.3g} diameters wide, beyond the 10^6 in which positions "
+          "resolve a contact: allowed: state.nu at least {:.3g} for this N",
+          c.state.N, nu, side, static_cast<double>(c.state.N) * ball / std::pow(most_side * c.material.d, c.state.D)));
   }
+  const Material material(material_input(c));
+  if (c.flow.shear_rate > 0)
+    within_units("Bagnold stress scale rho_p d^2 shear_rate^2", material.bagnold_stress_scale(), sheared);
   if (material.has_stiffness()) within_units("contact time", material.contact_time(), size + " and the stiffness");
   if (c.state.temperature && *c.state.temperature > 0)
     within_units("initial temperature", *c.state.temperature,

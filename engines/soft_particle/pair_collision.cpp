@@ -54,8 +54,9 @@ PairCollisionResult run(const Material& material, const PairCollisionSetup& s) {
     require_stable_step(material, s.dt_fraction, s.tangential_damping,
                         {"--dt-fraction", "--e", "--tangential-damping", "--ks-over-k"});
   if (gn * dt < 1e-9 * a)
-    throw InputError(fmt::format("a step moves the spheres {} (less than 1e-9 of a radius): --K or --vn is too "
-                                 "extreme for double precision",
+    throw InputError(fmt::format("a step moves the spheres {:.3g} along their line of centres (less than 1e-9 of a "
+                                 "radius): --K, --vn, or an --angle this near 90 degrees, is too extreme for "
+                                 "double precision",
                                  gn * dt));
 
   ParticleSet<D> p;

@@ -167,7 +167,7 @@ TEST_CASE("to_ini writes the fully resolved case and reads back exactly", "[case
     // Put the value where each key's range allows it: non-negative keys take any of them.
     Case c = parse_case(sheared);
     c.material.mu = value;
-    c.material.ks_over_k = value;
+    if (value <= 1e6) c.material.ks_over_k = value;
     c.flow.kstar = value;
     c.run.measure_strain = value;
     c.run.snapshot_interval = value;
@@ -189,10 +189,10 @@ TEST_CASE("to_ini writes the fully resolved case and reads back exactly", "[case
     for (int i = 0; i < 2000; ++i) {
       const double x = std::fabs(std::bit_cast<double>(bits()));
       if (!std::isfinite(x)) continue;
-      c.material.ks_over_k = x;
+      c.material.mu = x;
       c.flow.kstar = x > 0 ? x : 1.0;
       const Case back = parse_case(to_ini(c));
-      REQUIRE(back.material.ks_over_k == x);
+      REQUIRE(back.material.mu == x);
       REQUIRE(back == c);
     }
   }
@@ -346,7 +346,7 @@ TEST_CASE("every error names the field, the value as given and what is allowed",
       bad_set("rho_p", {"material.rho_p=-2"}, {"material.rho_p = -2 is outside the allowed range (0, inf)"}),
       bad_set("mu", {"material.mu=-0.1"}, {"material.mu = -0.1 is outside the allowed range [0, inf)"}),
       bad_set("ks_over_k", {"material.ks_over_k=-1"},
-              {"material.ks_over_k = -1 is outside the allowed range [0, inf)"}),
+              {"material.ks_over_k = -1 is outside the allowed range [0, 1000000]"}),
       bad_set("youngs_modulus", {"material.law=hertz", "material.youngs_modulus=0", "material.poisson_ratio=0.3"},
               {"material.youngs_modulus = 0 is outside the allowed range (0, inf)"}),
       bad_set("poisson_ratio", {"material.law=hertz", "material.youngs_modulus=1e7", "material.poisson_ratio=0.5"},
@@ -354,7 +354,7 @@ TEST_CASE("every error names the field, the value as given and what is allowed",
       bad_set("shear_rate", {"flow.shear_rate=-1"}, {"flow.shear_rate = -1 is outside the allowed range [0, inf)"}),
       bad_set("kstar", {"flow.kstar=0"}, {"flow.kstar = 0 is outside the allowed range (0, inf)"}),
       bad_set("dt_fraction", {"engine.dt_fraction=0.3"},
-              {"engine.dt_fraction = 0.3 is outside the allowed range (0, 0.2]"}),
+              {"engine.dt_fraction = 0.3 is outside the allowed range [1e-06, 0.2]"}),
       bad_set("skin", {"engine.skin=0"}, {"engine.skin = 0 is outside the allowed range (0, inf)"}),
       bad_set("tc", {"engine.tc=0"}, {"engine.tc = 0 is outside the allowed range (0, inf)"}),
       bad_set("warmup_strain", {"run.warmup_strain=-1"},
@@ -432,7 +432,7 @@ TEST_CASE("validate_case checks a case built in code", "[case_file]") {
   REQUIRE_THROWS_WITH(validate_case(c), Contains("state.nu") && Contains("required"));
   c = parse_case(sheared);
   c.engine.dt_fraction = 0.5;
-  REQUIRE_THROWS_WITH(validate_case(c), Contains("engine.dt_fraction = 0.5 is outside the allowed range (0, 0.2]"));
+  REQUIRE_THROWS_WITH(validate_case(c), Contains("engine.dt_fraction = 0.5 is outside the allowed range [1e-06, 0.2]"));
   c = parse_case(sheared);
   c.material.e = NAN;
   REQUIRE_THROWS_WITH(validate_case(c), Contains("material.e = nan"));
@@ -464,4 +464,26 @@ TEST_CASE("a soft case whose step the explicit integrator cannot take is refused
   // Within the limits, and without friction for the tangential ones, the same case runs.
   CHECK_NOTHROW(check_case_can_run(parse_case(sheared, {"material.e=0.001", "engine.dt_fraction=0.035"}, "case.ini")));
   CHECK_NOTHROW(check_case_can_run(parse_case(sheared, {"material.tangential_damping=40"}, "case.ini")));
+}
+
+TEST_CASE("extreme sizes are refused naming the inputs, not a quantity the run derives from them", "[case_file]") {
+  const auto message = [](const std::vector<std::string>& set) {
+    try {
+      check_case_can_run(parse_case(sheared, set, "case.ini"));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("<no error>");
+  };
+  // A box beyond 10^6 diameters (N = 100: nu below 5.24e-17) no longer resolves contacts; a denormal
+  // nu had been refused as box.Lx = inf, and nu = 1e-60 had run with a temperature 40 % off.
+  CHECK_THAT(message({"state.N=100", "state.nu=1e-60"}),
+             Contains("state.N = 100 and state.nu = 1e-60 give a box 3.74e+20 diameters wide") &&
+                 Contains("state.nu at least 5.24e-17"));
+  CHECK_THAT(message({"state.N=100", "state.nu=4.9e-324"}), Contains("state.nu = 5e-324 give a box inf"));
+  CHECK(message({"state.N=100", "state.nu=1e-12"}) == "<no error>");
+  // A denormal shear rate is named, not the stiffness it underflows.
+  CHECK_THAT(message({"flow.shear_rate=4.9e-324"}), Contains("flow.shear_rate = 5e-324") && Contains("shear time"));
+  CHECK_THAT(message({"engine.dt_fraction=4.9e-324"}),
+             Contains("engine.dt_fraction = 5e-324") && Contains("[1e-06, 0.2]"));
 }

@@ -59,6 +59,17 @@ TEST_CASE("bad sweep values are refused with the field and the reason", "[study]
   CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "logspace(1, 1e6)"), Contains("three arguments"));
   CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "logspace(1, 1e6, 3"), Contains("parenthesis"));
   CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "linspace(a, 1, 3)"), Contains("not a number"));
+  // A range whose ends are equal lists one point several times.
+  CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "linspace(1e4, 1e4, 3)"), Contains("twice"));
+  CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "logspace(1e4, 1e4, 2)"), Contains("twice"));
+}
+
+TEST_CASE("a linear range near the largest double gives its ends, not NaN", "[study]") {
+  // a + f (b - a) overflowed: b - a = -inf, and the first value 1e308 + 0 x (-inf) was NaN.
+  CHECK(parse_sweep_values("sweep.x", "linspace(1e308, -1e308, 3)") ==
+        std::vector<std::string>{"1e+308", "0", "-1e+308"});
+  CHECK_THROWS_WITH(parse_sweep_values("sweep.x", "linspace(1, 1e309, 3)"),
+                    Contains("sweep.x") && Contains("not a number"));
 }
 
 TEST_CASE("a study file splits into settings, base case and sweep", "[study]") {
