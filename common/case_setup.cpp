@@ -8,11 +8,11 @@
 namespace bagnold {
 
 template <int D>
-InitialState<D> initial_state(const Case& c) {
+InitialState<D> initial_state(const Case& c, const std::function<bool()>& stop_requested) {
   const double shear_rate = c.flow.shear_rate;
   const double d = c.material.d;
   Random packing_rng(c.state.seed, 0);
-  InitialState<D> init = make_packing<D>(packing_spec(c), packing_rng, shear_rate);
+  InitialState<D> init = make_packing<D>(packing_spec(c), packing_rng, shear_rate, stop_requested);
   Random velocity_rng(c.state.seed, 1);
   const double temperature =
       c.state.temperature.value_or(shear_rate > 0.0 ? 0.1 * shear_rate * shear_rate * d * d : 1.0);
@@ -33,7 +33,7 @@ RunSchedule run_schedule(const Case& c) {
   return s;
 }
 
-template InitialState<2> initial_state<2>(const Case&);
-template InitialState<3> initial_state<3>(const Case&);
+template InitialState<2> initial_state<2>(const Case&, const std::function<bool()>&);
+template InitialState<3> initial_state<3>(const Case&, const std::function<bool()>&);
 
 } // namespace bagnold

@@ -8,9 +8,9 @@ namespace bagnold {
 
 // The initial state of a case: the packing at state.nu (generator stream 0 of state.seed),
 // Maxwellian peculiar velocities at state.temperature (stream 1; default 0.1 (gammadot d)^2 with
-// shear, else 1) and the shear profile on top.
+// shear, else 1) and the shear profile on top. `stop_requested` as for make_packing.
 template <int D>
-InitialState<D> initial_state(const Case& c);
+InitialState<D> initial_state(const Case& c, const std::function<bool()>& stop_requested = {});
 
 // Progress is counted in strain with shear and in time without: the run's schedule in those units.
 struct RunSchedule {
@@ -22,7 +22,7 @@ struct RunSchedule {
 };
 RunSchedule run_schedule(const Case& c);
 
-extern template InitialState<2> initial_state<2>(const Case&);
-extern template InitialState<3> initial_state<3>(const Case&);
+extern template InitialState<2> initial_state<2>(const Case&, const std::function<bool()>&);
+extern template InitialState<3> initial_state<3>(const Case&, const std::function<bool()>&);
 
 } // namespace bagnold

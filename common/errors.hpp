@@ -31,6 +31,13 @@ public:
   explicit InputError(const char* message) : std::runtime_error(printable(message)) {}
 };
 
+// A stop (SIGINT, SIGTERM) asked for before a run has anything to save, such as during the packing:
+// the command reports it and exits as a stopped run, with nothing to continue from.
+class StopRequested : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
 // Bounds of an allowed interval; open ends are written "(" / ")" in messages.
 struct Range {
   double lo;

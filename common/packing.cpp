@@ -58,9 +58,10 @@ void require_box_fits(const PackingSpec& spec, double side, double contact_range
 template <int D>
 class Quench {
 public:
-  Quench(const Box<D>& box, std::vector<Vec<D>>& x, const std::vector<double>& radius)
-      : box_(box), x_(x), radius_(radius), force_(x.size()), velocity_(x.size(), Vec<D>::Zero()),
-        moved_(x.size(), Vec<D>::Zero()) {
+  Quench(const Box<D>& box, std::vector<Vec<D>>& x, const std::vector<double>& radius,
+         const std::function<bool()>& stop_requested)
+      : box_(box), x_(x), radius_(radius), stop_requested_(stop_requested), force_(x.size()),
+        velocity_(x.size(), Vec<D>::Zero()), moved_(x.size(), Vec<D>::Zero()) {
     double a_max = 0.0;
     for (double a : radius_) a_max = std::max(a_max, a);
     a_mean_ = 0.0;
@@ -100,6 +101,7 @@ private:
   const Box<D>& box_;
   std::vector<Vec<D>>& x_;
   const std::vector<double>& radius_;
+  const std::function<bool()>& stop_requested_;
   std::vector<Vec<D>> force_, velocity_, moved_;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs_;
   double a_mean_ = 0.0, range_ = 0.0, skin_ = 0.0, side_ = 0.0, half_side_ = 0.0;
@@ -175,6 +177,8 @@ typename Quench<D>::Outcome Quench<D>::run() {
       last_improvement = step;
     }
     if (step - last_improvement > packing_stall_steps) return {false, step, violations, "stopped improving"};
+    if (step % 16 == 0 && stop_requested_ && stop_requested_())
+      throw StopRequested("stopped during the packing, before the run began");
     double power = 0.0, v2 = 0.0, f2 = 0.0;
     for (std::size_t i = 0; i < x_.size(); ++i) {
       power += force_[i].dot(velocity_[i]);
@@ -237,7 +241,8 @@ void check_packing_spec(const PackingSpec& spec) {
 }
 
 template <int D>
-InitialState<D> make_packing(const PackingSpec& spec, Random& rng, double shear_rate) {
+InitialState<D> make_packing(const PackingSpec& spec, Random& rng, double shear_rate,
+                             const std::function<bool()>& stop_requested) {
   validate_fields<D>(spec);
   const std::vector<double> radius = draw_radii(spec, rng);
   const double side = box_side<D>(radius, spec.nu);
@@ -267,7 +272,7 @@ InitialState<D> make_packing(const PackingSpec& spec, Random& rng, double shear_
       x_sorted[k] = x[order[k]];
       radius_sorted[k] = radius[order[k]];
     }
-    outcome = Quench<D>(box, x_sorted, radius_sorted).run();
+    outcome = Quench<D>(box, x_sorted, radius_sorted, stop_requested).run();
     for (std::size_t k = 0; k < spec.N; ++k) x[order[k]] = x_sorted[k];
   }
   if (!outcome.done)
@@ -318,8 +323,8 @@ void add_shear_profile(ParticleSet<D>& particles, const Box<D>& box) {
 
 template void check_packing_spec<2>(const PackingSpec&);
 template void check_packing_spec<3>(const PackingSpec&);
-template InitialState<2> make_packing<2>(const PackingSpec&, Random&, double);
-template InitialState<3> make_packing<3>(const PackingSpec&, Random&, double);
+template InitialState<2> make_packing<2>(const PackingSpec&, Random&, double, const std::function<bool()>&);
+template InitialState<3> make_packing<3>(const PackingSpec&, Random&, double, const std::function<bool()>&);
 template void set_maxwellian_velocities<2>(ParticleSet<2>&, Random&, double);
 template void set_maxwellian_velocities<3>(ParticleSet<3>&, Random&, double);
 template void add_shear_profile<2>(ParticleSet<2>&, const Box<2>&);

@@ -33,6 +33,7 @@
 // The same spec and generator state give bit-identical particles on one platform (the quench is a
 // fixed sequence of floating-point operations; only uniform() draws are used).
 #include <cstddef>
+#include <functional>
 
 #include "common/box.hpp"
 #include "common/particles.hpp"
@@ -74,8 +75,11 @@ struct InitialState {
 // Velocities and spins are zero; masses and inertia follow from the radius and spec.density.
 // Throws InputError for an invalid spec (fields 'state.N', 'state.nu', 'material.d',
 // 'state.polydispersity', 'material.rho_p') and std::runtime_error if the quench does not finish.
+// `stop_requested`, if given, is asked every 16 quench steps; when it says yes, StopRequested is thrown
+// (a large packing takes minutes, and a stop must not wait for it).
 template <int D>
-InitialState<D> make_packing(const PackingSpec& spec, Random& rng, double shear_rate);
+InitialState<D> make_packing(const PackingSpec& spec, Random& rng, double shear_rate,
+                             const std::function<bool()>& stop_requested = {});
 
 // The checks make_packing makes before it draws anything (fields and a box wide enough for the mean
 // diameters), so that a case can be rejected before a run starts.
@@ -97,8 +101,8 @@ void add_shear_profile(ParticleSet<D>& particles, const Box<D>& box);
 
 extern template void check_packing_spec<2>(const PackingSpec&);
 extern template void check_packing_spec<3>(const PackingSpec&);
-extern template InitialState<2> make_packing<2>(const PackingSpec&, Random&, double);
-extern template InitialState<3> make_packing<3>(const PackingSpec&, Random&, double);
+extern template InitialState<2> make_packing<2>(const PackingSpec&, Random&, double, const std::function<bool()>&);
+extern template InitialState<3> make_packing<3>(const PackingSpec&, Random&, double, const std::function<bool()>&);
 extern template void set_maxwellian_velocities<2>(ParticleSet<2>&, Random&, double);
 extern template void set_maxwellian_velocities<3>(ParticleSet<3>&, Random&, double);
 extern template void add_shear_profile<2>(ParticleSet<2>&, const Box<2>&);

@@ -24,6 +24,10 @@ struct RunOptions {
   // Asked after every sample (soft) or piece (hard): true stops the run after writing a checkpoint into
   // `out` (SIGTERM, SIGINT); a later run of the same case into the same folder continues from it.
   std::function<bool()> stop_requested;
+  // Asked during the set-up, before there is anything to save (the packing, every 16 quench steps,
+  // which at large N take minutes): true throws StopRequested (errors.hpp). Empty: not asked. Apart
+  // from stop_requested so that a caller counting its calls sees only the run's.
+  std::function<bool()> stop_during_setup;
   // Hard engine: also asked every this many collisions within a stretch between samples, so that a
   // long stretch (a hot or large system) still stops within about a second; at least 1.
   std::uint64_t stop_check_collisions = 1000000;

@@ -224,6 +224,7 @@ CaseRecord run_one(const StudyCase& c, const fs::path& folder, const StudyOption
     }
   };
   run.stop_requested = options.stop_requested;
+  run.stop_during_setup = options.stop_requested;
   finished = true;
   try {
     const RunResult r = c.resolved.engine.type == EngineType::hard ? hard::run_hard_case(c.resolved, run)
@@ -234,6 +235,9 @@ CaseRecord run_one(const StudyCase& c, const fs::path& folder, const StudyOption
     }
     const std::string state = r.summary.find_column("state") ? r.summary.at(0, "state").text() : "ok";
     return case_record(c, &r.summary, state == "ok" ? "ok" : state);
+  } catch (const StopRequested&) { // during the packing: nothing to keep, the case starts afresh next time
+    finished = false;
+    return {};
   } catch (const std::exception& e) {
     return case_record(c, nullptr, "failed", e.what());
   }

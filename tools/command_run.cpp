@@ -70,10 +70,22 @@ int run(const Arguments& args) {
                c.engine.type == EngineType::hard ? "collisions" : "particle-steps", time_left_text(p.seconds_left));
   };
   run_options.stop_requested = [] { return stop_signal != 0; };
+  run_options.stop_during_setup = run_options.stop_requested;
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);
   const bool hard = c.engine.type == EngineType::hard;
-  const auto result = hard ? hard::run_hard_case(c, run_options) : soft::run_soft_case(c, run_options);
+  RunResult result;
+  try {
+    result = hard ? hard::run_hard_case(c, run_options) : soft::run_soft_case(c, run_options);
+  } catch (const StopRequested& stopped) {
+    std::error_code ec;
+    const bool checkpoint = std::filesystem::exists(out / "checkpoint.bin", ec);
+    fmt::print(stderr, "\rbagnold run: {} (signal {}): {}\n", stopped.what(), stop_signal.load(),
+               checkpoint ? fmt::format("the checkpoint in {} is as it was: run the same command again to continue",
+                                        out.string())
+                          : std::string("nothing was run: run the same command again to start"));
+    return exit_failure;
+  }
   if (!result.finished) {
     fmt::print(stderr,
                "\rbagnold run: stopped by signal {} after {} {}; the checkpoint is in {}: run the same "

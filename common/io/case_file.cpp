@@ -12,6 +12,8 @@
 #include <type_traits>
 #include <utility>
 
+#include <unistd.h>
+
 #include <boost/program_options.hpp>
 #include <fmt/format.h>
 
@@ -704,6 +706,19 @@ void check_case_can_run(const Case& c) {
           "state.N = {} and state.nu = {} give a box {:.3g} diameters wide, beyond the 10^6 in which positions "
           "resolve a contact: allowed: state.nu at least {:.3g} for this N",
           c.state.N, nu, side, static_cast<double>(c.state.N) * ball / std::pow(most_side * c.material.d, c.state.D)));
+  }
+  // A state the machine cannot hold is refused before the packing spends minutes building towards it
+  // (state.N = 4294967295 had ended after trying, out of memory). Either engine needs more than 300
+  // bytes a particle (docs/hard-engine.md, docs/soft-engine-throughput-log.md), so this never refuses a
+  // run that would fit.
+  if (const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE); pages > 0 && page > 0) {
+    const double memory = static_cast<double>(pages) * static_cast<double>(page);
+    constexpr double least_bytes_per_particle = 300.0;
+    if (static_cast<double>(c.state.N) * least_bytes_per_particle > memory)
+      throw InputError(fmt::format("state.N = {} needs at least {:.3g} GB ({:g} bytes a particle), more than this "
+                                   "machine's {:.3g} GB: allowed: state.N up to {:.0f} here",
+                                   c.state.N, static_cast<double>(c.state.N) * least_bytes_per_particle / 1e9,
+                                   least_bytes_per_particle, memory / 1e9, memory / least_bytes_per_particle));
   }
   const Material material(material_input(c));
   if (c.flow.shear_rate > 0)

@@ -34,7 +34,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const bool sheared = shear_rate > 0.0;
   const double d = c.material.d;
 
-  InitialState<D> init = initial_state<D>(c);
+  InitialState<D> init = initial_state<D>(c, opt.stop_during_setup);
 
   const RunSchedule schedule = run_schedule(c);
   const double time_per_unit = schedule.time_per_unit;

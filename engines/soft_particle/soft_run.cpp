@@ -98,7 +98,11 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const bool sheared = shear_rate > 0.0;
   const double d = c.material.d;
 
-  InitialState<D> init = initial_state<D>(c);
+  // Before the packing, which would first spend minutes on a state the engine then refuses.
+  if (c.state.N >= NeighbourPair<D>::max_particles)
+    throw InputError(fmt::format("state.N = {} is more than the soft engine takes: allowed: [2, {}]", c.state.N,
+                                 NeighbourPair<D>::max_particles - 1));
+  InitialState<D> init = initial_state<D>(c, opt.stop_during_setup);
 
   const double tc = material.contact_time();
   const double dt = c.engine.dt_fraction * tc * fastest_pair_factor(init.particles, material);

@@ -484,6 +484,9 @@ TEST_CASE("extreme sizes are refused naming the inputs, not a quantity the run d
   CHECK(message({"state.N=100", "state.nu=1e-12"}) == "<no error>");
   // A denormal shear rate is named, not the stiffness it underflows.
   CHECK_THAT(message({"flow.shear_rate=4.9e-324"}), Contains("flow.shear_rate = 5e-324") && Contains("shear time"));
+  // A state no machine holds (300 bytes a particle at least: 3e17 bytes) is refused before the packing.
+  CHECK_THAT(message({"state.N=1000000000000000"}),
+             Contains("state.N = 1000000000000000 needs at least 3e+08 GB") && Contains("allowed: state.N up to"));
   CHECK_THAT(message({"engine.dt_fraction=4.9e-324"}),
              Contains("engine.dt_fraction = 5e-324") && Contains("[1e-06, 0.2]"));
 }

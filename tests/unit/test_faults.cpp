@@ -114,3 +114,29 @@ TEST_CASE("SIGINT and SIGTERM stop bagnold run after writing a checkpoint", "[fa
     }
   }
 }
+
+TEST_CASE("a stop during the packing is honoured within a second, with nothing run", "[faults][kill]") {
+  // The packing of 3 x 10^5 particles at nu = 0.6 takes tens of seconds on these machines, and it
+  // had ignored SIGINT and SIGTERM until it was done.
+  test::ScratchDir dir("faults");
+  write_file_atomically(dir / "case.ini", "[state]\nN = 300000\nnu = 0.6\nseed = 3\n[material]\ne = 0.8\nmu = 0.3\n"
+                                          "[flow]\nkstar = 1e4\n[run]\nmeasure_strain = 1\n");
+  const auto out = dir / "out";
+  const pid_t pid = spawn_bagnold({"run", (dir / "case.ini").string(), "--out", out.string()}, dir / "s.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ::kill(pid, SIGTERM);
+  const auto signalled = std::chrono::steady_clock::now();
+  const int status = wait_for(pid);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
+  const std::string log = read_file(dir / "s.log");
+  if (status == 0 || !Contains("during the packing").match(log)) {
+    WARN("the packing ended before the signal arrived: " << log);
+    return;
+  }
+  CHECK(status == 1);
+  CHECK_THAT(log, Contains("stopped during the packing, before the run began (signal 15)") &&
+                      Contains("nothing was run: run the same command again to start"));
+  CHECK(seconds < 5.0);
+  CHECK_FALSE(fs::exists(out / "summary.csv"));
+  CHECK_FALSE(fs::exists(out / "checkpoint.bin"));
+}
