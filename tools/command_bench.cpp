@@ -18,6 +18,7 @@
 #include "common/io/csv.hpp"
 #include "common/packing.hpp"
 #include "engines/hard_particle/bench.hpp"
+#include "engines/soft_particle/neighbour_list.hpp"
 #include "engines/soft_particle/soft_bench.hpp"
 
 #include "tools/commands.hpp"
@@ -150,8 +151,8 @@ int bench_hard_windows(const po::variables_map& vm) {
 }
 
 // --scaling: sizes as "1000,100000,1000000" (at least two, distinct, each >= 2), smallest first.
-std::vector<std::size_t> parse_sizes(const std::string& text) {
-  constexpr unsigned long long most = 4294967295ULL; // what a particle index holds
+// `most`: the engine's largest particle number.
+std::vector<std::size_t> parse_sizes(const std::string& text, unsigned long long most) {
   std::vector<std::size_t> sizes;
   std::size_t begin = 0;
   while (begin <= text.size()) {
@@ -348,7 +349,10 @@ int bench(const Arguments& args) {
   if (!vm.count("scaling")) return engine == "hard" ? bench_hard_windows(vm) : bench_soft_windows(vm);
   if (!vm["N"].defaulted())
     throw InputError("--N and --scaling exclude each other: --scaling gives the sizes (e.g. --scaling 1000,1000000)");
-  const auto sizes = parse_sizes(vm["scaling"].as<std::string>());
+  // The hard engine's particle indices are 32 bits; the soft engine's pair records hold 26.
+  const unsigned long long most =
+      engine == "hard" ? 4294967295ULL : static_cast<unsigned long long>(soft::NeighbourPair<3>::max_particles - 1);
+  const auto sizes = parse_sizes(vm["scaling"].as<std::string>(), most);
   return engine == "hard" ? bench_hard_scaling(vm, sizes) : bench_soft_scaling(vm, sizes);
 }
 

@@ -100,6 +100,8 @@ TEST_CASE("bagnold rejects bad input with the option, the value and the range, a
       Bad{"collide --tc 1e-320", "--tc = 1e-320 is outside the allowed range [1e-100, 1e+100]"},
       Bad{"collide --mass 1e100 --radius 1e-100", "--mass = 1e+100 and --radius = 1e-100 give a density of inf"},
       Bad{"collide --ks-over-k 1e308", "--ks-over-k = 1e+308 is outside the allowed range [0, 1000000]"},
+      Bad{"bench soft --scaling 1000,100000000", "'100000000' is not a particle number in [2, 67108863]"},
+      Bad{"bench hard --scaling 1000,5000000000", "'5000000000' is not a particle number in [2, 4294967295]"},
       Bad{"collide --angle 90", "--angle = 90 is outside the allowed range [0, 90)"},
       Bad{"collide --mass 0", "--mass = 0 is outside the allowed range [1e-100, 1e+100]"},
       Bad{"collide --dimension 4", "--dimension = 4 is invalid: expected 2 or 3"},
