@@ -79,7 +79,15 @@ std::map<std::string, CaseRecord> reusable_records(const fs::path& out, const st
   const auto hint = fmt::format("run into another folder (--out) or remove {} to start afresh", out.string());
   const bool table_exists = fs::exists(table, ec);
   std::set<std::string> failed;
-  for (auto& record : table_exists ? records_of(read_csv(table)) : std::vector<CaseRecord>{}) {
+  std::vector<CaseRecord> records;
+  if (table_exists) try {
+      records = records_of(read_csv(table));
+    } catch (const InputError& damaged) {
+      throw InputError(fmt::format("{}: remove {} and run the study again, which takes the results from the case "
+                                   "folders and runs only the cases without a finished one",
+                                   damaged.what(), table.string()));
+    }
+  for (auto& record : records) {
     const std::string id = value_in(record, "case_id");
     const auto it = by_id.find(id);
     if (it == by_id.end())

@@ -196,6 +196,9 @@ TEST_CASE("an edited or damaged result in cases.csv is refused, not put into the
   edit("garbage");
   CHECK_THROWS_WITH(run_study(spec, options_for(out)),
                     Contains(fmt::format("case {}: tau_bagnold = 'garbage' is not a number", id)));
+  // A table cut short (a disk that filled) is refused with the same way out.
+  write_file_atomically(out / "cases.csv", cases.substr(0, cases.size() / 2));
+  CHECK_THROWS_WITH(run_study(spec, options_for(out)), Contains("fields") && Contains("remove"));
   // Removing the table, as the messages say, runs the case whose folder is gone and reuses the others.
   fs::remove(out / "cases.csv");
   const auto r = run_study(spec, options_for(out));
