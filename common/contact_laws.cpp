@@ -81,7 +81,7 @@ double SpringDashpot::clamped_restitution(PairMass m) const {
 TangentialSpring TangentialSpring::from_ratio(double K, double ks_over_k, double mu, double Cs) {
   require_in_range("material.ks_over_k", ks_over_k, Range::non_negative());
   require_in_range("material.mu", mu, Range::non_negative());
-  require_in_range("material.tangential_damping", Cs, Range::non_negative());
+  require_in_range("material.tangential_damping", Cs, Range::closed(0.0, 1e6));
   return {ks_over_k * K, Cs, mu};
 }
 

@@ -169,7 +169,7 @@ void check_query(const AdviceQuery& q) {
   if (q.dimension && *q.dimension != 2 && *q.dimension != 3)
     throw InputError(fmt::format("--dimension = {} is invalid: expected 2 or 3", *q.dimension));
   if (q.ks_over_k) require_in_range("--ks-over-k", *q.ks_over_k, Range::non_negative());
-  if (q.tangential_damping) require_in_range("--tangential-damping", *q.tangential_damping, Range::non_negative());
+  if (q.tangential_damping) require_in_range("--tangential-damping", *q.tangential_damping, Range::closed(0.0, 1e6));
 }
 
 namespace {

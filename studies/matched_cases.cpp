@@ -185,7 +185,9 @@ std::vector<StudyCase> expand_study(const StudySpec& spec) {
       overrides.push_back(fmt::format("engine.tc={}", tc));
       const Material material(material_input(s.resolved));
       const double beta0 = spec.settings.calibrate_beta0
-                               ? calibrate_tangential_restitution(material, s.resolved.engine.dt_fraction).beta0
+                               ? calibrate_tangential_restitution(material, s.resolved.engine.dt_fraction,
+                                                                  s.resolved.material.tangential_damping)
+                                     .beta0
                                : material.hard_law().beta0;
       overrides.push_back(fmt::format("engine.beta0={}", beta0));
       // The bridge measures the TC model at a finite contact time on purpose: no limit there.

@@ -30,7 +30,8 @@ double weighted_loss(const std::vector<double>& psi, int dimension, Beta&& beta)
 
 } // namespace
 
-TangentialCalibration calibrate_tangential_restitution(const Material& material, double dt_fraction) {
+TangentialCalibration calibrate_tangential_restitution(const Material& material, double dt_fraction,
+                                                       double tangential_damping) {
   TangentialCalibration out;
   out.beta0_closed_form = material.sticking_tangential_restitution();
   const CollisionLaw closed = material.hard_law();
@@ -48,6 +49,7 @@ TangentialCalibration calibrate_tangential_restitution(const Material& material,
       setup.dt_fraction = dt_fraction;
       setup.phase = phase;
       setup.dimension = material.dimension();
+      setup.tangential_damping = tangential_damping;
       beta += soft::simulate_pair_collision(material, setup).tangential_restitution / phases.size();
     }
     out.samples.push_back({a, beta, closed.tangential_restitution(std::cos(a), std::sin(a), q)});

@@ -29,7 +29,8 @@ struct TangentialCalibration {
 };
 
 // Needs a material with a stiffness. Impacts at gammadot d (the speed scale of the flow), at the
-// soft engine's time step dt_fraction t_c.
-TangentialCalibration calibrate_tangential_restitution(const Material& material, double dt_fraction);
+// soft engine's time step dt_fraction t_c, with the soft cases' tangential dashpot (Cs / C).
+TangentialCalibration calibrate_tangential_restitution(const Material& material, double dt_fraction,
+                                                       double tangential_damping = 0.0);
 
 } // namespace bagnold::studies

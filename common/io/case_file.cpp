@@ -257,7 +257,8 @@ const std::vector<Key>& keys() {
       real_key<material, &M::poisson_ratio>("material", "poisson_ratio", "Poisson's ratio (hertz only)",
                                             Range::open(-1.0, 0.5)),
       real_key<material, &M::tangential_damping>("material", "tangential_damping",
-                                                 "tangential dashpot as a fraction of the normal one", non_negative),
+                                                 "tangential dashpot as a fraction of the normal one",
+                                                 Range::closed(0.0, 1e6)),
       word_key<material, &M::clamp_attraction, bool_words>("material", "clamp_attraction",
                                                            "drop the dashpot's pull at the end of a contact"),
 

@@ -17,7 +17,7 @@ void check(const PairCollisionSetup& s) {
   require_in_range("--angle", s.angle, Range{0.0, 0.5 * pi, false, true});
   require_in_range("--dt-fraction", s.dt_fraction, Range::closed(1e-6, 0.5));
   require_in_range("--phase", s.phase, Range{0.0, 1.0, false, true});
-  require_in_range("--tangential-damping", s.tangential_damping, Range::non_negative());
+  require_in_range("--tangential-damping", s.tangential_damping, Range::closed(0.0, 1e6));
 }
 
 template <int D>

@@ -231,7 +231,7 @@ SoftEngine<D>::SoftEngine(ParticleSet<D> particles, Box<D> box, const Material& 
       friction_(material.input().friction), clamp_(material.clamp_attraction()),
       list_(largest_contact_distance(particles_.radius), settings.skin) {
   require_in_range("engine time step", settings_.dt, Range::positive());
-  require_in_range("material.tangential_damping", settings_.tangential_damping, Range::non_negative());
+  require_in_range("material.tangential_damping", settings_.tangential_damping, Range::closed(0.0, 1e6));
   if (material.dimension() != D)
     throw InputError(fmt::format("the material is {}D but the particles are {}D", material.dimension(), D));
   const std::size_t n = particles_.size();

@@ -90,6 +90,13 @@ double fastest_pair_factor(const ParticleSet<D>& p, const Material& m) {
   return std::sqrt(mass_ratio); // linear law with e per pair: t_c ~ sqrt(m_eff / K)
 }
 
+// A floor under fastest_pair_factor known before the packing: the lightest particle the polydispersity
+// allows (diameter d (1 - p)); for Hertz the radius factor (d / 2 a_min)^(1/5) is at least 1.
+double fastest_pair_factor_floor(const Case& c, const Material& m) {
+  const double mass_ratio = std::pow(1.0 - c.state.polydispersity, c.state.D);
+  return m.hertz_law() ? std::pow(mass_ratio, 0.4) : std::sqrt(mass_ratio);
+}
+
 template <int D>
 RunResult run(const Case& c, const RunOptions& opt) {
   check_case_can_run(c);
@@ -98,13 +105,31 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const bool sheared = shear_rate > 0.0;
   const double d = c.material.d;
 
+  // The clock adds dt each step: once t / dt reaches 2^53, t + dt rounds back to t and the run would
+  // never end; 2^52 keeps a factor 2 from that (run.measure_strain = 1e308 was accepted and showed a
+  // 300-digit time left). Checked with the shortest step the polydispersity allows, before the packing.
+  const RunSchedule schedule = run_schedule(c);
+  const double time_per_unit = schedule.time_per_unit;
+  const double warmup = schedule.warmup, measure = schedule.measure, interval = schedule.interval;
+  const double tc = material.contact_time();
+  {
+    constexpr double most_steps = 4503599627370496.0; // 2^52
+    const double dt_floor = c.engine.dt_fraction * tc * fastest_pair_factor_floor(c, material);
+    if (const double steps = (warmup + measure) * time_per_unit / dt_floor; !(steps < most_steps)) {
+      const char* unit = sheared ? "strain" : "time";
+      throw InputError(fmt::format("run.warmup_{} = {} and run.measure_{} = {} take {} time steps of {:.3g} {}, "
+                                   "more than the 2^52 its clock can count: allowed: at most {:.3g} {} in all",
+                                   unit, warmup, unit, measure,
+                                   std::isinf(steps) ? std::string("more than 1e308") : fmt::format("{:.3g}", steps),
+                                   dt_floor / time_per_unit, unit, most_steps * dt_floor / time_per_unit, unit));
+    }
+  }
   // Before the packing, which would first spend minutes on a state the engine then refuses.
   if (c.state.N >= NeighbourPair<D>::max_particles)
     throw InputError(fmt::format("state.N = {} is more than the soft engine takes: allowed: [2, {}]", c.state.N,
                                  NeighbourPair<D>::max_particles - 1));
   InitialState<D> init = initial_state<D>(c, opt.stop_during_setup);
 
-  const double tc = material.contact_time();
   const double dt = c.engine.dt_fraction * tc * fastest_pair_factor(init.particles, material);
   if (c.engine.dt_fraction > 0.05 && opt.warn)
     opt.warn(fmt::format("engine.dt_fraction = {} is above 0.05: single collisions lose accuracy (docs/collide.md); "
@@ -118,10 +143,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const std::size_t n = init.particles.size();
   SoftEngine<D> engine(std::move(init.particles), init.box, material, settings);
 
-  // Progress is counted in strain with shear, in time without.
-  const RunSchedule schedule = run_schedule(c);
-  const double time_per_unit = schedule.time_per_unit;
-  const double warmup = schedule.warmup, measure = schedule.measure, interval = schedule.interval;
+  // Progress is counted in strain with shear, in time without (the schedule above).
   // A sample is taken at the step that reaches its time: with steps longer than the interval, samples
   // would repeat one step's values under different strains (flow.kstar = 0.1 did, with state ok).
   if (interval * time_per_unit < dt) {
@@ -131,17 +153,6 @@ RunResult run(const Case& c, const RunOptions& opt) {
         "contact time): samples would repeat a step; allowed: at least one step (a stiffer flow.kstar or "
         "flow.K, or a smaller engine.dt_fraction, shortens the step)",
         interval, unit, dt / time_per_unit, unit, c.engine.dt_fraction));
-  }
-  // The clock adds dt each step: from 2^52 steps on, t + dt rounds back to t and the run would never
-  // end (run.measure_strain = 1e308 was accepted and showed a 300-digit time left).
-  constexpr double most_steps = 4503599627370496.0; // 2^52
-  if (const double steps = (warmup + measure) * time_per_unit / dt; !(steps < most_steps)) {
-    const char* unit = sheared ? "strain" : "time";
-    throw InputError(fmt::format("run.warmup_{} = {} and run.measure_{} = {} take {} time steps of {:.3g} {}, "
-                                 "more than the 2^52 its clock can count: allowed: at most {:.3g} {} in all",
-                                 unit, warmup, unit, measure,
-                                 std::isinf(steps) ? std::string("more than 1e308") : fmt::format("{:.3g}", steps),
-                                 dt / time_per_unit, unit, most_steps * dt / time_per_unit, unit));
   }
   const std::size_t samples = std::max<std::size_t>(1, static_cast<std::size_t>(std::floor(measure / interval + 1e-9)));
   if (samples < 20 && opt.warn)

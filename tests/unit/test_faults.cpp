@@ -129,7 +129,9 @@ TEST_CASE("a stop during the packing is honoured within a second, with nothing r
   const int status = wait_for(pid);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
   const std::string log = read_file(dir / "s.log");
-  if (status == 0 || !Contains("during the packing").match(log)) {
+  // Only a packing that ended before the signal (a faster machine) may skip the checks: the run is then
+  // finished or stopped with a checkpoint as usual.
+  if (status == 0 || Contains("stopped by signal").match(log)) {
     WARN("the packing ended before the signal arrived: " << log);
     return;
   }

@@ -107,4 +107,12 @@ TEST_CASE("require_stable_step refuses the modes beyond the limit and says what 
   const std::string spring = message_of(linear(0.7, 0.5, 300.0), 0.02, 0.0);
   CHECK_THAT(spring, Contains("material.ks_over_k = 300 makes the tangential spring unstable"));
   CHECK_THAT(spring, Contains("use material.ks_over_k below 285.8"));
+  // With a tangential dashpot the softer spring it advises must leave room for the dashpot too.
+  const std::string damped = message_of(linear(0.7, 0.5, 400.0), 0.02, 1.0);
+  CHECK_THAT(damped, Contains("use material.ks_over_k below 257.3"));
+  CHECK(message_of(linear(0.7, 0.5, 257.0), 0.02, 1.0).empty());
+  CHECK_THAT(message_of(linear(0.7, 0.5, 258.0), 0.02, 1.0), Contains("unstable"));
+  // A step far below what a case takes (dt_fraction >= 1e-6) is not advised.
+  const std::string strong = message_of(rough, 0.02, 1e6);
+  CHECK_THAT(strong, Contains("use material.tangential_damping below 10") && !Contains("engine.dt_fraction below"));
 }

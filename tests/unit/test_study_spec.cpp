@@ -228,6 +228,11 @@ TEST_CASE("beta0 calibration: the closed form where contacts stick and more loss
     norm += w;
   }
   CHECK(loss / norm == Approx(cal.loss_soft).epsilon(1e-9));
+  // A tangential dashpot in the soft cases dissipates more at every sticking angle: the calibration
+  // sees it (it had always been calibrated without one), and beta0 falls.
+  const auto damped = calibrate_tangential_restitution(Material(in), 0.02, 2.0);
+  CHECK(damped.loss_soft > cal.loss_soft + 0.01);
+  CHECK(damped.beta0 < cal.beta0 - 0.05);
   in.friction = 0.0;
   CHECK(calibrate_tangential_restitution(Material(in), 0.02).beta0 == -1.0);
 }
