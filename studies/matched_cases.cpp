@@ -135,6 +135,19 @@ std::vector<StudyCase> expand_study(const StudySpec& spec) {
   std::vector<const SweepAxis*> series_axes;
   std::vector<const SweepAxis*> stiffness_axes;
   for (const auto& axis : spec.sweep) (is_stiffness_key(axis.key) ? stiffness_axes : series_axes).push_back(&axis);
+  // Counted before anything is built: three sweeps of 1000 values each had filled the memory with a
+  // billion cases (and ignored a stop meanwhile) before the first ran.
+  constexpr double most_soft_cases = 10000;
+  double soft_cases = 1;
+  std::string sizes;
+  for (const auto& axis : spec.sweep) {
+    soft_cases *= static_cast<double>(axis.values.size());
+    sizes += fmt::format("{}sweep.{}: {}", sizes.empty() ? "" : " x ", axis.key, axis.values.size());
+  }
+  if (soft_cases > most_soft_cases)
+    throw InputError(fmt::format("the sweep makes {:.0f} soft cases ({}), more than the {:.0f} a study runs: sweep "
+                                 "fewer values",
+                                 soft_cases, sizes, most_soft_cases));
 
   std::vector<StudyCase> cases;
   std::set<std::string> ids;

@@ -243,10 +243,13 @@ StudySpec parse_study(std::string_view ini_text, const std::vector<std::string>&
     }
     spec.base_case.append(raw).push_back('\n');
   }
+  std::map<std::string, std::string> set_before; // key -> the --set that gave it first
   for (const auto& o : overrides) {
     const auto eq = o.find('=');
     const std::string_view key =
         eq == std::string::npos ? std::string_view(o) : trim(std::string_view(o).substr(0, eq));
+    if (const auto [it, fresh] = set_before.emplace(std::string(key), o); !fresh)
+      throw InputError(fmt::format("--set {} is given twice ('{}' and '{}'): give it once", key, it->second, o));
     const std::string_view value =
         eq == std::string::npos ? std::string_view{} : trim(std::string_view(o).substr(eq + 1));
     if (key.starts_with("study.")) {

@@ -100,6 +100,10 @@ int study(const Arguments& args) {
   const bool root = !mpi.transport() || mpi.transport()->rank == 0;
   studies::StudyOptions run;
   run.transport = mpi.transport();
+  // An empty --out had written the study into the current folder, past the check for unrelated files.
+  if (vm.count("out") && vm["out"].as<std::string>().empty())
+    throw InputError("--out = '' is empty: expected the study folder's path (or leave --out out for regime-map, or "
+                     "regime-map-quick)");
   run.out = vm.count("out") ? vm["out"].as<std::string>() : (quick ? "regime-map-quick" : "regime-map");
   unsigned cores = std::max(1U, std::thread::hardware_concurrency());
   // Ranks on one machine share its cores.

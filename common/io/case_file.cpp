@@ -558,6 +558,16 @@ void check_run(const Case& c) {
                                    *r.sample_interval > measure ? "is longer than" : "takes too many samples of",
                                    measure_name, measure, least, measure, RunSection::most_samples));
   }
+  if (r.checkpoint_interval > 0) {
+    const double total = rate > 0 ? r.warmup_strain.value_or(0.0) + r.measure_strain.value_or(0.0)
+                                  : r.warmup_time.value_or(0.0) + r.measure_time.value_or(0.0);
+    const double least = total / RunSection::most_checkpoints;
+    if (!(r.checkpoint_interval >= least))
+      throw InputError(fmt::format("run.checkpoint_interval = {} would write more than {:.0e} checkpoints in a run of "
+                                   "{} {}: allowed: 0 (none) or at least {:.6g}",
+                                   r.checkpoint_interval, RunSection::most_checkpoints, total,
+                                   rate > 0 ? "strain" : "time", least));
+  }
 }
 
 } // namespace

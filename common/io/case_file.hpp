@@ -84,6 +84,9 @@ struct RunSection {
   // At most this many samples in a measurement: each is kept until the run ends (for the block
   // averages and the timeseries), so an interval too short for the measurement would fill the memory.
   static constexpr double most_samples = 1e6;
+  // At most this many checkpoints in a run: each writes the whole state, and an interval below the
+  // clock's resolution (1e-17 at strain 0.2) had made a run write checkpoints for ever without moving.
+  static constexpr double most_checkpoints = 1e6;
 
   std::optional<double> warmup_strain;   // >= 0, with shear
   std::optional<double> measure_strain;  // > 0, with shear; required then
@@ -91,7 +94,7 @@ struct RunSection {
   std::optional<double> measure_time;    // > 0, without shear; required then
   std::optional<double> sample_interval; // in [measure / most_samples, measure]; empty: the engine's own choice
   double snapshot_interval = 0.0;        // >= 0; 0 = no snapshots
-  double checkpoint_interval = 0.0;      // >= 0; 0 = no checkpoints
+  double checkpoint_interval = 0.0;      // 0 = none, or at least (warm-up + measurement) / most_checkpoints
 
   bool operator==(const RunSection&) const = default;
 };

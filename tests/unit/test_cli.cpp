@@ -101,6 +101,12 @@ TEST_CASE("bagnold rejects bad input with the option, the value and the range, a
       Bad{"collide --mass 1e100 --radius 1e-100", "--mass = 1e+100 and --radius = 1e-100 give a density of inf"},
       Bad{"collide --ks-over-k 1e308", "--ks-over-k = 1e+308 is outside the allowed range [0, 1000000]"},
       Bad{"bench soft --scaling 1000,100000000", "'100000000' is not a particle number in [2, 67108863]"},
+      Bad{"study regime-map --quick --out ''", "--out = '' is empty"},
+      Bad{"study regime-map --quick --set state.N=120 --set state.N=130",
+          "--set state.N is given twice ('state.N=120' and 'state.N=130')"},
+      Bad{"study regime-map --quick --set 'sweep.state.nu=linspace(0.3,0.6,100)' "
+          "--set 'sweep.flow.kstar=logspace(1e2,1e6,101)' --set 'sweep.material.mu=0.1,0.2'",
+          "the sweep makes 20200 soft cases"},
       Bad{"bench hard --scaling 1000,5000000000", "'5000000000' is not a particle number in [2, 4294967295]"},
       Bad{"collide --angle 90", "--angle = 90 is outside the allowed range [0, 90)"},
       Bad{"collide --mass 0", "--mass = 0 is outside the allowed range [1e-100, 1e+100]"},
