@@ -63,10 +63,19 @@ PairCollisionResult run(const Material& material, const PairCollisionSetup& s) {
   Vec<D> g = Vec<D>::Zero();
   g.x() = gn;
   g.y() = gt;
+  // Placed so that they touch (2 + phase) steps in, with the line of centres along x at that instant:
+  // each starts where it will be at contact less its velocity times that time. (With both on the x axis
+  // at the start, the tangential motion turned the line of centres before contact, and a grazing impact
+  // on a soft spring missed altogether: k* = 100 at 89.3 degrees never touched.)
   const double gap = gn * (2.0 + s.phase) * dt;
   Vec<D> x0 = Vec<D>::Zero(), x1 = Vec<D>::Zero();
   x0.x() = -(a + 0.5 * gap);
   x1.x() = a + 0.5 * gap;
+  if (gt != 0.0) {
+    const double slide = gt * (2.0 + s.phase) * dt;
+    x0.y() = -0.5 * slide;
+    x1.y() = 0.5 * slide;
+  }
   p.add(x0, 0.5 * g, a, material.density());
   p.add(x1, -0.5 * g, a, material.density());
   // A box wide enough that the spheres meet no image during the run.

@@ -307,3 +307,26 @@ TEST_CASE("soft engine: beyond the explicit limit the tangential dashpot makes e
   CHECK(std::abs(beyond.tangential_restitution) > 10.0);
   CHECK(beyond.energy_loss_fraction < 0.0);
 }
+
+TEST_CASE("soft engine: a grazing impact on a soft spring touches at the angle asked for", "[soft][collide]") {
+  // K = 100 for spheres of mass pi/6 (k* = 100 at a shear rate of 1): the contact lasts 0.16, and at
+  // 89.3 degrees the spheres, both started on the x axis, had slid past each other without touching.
+  MaterialInput in;
+  in.restitution = 0.7;
+  in.friction = 0.5;
+  in.stiffness = 100.0;
+  in.shear_rate = 0.0;
+  const Material m(in);
+  for (const double degrees : {89.3, 89.6, 89.9}) {
+    PairCollisionSetup s;
+    s.angle = degrees * pi / 180.0;
+    s.phase = 0.125;
+    const auto r = simulate_pair_collision(m, s);
+    INFO("angle " << degrees);
+    // They touch (the contact then ends by the spheres sliding apart over their curvature, long before
+    // a rebound would end it) and lose energy.
+    CHECK(r.contact_time_measured > 0.0);
+    CHECK(r.energy_loss_fraction >= 0.0);
+    CHECK(std::abs(r.tangential_restitution) <= 1.0);
+  }
+}
