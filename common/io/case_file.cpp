@@ -693,17 +693,17 @@ void check_case_can_run(const Case& c) {
   // results (material.rho_p = 1e300 gave nan stresses, material.d = 1e-100 no collisions).
   const auto within_units = [](std::string_view scale, double value, const std::string& inputs) {
     if (!(std::abs(value) >= 1e-100 && std::abs(value) <= 1e100))
-      throw InputError(fmt::format("{} give a {} of {:.3g}, outside the [1e-100, 1e100] a run can compute with: "
+      throw InputError(fmt::format("{} give {} of {:.3g}, outside the [1e-100, 1e100] a run can compute with: "
                                    "choose units nearer the particles' own (diameter, mass and shear time of order 1)",
                                    inputs, scale, value));
   };
   const std::string size = fmt::format("material.d = {}, material.rho_p = {}", c.material.d, c.material.rho_p);
-  within_units("diameter", c.material.d, size);
-  within_units("particle mass", particle_mass(c.state.D, c.material.d, c.material.rho_p), size);
+  within_units("a diameter", c.material.d, size);
+  within_units("a particle mass", particle_mass(c.state.D, c.material.d, c.material.rho_p), size);
   // Before the material, whose stiffness k* rho_p d^D shear_rate^2 would underflow to 0 and be named
   // instead (flow.shear_rate = 4.9e-324 was refused as material.K = 0).
   const std::string sheared = fmt::format("{}, flow.shear_rate = {}", size, c.flow.shear_rate);
-  if (c.flow.shear_rate > 0) within_units("shear time 1 / shear_rate", 1.0 / c.flow.shear_rate, sheared);
+  if (c.flow.shear_rate > 0) within_units("a shear time 1 / shear_rate", 1.0 / c.flow.shear_rate, sheared);
   // Positions are held in the box's own units: in a box of 1e6 diameters a double still resolves
   // 1e-10 of a diameter, enough for contacts; far beyond it, contacts are lost in round-off
   // (state.nu = 1e-60 ran, with a temperature 40 % off), and beyond 1e308 the box is inf.
@@ -733,10 +733,10 @@ void check_case_can_run(const Case& c) {
   }
   const Material material(material_input(c));
   if (c.flow.shear_rate > 0)
-    within_units("Bagnold stress scale rho_p d^2 shear_rate^2", material.bagnold_stress_scale(), sheared);
-  if (material.has_stiffness()) within_units("contact time", material.contact_time(), size + " and the stiffness");
+    within_units("a Bagnold stress scale rho_p d^2 shear_rate^2", material.bagnold_stress_scale(), sheared);
+  if (material.has_stiffness()) within_units("a contact time", material.contact_time(), size + " and the stiffness");
   if (c.state.temperature && *c.state.temperature > 0)
-    within_units("initial temperature", *c.state.temperature,
+    within_units("an initial temperature", *c.state.temperature,
                  fmt::format("state.temperature = {}", *c.state.temperature));
   // A step the explicit integrator cannot take would not fail, it would make energy and report it as
   // a result (step_stability.hpp).

@@ -235,6 +235,17 @@ RunResult run(const Case& c, const RunOptions& opt) {
                                 ? static_cast<double>(engine.counts().tc_elastic) /
                                       static_cast<double>(std::max<std::uint64_t>(engine.counts().collisions, 1))
                                 : static_cast<double>(measured_tc_elastic) / static_cast<double>(measured_collisions));
+  // A run whose collisions the TC model mostly made elastic describes the regulariser, not the
+  // material (2D at nu = 0.8: all of them, with state ok and T* = 739): said, since
+  // engine.tc_share_limit, which would end it, has no default.
+  if (const double share = !warmed_up || measured_collisions == 0
+                               ? 0.0
+                               : static_cast<double>(measured_tc_elastic) / static_cast<double>(measured_collisions);
+      share > 0.5 && opt.warn)
+    opt.warn(fmt::format("the TC model made {:.0f} % of the measured collisions elastic (tc_elastic_share in the "
+                         "summary): the results describe the TC model more than material.e; a shorter engine.tc, "
+                         "or engine.tc_share_limit to end such runs",
+                         100.0 * share));
   b.add("tau_bagnold", value(sum.shear_stress), 1.0 / bagnold);
   b.add("p_bagnold", value(sum.pressure), 1.0 / bagnold);
   b.add("tau_elastic", value(sum.shear_stress), 1.0 / elastic);

@@ -1,5 +1,7 @@
 // The hard run protocol: results folder, and continuing a stopped run to the very same results.
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -132,4 +134,26 @@ TEST_CASE("a hard run takes floor(measure / interval) samples, the last at the r
   REQUIRE(series.row_count() == s.samples);
   CHECK(series.at(0, "time").number() == Approx(s.first).epsilon(1e-12));
   CHECK(series.at(s.samples - 1, "time").number() == Approx(s.last).epsilon(1e-12));
+}
+
+TEST_CASE("a hard run whose collisions the TC model mostly made elastic says so", "[hard][run]") {
+  // 2D disks at nu = 0.8 with the matched soft t_c: every measured collision is within t_c of the last.
+  const Case dense = parse_case("[state]\nD = 2\nN = 300\nnu = 0.8\nseed = 4\n[material]\ne = 0.7\nmu = 0.5\n"
+                                "[flow]\nkstar = 1e4\n[engine]\ntype = hard\n[run]\nwarmup_strain = 0.5\n"
+                                "measure_strain = 1\n");
+  std::vector<std::string> warnings;
+  RunOptions options;
+  options.warn = [&](const std::string& w) { warnings.push_back(w); };
+  const auto r = hard::run_hard_case(dense, options);
+  REQUIRE(r.finished);
+  const double share = r.summary.at(0, "tc_elastic_share").number();
+  REQUIRE(share > 0.5);
+  bool said = false;
+  for (const auto& w : warnings) said = said || w.find("the TC model made") != std::string::npos;
+  CHECK(said);
+  // A dilute sheared case, where the TC model seldom acts, is not warned about.
+  warnings.clear();
+  const auto dilute = hard::run_hard_case(parse_case(sheared_case), options);
+  CHECK(dilute.summary.at(0, "tc_elastic_share").number() < 0.5);
+  for (const auto& w : warnings) CHECK(w.find("the TC model made") == std::string::npos);
 }
