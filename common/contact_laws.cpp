@@ -1,6 +1,9 @@
 #include "common/contact_laws.hpp"
 
 #include <algorithm>
+#include <map>
+#include <mutex>
+#include <utility>
 
 #include "common/errors.hpp"
 
@@ -116,6 +119,37 @@ double HertzLaw::normal_force(double overlap, double approach_rate, PairMass m, 
   return k * overlap * std::sqrt(overlap) + damping * std::sqrt(m.reduced * k) * root_quarter * approach_rate;
 }
 
+namespace {
+// A Material with the Hertz law needs its damping (and, clamped, its realised restitution): some ten
+// integrations of the scaled impact of 160000 steps each, 9 ms apiece. A case is built several times
+// (checked, run, a study's calibration and summaries, threads of a study at once), so the answers are
+// kept; a run uses one or two restitutions.
+class HertzMemo {
+public:
+  template <class F>
+  double get(double key, int kind, F&& compute) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (const auto it = values_.find({key, kind}); it != values_.end()) return it->second;
+    }
+    const double value = compute(); // outside the lock: two threads may both compute it, alike
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (values_.size() >= 4096) values_.clear();
+    values_.emplace(std::pair{key, kind}, value);
+    return value;
+  }
+
+private:
+  std::mutex mutex_;
+  std::map<std::pair<double, int>, double> values_;
+};
+
+HertzMemo& hertz_memo() {
+  static HertzMemo memo;
+  return memo;
+}
+} // namespace
+
 ScaledHertzImpact integrate_scaled_hertz_impact(double damping, bool clamp_attraction) {
   // RK4 on x'' = -x^(3/2) - damping x^(1/4) x' from x = 0, x' = 1 until x returns to zero. The scaled
   // contact lasts about 3.2; a step of 2e-5 keeps the restitution accurate to ~1e-8.
@@ -148,20 +182,46 @@ ScaledHertzImpact integrate_scaled_hertz_impact(double damping, bool clamp_attra
 }
 
 double HertzLaw::restitution(bool clamp_attraction) const {
-  return integrate_scaled_hertz_impact(damping, clamp_attraction).restitution;
+  return hertz_memo().get(damping, clamp_attraction ? 2 : 1, [this, clamp_attraction] {
+    return integrate_scaled_hertz_impact(damping, clamp_attraction).restitution;
+  });
 }
 
 double HertzLaw::damping_for_restitution(double e) {
   check_restitution(e);
   if (e == 1.0) return 0.0;
-  // restitution(damping) decreases monotonically; bracket then bisect.
-  double lo = 0.0, hi = 1.0;
-  while (integrate_scaled_hertz_impact(hi).restitution > e) hi *= 2.0;
-  for (int it = 0; it < 40; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (integrate_scaled_hertz_impact(mid).restitution > e ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
+  return hertz_memo().get(e, 0, [e] {
+    // restitution(damping) decreases monotonically from 1 at damping 0: bracket, then regula falsi
+    // with the Illinois rule (the retained end's value halved when an end is kept twice), which
+    // reaches the bisection's 1e-12 in some ten integrations instead of forty-five.
+    double lo = 0.0, hi = 1.0;
+    double f_lo = 1.0 - e, f_hi = integrate_scaled_hertz_impact(hi).restitution - e;
+    while (f_hi > 0.0) {
+      lo = hi;
+      f_lo = f_hi;
+      hi *= 2.0;
+      f_hi = integrate_scaled_hertz_impact(hi).restitution - e;
+    }
+    int kept = 0; // +1: lo kept last time, -1: hi kept
+    for (int it = 0; it < 200 && hi - lo > 1e-13 * hi; ++it) {
+      double mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+      if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
+      const double f_mid = integrate_scaled_hertz_impact(mid).restitution - e;
+      if (f_mid == 0.0) return mid;
+      if (f_mid > 0.0) {
+        lo = mid;
+        f_lo = f_mid;
+        if (kept == -1) f_hi *= 0.5;
+        kept = -1;
+      } else {
+        hi = mid;
+        f_hi = f_mid;
+        if (kept == 1) f_lo *= 0.5;
+        kept = 1;
+      }
+    }
+    return 0.5 * (lo + hi);
+  });
 }
 
 CollisionLaw CollisionLaw::smooth(double e) { return rough(e, 0.0, -1.0); }

@@ -57,7 +57,7 @@ Material::Material(const MaterialInput& input) : input_(input) {
     // The linear equivalent: secant stiffness at the largest overlap of an impact at gammadot d
     // (or at unit speed without shear) -- the project's own convention for k* of Hertz contacts.
     const double R = 0.25 * d; // R* of two spheres of radius d/2
-    const double v = input_.shear_rate > 0.0 ? input_.shear_rate * d : 1.0;
+    const double v = reference_impact_speed();
     const double delta = hertz_->max_overlap(pair, R, v);
     normal_ = SpringDashpot::from_stiffness_and_restitution(hertz_->stiffness(R) * std::sqrt(delta), input_.restitution,
                                                             pair);

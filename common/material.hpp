@@ -50,7 +50,12 @@ public:
   // False for a rigid material (no stiffness given): then only hard_law() and the geometry apply,
   // and the soft-law accessors throw InputError.
   [[nodiscard]] bool has_stiffness() const { return normal_.has_value(); }
-  // Linear law (for Hertz: the secant stiffness at the overlap of an impact at gammadot d).
+  // The impact speed at which a Hertz contact's linear equivalent and contact time are quoted:
+  // shear_rate d, or 1 without shear (the project's convention for k* of Hertz contacts).
+  [[nodiscard]] double reference_impact_speed() const {
+    return input_.shear_rate > 0.0 ? input_.shear_rate * input_.diameter : 1.0;
+  }
+  // Linear law (for Hertz: the secant stiffness at the overlap of an impact at reference_impact_speed()).
   [[nodiscard]] double stiffness() const { return normal_law().K; }
   // k* = K / (rho_p d^D gammadot^2); absent without shear.
   [[nodiscard]] std::optional<double> kstar() const;

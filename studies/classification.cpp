@@ -74,7 +74,8 @@ void label(ClassifiedPoint& out, const SoftPoint& point, const HardReference& ha
            const ClassificationRules& rules) {
   if (!point.ok) {
     out.regime = Regime::no_data;
-    out.reason = "the soft case did not finish with state ok";
+    out.reason = fmt::format("the soft case did not finish with state ok (state {})",
+                             point.state.empty() ? "unknown" : point.state);
   } else if (quasistatic(point, out.slope, rules)) {
     out.regime = Regime::elastic_quasistatic;
     out.reason = fmt::format("slope {} +- {} > {} and {} of the stress in enduring contacts", num(out.slope.mean),

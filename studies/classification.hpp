@@ -40,7 +40,8 @@ struct Measured {
 // One soft case of a series (a series: fixed nu and everything else, k* varying).
 struct SoftPoint {
   double kstar = NAN;
-  bool ok = false; // the case finished with state ok
+  bool ok = false;   // the case finished with state ok
+  std::string state; // its state word, for the reason text ("unstable-step", "failed: ...")
   Measured tau_bagnold, p_bagnold;
   Measured tau_elastic; // tau d / K
   double enduring_stress_fraction = NAN;

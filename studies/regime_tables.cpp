@@ -204,6 +204,7 @@ RegimeTables regime_tables(const CsvTable& cases, const ClassificationRules& rul
       SoftPoint p;
       p.kstar = r.number("map_kstar");
       p.ok = r.text("status") == "ok";
+      p.state = r.text("status");
       p.tau_bagnold = r.measured("tau_bagnold");
       p.p_bagnold = r.measured("p_bagnold");
       p.tau_elastic = r.measured("tau_elastic");

@@ -2,9 +2,11 @@
 // The case is read, resolved and checked (case file, material, packing) before anything runs; the
 // engine named by engine.type runs it and writes the results folder.
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -96,6 +98,14 @@ int run(const Arguments& args) {
   if (result.summary.find_column("state") && result.summary.at(0, "state").text() == "collapsed")
     fmt::print(stderr, "\rbagnold run: warning: the run collapsed (inelastic collapse: collisions without end); its "
                        "summary says state = collapsed. The TC model (engine.tc_model = on) prevents it.\n");
+  if (result.summary.find_column("state") && result.summary.at(0, "state").text() == "unstable-step")
+    fmt::print(stderr,
+               "\rbagnold run: warning: the time step was beyond its stability limit in some contacts ({}); the "
+               "summary says state = unstable-step and its numbers are not to be trusted: lower "
+               "engine.dt_fraction\n",
+               std::isnan(result.summary.at(0, "step_limit_share").number())
+                   ? std::string("the state went non-finite")
+                   : fmt::format("step_limit_share {:.3g}", result.summary.at(0, "step_limit_share").number()));
   fmt::print(stderr, "\rbagnold run: done, {} {} in {:.1f} s; results in {}\n", result.steps,
              hard ? "collisions" : "steps", result.wall_seconds, out.string());
   std::fputs(result.summary.str().c_str(), stdout);

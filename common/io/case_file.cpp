@@ -740,7 +740,7 @@ void check_case_can_run(const Case& c) {
                  fmt::format("state.temperature = {}", *c.state.temperature));
   // A step the explicit integrator cannot take would not fail, it would make energy and report it as
   // a result (step_stability.hpp).
-  if (c.engine.type == EngineType::soft && material.has_stiffness() && !material.hertz_law())
+  if (c.engine.type == EngineType::soft && material.has_stiffness())
     require_stable_step(material, c.engine.dt_fraction, c.material.tangential_damping,
                         {"engine.dt_fraction", "material.e", "material.tangential_damping", "material.ks_over_k"});
   if (c.state.D == 2) check_packing_spec<2>(packing_spec(c));

@@ -22,6 +22,7 @@ struct NormalResponse {
   double damping; // the dashpot coefficient: force = elastic + damping * approach rate
   double energy;  // the elastic energy stored at this overlap
   double tangential_stiffness;
+  double stiffness; // dF_el / d(delta): the normal mode's spring at this overlap
   [[nodiscard]] double force(double approach_rate) const { return elastic + damping * approach_rate; }
 };
 
@@ -37,7 +38,7 @@ struct LinearLaw {
   }
   [[nodiscard]] NormalResponse normal(double overlap, double m_eff, double /*r_eff*/) const {
     const double elastic = K * overlap;
-    return {elastic, damping_per_sqrt_mass * std::sqrt(m_eff), 0.5 * elastic * overlap, ks_over_k * K};
+    return {elastic, damping_per_sqrt_mass * std::sqrt(m_eff), 0.5 * elastic * overlap, ks_over_k * K, K};
   }
 };
 
@@ -55,7 +56,7 @@ struct HertzLaw3 {
     const double root = std::sqrt(overlap);
     const double elastic = k * overlap * root;
     return {elastic, alpha * std::sqrt(m_eff * k) * std::sqrt(root), 0.4 * elastic * overlap,
-            ks_over_k * 1.5 * k * root};
+            ks_over_k * 1.5 * k * root, 1.5 * k * root};
   }
 };
 

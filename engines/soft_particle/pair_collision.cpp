@@ -50,7 +50,9 @@ PairCollisionResult run(const Material& material, const PairCollisionSetup& s) {
     throw InputError(fmt::format("--vn = {} would press the spheres {} deep, beyond half a radius ({}): lower --vn or "
                                  "raise --K",
                                  s.approach_speed, deepest, 0.5 * a));
-  if (s.check_step && !material.hertz_law())
+  // Hertz: omega dt and gamma dt at the deepest overlap are the same for every impact speed when dt is
+  // dt_fraction of that speed's contact time, so the material's reference impact stands for this one.
+  if (s.check_step)
     require_stable_step(material, s.dt_fraction, s.tangential_damping,
                         {"--dt-fraction", "--e", "--tangential-damping", "--ks-over-k"});
   if (gn * dt < 1e-9 * a)

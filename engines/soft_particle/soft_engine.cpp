@@ -536,7 +536,11 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
     }
   };
   const bool observe = observe_;
-  if (observe) std::fill(contacts_per_particle_.begin(), contacts_per_particle_.end(), 0u);
+  if (observe) {
+    std::fill(contacts_per_particle_.begin(), contacts_per_particle_.end(), 0u);
+    stiffest_normal_ = stiffest_tangential_ = ModeStep{};
+    deepest_overlap_ = 0.0;
+  }
   ++virial_evaluations_;
   observed_ = observe;
   touching_ = 0;
@@ -804,6 +808,24 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
       }
       const std::size_t touching_lanes = lane;
       contact_law<D>(law, lanes, touching_lanes, settings);
+      if (observe) {
+        // The stiffest contacts of this evaluation (SoftSample::stiffest_*), from the law at each
+        // lane's overlap: the contact point's inverse mass is (1 + 1/q) / m_eff.
+        constexpr double contact_point = 1.0 + 1.0 / inertia_factor<D>;
+        for (std::size_t l = 0; l < touching_lanes; ++l) {
+          const NormalResponse response = law.normal(lanes.overlap[l], lanes.m_eff[l], lanes.r_eff[l]);
+          const double inverse_mass = 1.0 / lanes.m_eff[l];
+          const ModeStep normal = ModeStep::of(response.stiffness, response.damping, inverse_mass, dt);
+          keep_stiffer(stiffest_normal_, normal);
+          if (friction_ > 0.0)
+            keep_stiffer(stiffest_tangential_,
+                         ModeStep::of(response.tangential_stiffness, settings_.tangential_damping * response.damping,
+                                      contact_point * inverse_mass, dt));
+          // A NaN overlap (a state gone non-finite) stays.
+          if (!(lanes.overlap[l] <= deepest_overlap_) && !std::isnan(deepest_overlap_))
+            deepest_overlap_ = lanes.overlap[l];
+        }
+      }
       std::size_t pushes = 0;
       lane = 0;
       for (std::size_t q = 0; q < count; ++q) {
@@ -906,6 +928,9 @@ SoftSample<D> SoftEngine<D>::sample() const {
   const auto multi = std::count_if(contacts_per_particle_.begin(), contacts_per_particle_.end(),
                                    [](std::uint32_t c) { return c >= 2; });
   s.contacts.multi_contact_fraction = n ? static_cast<double>(multi) / static_cast<double>(n) : 0.0;
+  s.stiffest_normal = stiffest_normal_;
+  s.stiffest_tangential = stiffest_tangential_;
+  s.deepest_overlap = deepest_overlap_;
   s.translational_temperature = translational_temperature(at_step, box_);
   s.rotational_temperature = rotational_temperature(at_step);
   return s;

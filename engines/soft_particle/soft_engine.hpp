@@ -30,6 +30,7 @@
 #include "common/observables/contacts.hpp"
 #include "common/observables/stress.hpp"
 #include "common/particles.hpp"
+#include "common/step_stability.hpp"
 #include "engines/soft_particle/contact_model.hpp"
 #include "engines/soft_particle/neighbour_list.hpp"
 
@@ -64,6 +65,12 @@ struct SoftSample {
   ContactSample contacts;
   double translational_temperature = 0.0;
   double rotational_temperature = 0.0;
+  // The touching contacts whose normal and (with friction) contact-point modes took the largest share
+  // of the explicit step's stability limit (step_stability.hpp), and the deepest overlap: Hertz contacts
+  // stiffen as they deepen, so a step checked at the reference impact may not hold for a harder one.
+  ModeStep stiffest_normal;
+  ModeStep stiffest_tangential;
+  double deepest_overlap = 0.0;
 };
 
 template <int D>
@@ -202,6 +209,9 @@ private:
   std::uint64_t virial_evaluations_ = 0;
   std::vector<std::uint32_t> contacts_per_particle_;
   std::size_t touching_ = 0;
+  ModeStep stiffest_normal_;
+  ModeStep stiffest_tangential_;
+  double deepest_overlap_ = 0.0;
   double normal_elastic_energy_ = 0.0;
   double tangential_elastic_energy_ = 0.0;
 };

@@ -52,6 +52,12 @@ struct RunState {
   std::size_t samples_done = 0;
   std::size_t snapshots = 0;
   Series series;
+  // The stiffest contacts of all samples so far (SoftSample::stiffest_*), for the summary and the
+  // warning when the step could not integrate them.
+  ModeStep stiffest_normal;
+  ModeStep stiffest_tangential;
+  double deepest_overlap = 0.0;
+  bool unstable_warned = false;
 };
 
 void save_run(CheckpointWriter& out, const std::string& case_text, RunState& r) {
@@ -62,6 +68,10 @@ void save_run(CheckpointWriter& out, const std::string& case_text, RunState& r) 
   out.put_u64("run.snapshots", r.snapshots);
   r.series.for_each(
       [&](const char* name, BlockAverager& a) { out.put_f64s(std::string("run.series.") + name, a.samples()); });
+  const std::vector<double> stiffest{
+      r.stiffest_normal.omega_dt,     r.stiffest_normal.gamma_dt, r.stiffest_tangential.omega_dt,
+      r.stiffest_tangential.gamma_dt, r.deepest_overlap,          r.unstable_warned ? 1.0 : 0.0};
+  out.put_f64s("run.stiffest", stiffest);
 }
 
 void load_run(const CheckpointReader& in, RunState& r) {
@@ -75,6 +85,51 @@ void load_run(const CheckpointReader& in, RunState& r) {
     if (a.size() != r.samples_done)
       in.fail(fmt::format("series {} holds {} samples, expected {}", name, a.size(), r.samples_done));
   });
+  // Checkpoints written before the engine measured its stiffest contacts have none: the run goes on
+  // from nothing measured.
+  if (in.has("run.stiffest")) {
+    const std::vector<double> v = in.get_f64s("run.stiffest");
+    // NaN stands for a state that went non-finite (keep_stiffer).
+    if (v.size() != 6 || std::any_of(v.begin(), v.end(), [](double x) { return x < 0.0; }))
+      in.fail("run.stiffest must hold 6 numbers, none negative");
+    r.stiffest_normal = {v[0], v[1]};
+    r.stiffest_tangential = {v[2], v[3]};
+    r.deepest_overlap = v[4];
+    r.unstable_warned = v[5] != 0.0;
+  }
+}
+
+// Keeps the stiffest contacts of the samples so far, and warns once when a sample's took the step beyond
+// its stability limit: a Hertz contact deeper than the reference impact's (step_stability.hpp), which
+// the check before the run cannot see. Such a step makes energy in that contact.
+template <int D>
+void note_stiffest(const SoftSample<D>& s, RunState& r, const Case& c, double progress, bool sheared,
+                   const RunOptions& opt) {
+  if (!(s.deepest_overlap <= r.deepest_overlap) && !std::isnan(r.deepest_overlap))
+    r.deepest_overlap = s.deepest_overlap;
+  // Particles flung apart by an unstable step may touch nothing any more: a state that is no longer
+  // finite counts as unstable whatever its contacts say.
+  const bool finite = std::isfinite(s.translational_temperature) && std::isfinite(s.stress.pressure());
+  keep_stiffer(r.stiffest_normal, finite ? s.stiffest_normal : ModeStep{NAN, NAN});
+  keep_stiffer(r.stiffest_tangential, s.stiffest_tangential);
+  const bool normal = !s.stiffest_normal.stable();
+  if (r.unstable_warned || (finite && !normal && s.stiffest_tangential.stable())) return;
+  r.unstable_warned = true;
+  if (!opt.warn) return;
+  if (!finite) {
+    opt.warn(fmt::format("at {} {:.6g} the temperature or the pressure is no longer a finite number: the step was "
+                         "beyond its stability limit; use a smaller engine.dt_fraction",
+                         sheared ? "strain" : "time", progress));
+    return;
+  }
+  const ModeStep& mode = normal ? s.stiffest_normal : s.stiffest_tangential;
+  opt.warn(fmt::format(
+      "at {} {:.6g} a contact's {} mode went beyond the explicit step's stability limit (omega dt = {:.4g}, "
+      "gamma dt = {:.4g}: {:.3g} times the limit; the deepest overlap then {:.3g} d): the step makes energy in "
+      "such contacts; use engine.dt_fraction below {:.4g}, or less (step_limit_share in the summary says how far "
+      "the run went)",
+      sheared ? "strain" : "time", progress, normal ? "normal" : "tangential", mode.omega_dt, mode.gamma_dt,
+      mode.limit_share(), s.deepest_overlap / c.material.d, c.engine.dt_fraction * mode.largest_step_factor()));
 }
 
 // Contact time of the lightest pair relative to the reference pair of two diameter-d particles.
@@ -266,6 +321,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
     series.coordination.add(s.contacts.coordination);
     series.multi.add(s.contacts.multi_contact_fraction);
     series.enduring_tau.add(-0.5 * (s.enduring_contact(0, 1) + s.enduring_contact(1, 0)));
+    note_stiffest(s, run_state, c, progress, sheared, opt);
     run_state.samples_done = k;
     if (timeseries) {
       timeseries->append(series_row(k - 1));
@@ -300,8 +356,13 @@ RunResult run(const Case& c, const RunOptions& opt) {
   double total_mass = 0.0;
   for (double m : engine.particles().mass) total_mass += m;
 
+  // A contact the step could not integrate made energy: the numbers are the integrator's, not the
+  // material's (a run at twice the stable step gave stresses of 1e25 in Bagnold units).
+  ModeStep stiffest = run_state.stiffest_normal;
+  keep_stiffer(stiffest, run_state.stiffest_tangential);
+  const double step_limit_share = stiffest.limit_share(); // NaN where the state went non-finite
   SummaryBuilder b;
-  b.add("state", "ok");
+  b.add("state", step_limit_share < 1.0 ? "ok" : "unstable-step");
   b.add("engine", "soft");
   b.add("dimension", static_cast<long long>(D));
   b.add("n", static_cast<unsigned long long>(n));
@@ -339,6 +400,8 @@ RunResult run(const Case& c, const RunOptions& opt) {
   b.add("mean_contact_time_over_tc", mean_duration / tc);
   b.add("contact_time_spread_over_tc", duration_spread / tc);
   b.add("enduring_stress_fraction", series.enduring_tau.result().mean / tau.mean);
+  b.add("deepest_overlap_over_d", run_state.deepest_overlap / d);
+  b.add("step_limit_share", step_limit_share);
   // Dissipation per unit volume and time, in Bagnold units rho_p d^2 gammadot^3.
   const double dissipation_scale = sheared ? bagnold * shear_rate : NAN;
   b.add("normal_dissipation_bagnold", tally.normal_dissipation / (volume * measured_time) / dissipation_scale);

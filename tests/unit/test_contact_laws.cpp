@@ -141,6 +141,18 @@ TEST_CASE("Hertz damping gives the chosen restitution at every impact speed", "[
   }
 }
 
+TEST_CASE("Hertz damping is found to the integrator's own precision, and found again at no cost", "[contact_laws]") {
+  const double e = GENERATE(0.001, 0.05, 0.5, 0.99);
+  const double damping = HertzLaw::damping_for_restitution(e);
+  INFO("e = " << e << ", damping " << damping);
+  // The bracket's width is 1e-13 of the damping; the restitution then sits on e to round-off of the
+  // scaled integration, far below the 1e-6 the engine needs.
+  CHECK(integrate_scaled_hertz_impact(damping).restitution == Approx(e).margin(1e-10));
+  CHECK(integrate_scaled_hertz_impact(damping * (1 + 1e-6)).restitution < e);
+  CHECK(integrate_scaled_hertz_impact(damping * (1 - 1e-6)).restitution > e);
+  CHECK(HertzLaw::damping_for_restitution(e) == damping); // the kept answer
+}
+
 TEST_CASE("Hertz with the force clamped at zero: the realised restitution against direct integration",
           "[contact_laws]") {
   const double e = GENERATE(0.3, 0.7, 0.9);

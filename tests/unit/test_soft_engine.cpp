@@ -551,3 +551,46 @@ TEST_CASE("Hertz contacts in a many-particle run: energy conserved when undamped
   }
   CHECK(identical(a.particles(), c.particles()));
 }
+
+TEST_CASE("the engine's stiffest contact is the Hertz law's at the overlap it reached", "[soft][hertz][step]") {
+  // Two undamped spheres head on at speed v: the deepest overlap is HertzLaw::max_overlap, and there the
+  // normal mode is omega^2 = (3/2) k_H sqrt(delta) / m_eff; with friction the contact point's mode is
+  // (1 + 1/q) Ks / m_eff with Mindlin's Ks = ks_over_k (3/2) k_H sqrt(delta) (q = 2/5 for spheres).
+  MaterialInput in;
+  in.restitution = 1.0;
+  in.friction = 0.5;
+  in.law = ContactLawKind::hertz;
+  in.youngs_modulus = 1e6;
+  in.poisson_ratio = 0.3;
+  in.shear_rate = 0.0;
+  const Material m(in);
+  const double v = 2.0;
+  const PairMass pair = m.reference_pair();
+  const double delta = m.hertz_law()->max_overlap(pair, 0.25, v);
+  ParticleSet<3> p;
+  p.add(Vec<3>(2.0, 2.0, 2.0), Vec<3>(0.5 * v, 0.0, 0.0), 0.5, m.density());
+  p.add(Vec<3>(3.01, 2.0, 2.0), Vec<3>(-0.5 * v, 0.0, 0.0), 0.5, m.density());
+  SoftSettings settings;
+  settings.dt = 1e-3 * m.hertz_law()->elastic_contact_time(pair, 0.25, v);
+  SoftEngine<3> engine(p, Box<3>(Vec<3>(6.0, 6.0, 6.0)), m, settings);
+  double deepest = 0.0;
+  ModeStep normal, tangential;
+  for (int k = 0; k < 20000; ++k) {
+    engine.step(true);
+    const auto s = engine.sample();
+    if (s.deepest_overlap > deepest) {
+      deepest = s.deepest_overlap;
+      normal = s.stiffest_normal;
+      tangential = s.stiffest_tangential;
+    }
+  }
+  REQUIRE(deepest > 0.0);
+  // Sampled every step of a contact some 1000 steps long: within (pi / 1000)^2 of the peak.
+  CHECK(deepest == Approx(delta).epsilon(1e-4));
+  const double k_h = m.hertz_law()->stiffness(0.25);
+  CHECK(normal.omega_dt == Approx(std::sqrt(1.5 * k_h * std::sqrt(delta) / pair.reduced) * settings.dt).epsilon(1e-4));
+  CHECK(normal.gamma_dt == 0.0);
+  CHECK(tangential.omega_dt == Approx(std::sqrt(3.5 * (2.0 / 7.0)) * normal.omega_dt).epsilon(1e-9));
+  // The same as the check before a run takes for this impact: omega t_c = 4.030 at the deepest overlap.
+  CHECK(normal.omega_dt == Approx(std::sqrt(15.0 / 8.0) * 2.9432 * 1e-3).epsilon(2e-4));
+}

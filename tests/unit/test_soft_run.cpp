@@ -1,5 +1,8 @@
 // The soft run protocol: results folder, checkpoints, and continuing a stopped run.
+#include <algorithm>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -79,4 +82,43 @@ TEST_CASE("a checkpoint of another case in the results folder is refused, not mi
   again.out = dir / "run";
   const Case changed = parse_case(small_case, {"material.e=0.7"});
   REQUIRE_THROWS_WITH(soft::run_soft_case(changed, again), Catch::Contains("checkpoint of a different case"));
+}
+
+TEST_CASE("a step too long for the contacts the run makes is labelled unstable-step, with a warning",
+          "[soft][run][step]") {
+  // Hertz contacts stiffen as they deepen. At e = 0.02 the check before the run, at the reference
+  // impact's deepest overlap, allows dt_fraction up to 0.0846; in a sheared dense flow contacts go
+  // deeper, and at 0.07-0.08 the step blew the state up (stresses 1e24 or NaN, state ok before).
+  const std::string hertz = "[state]\nN = 100\nnu = 0.5\nseed = 1\n[material]\ne = 0.02\nlaw = hertz\n"
+                            "youngs_modulus = 1e4\npoisson_ratio = 0.3\n[flow]\nshear_rate = 1\n"
+                            "[run]\nwarmup_strain = 1\nmeasure_strain = 1\nsample_interval = 0.05\n";
+  struct Row {
+    const char* dt_fraction;
+    bool stable;
+  };
+  const Row row = GENERATE(Row{"0.02", true}, Row{"0.07", false}, Row{"0.08", false});
+  INFO("dt_fraction " << row.dt_fraction);
+  const Case c = parse_case(hertz, {std::string("engine.dt_fraction=") + row.dt_fraction});
+  std::vector<std::string> warnings;
+  soft::RunOptions options;
+  options.warn = [&](const std::string& w) { warnings.push_back(w); };
+  const auto r = soft::run_soft_case(c, options);
+  REQUIRE(r.finished);
+  const std::string state = r.summary.at(0, "state").text();
+  const double share = r.summary.at(0, "step_limit_share").number();
+  const bool beyond = std::any_of(warnings.begin(), warnings.end(), [](const std::string& w) {
+    return w.find("beyond the explicit step's stability limit") != std::string::npos ||
+           w.find("no longer a finite number") != std::string::npos;
+  });
+  if (row.stable) {
+    CHECK(state == "ok");
+    CHECK(share > 0.0);
+    CHECK(share < 1.0);
+    CHECK(r.summary.at(0, "deepest_overlap_over_d").number() > 0.0);
+    CHECK_FALSE(beyond);
+  } else {
+    CHECK(state == "unstable-step");
+    CHECK_FALSE(share < 1.0); // NaN where the state went non-finite
+    CHECK(beyond);
+  }
 }

@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 
 #include "common/errors.hpp"
 #include "common/step_stability.hpp"
@@ -115,4 +116,59 @@ TEST_CASE("require_stable_step refuses the modes beyond the limit and says what 
   // A step far below what a case takes (dt_fraction >= 1e-6) is not advised.
   const std::string strong = message_of(rough, 0.02, 1e6);
   CHECK_THAT(strong, Contains("use material.tangential_damping below 10") && !Contains("engine.dt_fraction below"));
+}
+
+namespace {
+Material hertz(double e, double mu, double shear_rate) {
+  MaterialInput in;
+  in.dimension = 3;
+  in.restitution = e;
+  in.friction = mu;
+  in.law = ContactLawKind::hertz;
+  in.youngs_modulus = 1e7;
+  in.poisson_ratio = 0.3;
+  in.shear_rate = shear_rate;
+  return Material(in);
+}
+} // namespace
+
+TEST_CASE("Hertz modes are taken at the reference impact's deepest overlap", "[step]") {
+  // At the deepest overlap of an undamped impact at speed v the elastic energy (2/5) k_H delta^(5/2)
+  // is m_eff v^2 / 2, so omega^2 = (3/2) k_H sqrt(delta) / m_eff = (15/8) v^2 / delta^2, and with
+  // t_c = 2.9432 delta / v (VALIDATION 7.3): omega t_c = sqrt(15/8) 2.9432 = 4.030 at every speed and
+  // modulus; the dashpot alpha sqrt(m_eff k_H) delta^(1/4) gives gamma / omega = alpha / sqrt(3/2).
+  const double shear_rate = GENERATE(0.0, 1.0, 30.0);
+  const Material m = hertz(0.3, 0.5, shear_rate);
+  const double dt_fraction = 0.01;
+  const ModeStep normal = normal_mode_step(m, dt_fraction * m.contact_time());
+  CHECK(normal.omega_dt == Approx(std::sqrt(15.0 / 8.0) * 2.9432 * dt_fraction).epsilon(2e-4));
+  CHECK(normal.gamma_dt / normal.omega_dt == Approx(m.hertz_law()->damping / std::sqrt(1.5)));
+  // Mindlin's tangential spring ks_over_k dF/d(delta) on the contact point (3.5 times lighter).
+  const ModeStep tangential = tangential_mode_step(m, dt_fraction * m.contact_time(), 2.0);
+  CHECK(tangential.omega_dt == Approx(std::sqrt(3.5 * (2.0 / 7.0)) * normal.omega_dt));
+  CHECK(tangential.gamma_dt == Approx(3.5 * 2.0 * normal.gamma_dt));
+}
+
+TEST_CASE("require_stable_step checks Hertz contacts where they are stiffest", "[step]") {
+  const Material sticky = hertz(0.02, 0.0, 1.0);
+  const ModeStep at_one = normal_mode_step(sticky, sticky.contact_time());
+  const double most = at_one.largest_step_factor(); // the largest stable dt_fraction
+  CHECK(message_of(sticky, 0.99 * most, 0.0).empty());
+  const std::string message = message_of(sticky, 1.01 * most, 0.0);
+  CHECK_THAT(message, Contains("makes the normal dashpot unstable at material.e = 0.02 (Hertz: at an impact's "
+                               "deepest overlap"));
+  CHECK_THAT(message, Contains(fmt::format("use engine.dt_fraction below {:.4g}", most)));
+  // The default step is far inside: e = 0.7 at dt = t_c / 50.
+  CHECK(message_of(hertz(0.7, 0.5, 1.0), 0.02, 0.0).empty());
+  CHECK(normal_mode_step(hertz(0.7, 0.5, 1.0), 0.02 * hertz(0.7, 0.5, 1.0).contact_time()).limit_share() < 0.1);
+}
+
+TEST_CASE("ModeStep::limit_share is 1 on the limit", "[step]") {
+  for (const ModeStep mode : {ModeStep{0.0, 0.7}, ModeStep{0.3, 0.9}, ModeStep{1.2, 0.01}}) {
+    const double s = mode.largest_step_factor();
+    CHECK(ModeStep{s * mode.omega_dt, s * mode.gamma_dt}.limit_share() == Approx(1.0));
+    CHECK(ModeStep{0.99 * s * mode.omega_dt, 0.99 * s * mode.gamma_dt}.stable());
+  }
+  CHECK(ModeStep::of(4.0, 6.0, 0.25, 0.1).omega_dt == Approx(0.1));
+  CHECK(ModeStep::of(4.0, 6.0, 0.25, 0.1).gamma_dt == Approx(0.15));
 }
