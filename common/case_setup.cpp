@@ -21,6 +21,11 @@ InitialState<D> initial_state(const Case& c, const std::function<bool()>& stop_r
   return init;
 }
 
+template <int D>
+PackingDraw packing_draw(const Case& c) {
+  return draw_packing_box<D>(packing_spec(c), Random(c.state.seed, 0));
+}
+
 RunSchedule run_schedule(const Case& c) {
   RunSchedule s;
   s.sheared = c.flow.shear_rate > 0.0;
@@ -35,5 +40,7 @@ RunSchedule run_schedule(const Case& c) {
 
 template InitialState<2> initial_state<2>(const Case&, const std::function<bool()>&);
 template InitialState<3> initial_state<3>(const Case&, const std::function<bool()>&);
+template PackingDraw packing_draw<2>(const Case&);
+template PackingDraw packing_draw<3>(const Case&);
 
 } // namespace bagnold

@@ -12,6 +12,10 @@ namespace bagnold {
 template <int D>
 InitialState<D> initial_state(const Case& c, const std::function<bool()>& stop_requested = {});
 
+// What the packing of initial_state will draw (draw_packing_box with the same generator stream).
+template <int D>
+PackingDraw packing_draw(const Case& c);
+
 // Progress is counted in strain with shear and in time without: the run's schedule in those units.
 struct RunSchedule {
   bool sheared;
@@ -24,5 +28,7 @@ RunSchedule run_schedule(const Case& c);
 
 extern template InitialState<2> initial_state<2>(const Case&, const std::function<bool()>&);
 extern template InitialState<3> initial_state<3>(const Case&, const std::function<bool()>&);
+extern template PackingDraw packing_draw<2>(const Case&);
+extern template PackingDraw packing_draw<3>(const Case&);
 
 } // namespace bagnold

@@ -241,6 +241,14 @@ void check_packing_spec(const PackingSpec& spec) {
 }
 
 template <int D>
+PackingDraw draw_packing_box(const PackingSpec& spec, Random rng) {
+  validate_fields<D>(spec);
+  const std::vector<double> radius = draw_radii(spec, rng);
+  const auto [smallest, largest] = std::minmax_element(radius.begin(), radius.end());
+  return {box_side<D>(radius, spec.nu), *smallest, *largest};
+}
+
+template <int D>
 InitialState<D> make_packing(const PackingSpec& spec, Random& rng, double shear_rate,
                              const std::function<bool()>& stop_requested) {
   validate_fields<D>(spec);
@@ -322,6 +330,8 @@ void add_shear_profile(ParticleSet<D>& particles, const Box<D>& box) {
 }
 
 template void check_packing_spec<2>(const PackingSpec&);
+template PackingDraw draw_packing_box<2>(const PackingSpec&, Random);
+template PackingDraw draw_packing_box<3>(const PackingSpec&, Random);
 template void check_packing_spec<3>(const PackingSpec&);
 template InitialState<2> make_packing<2>(const PackingSpec&, Random&, double, const std::function<bool()>&);
 template InitialState<3> make_packing<3>(const PackingSpec&, Random&, double, const std::function<bool()>&);

@@ -86,6 +86,18 @@ InitialState<D> make_packing(const PackingSpec& spec, Random& rng, double shear_
 template <int D>
 void check_packing_spec(const PackingSpec& spec);
 
+// The box side and the extreme radii make_packing draws for this spec from this generator state (the
+// radii are its first draws), without the packing: what the box must hold (an engine's cells, the
+// lightest pair's step) can be checked before minutes go into packing it. O(N); fields checked as
+// make_packing checks them.
+struct PackingDraw {
+  double side;
+  double smallest_radius;
+  double largest_radius;
+};
+template <int D>
+PackingDraw draw_packing_box(const PackingSpec& spec, Random rng);
+
 // Replaces the velocities by Maxwellian peculiar velocities at temperature per unit mass
 //   T = sum_i m_i |c_i|^2 / (D sum_i m_i).
 // Equipartition: component variance proportional to 1 / m_i (m_i <c_ik^2> = T <m>). The mass-weighted
@@ -100,6 +112,8 @@ template <int D>
 void add_shear_profile(ParticleSet<D>& particles, const Box<D>& box);
 
 extern template void check_packing_spec<2>(const PackingSpec&);
+extern template PackingDraw draw_packing_box<2>(const PackingSpec&, Random);
+extern template PackingDraw draw_packing_box<3>(const PackingSpec&, Random);
 extern template void check_packing_spec<3>(const PackingSpec&);
 extern template InitialState<2> make_packing<2>(const PackingSpec&, Random&, double, const std::function<bool()>&);
 extern template InitialState<3> make_packing<3>(const PackingSpec&, Random&, double, const std::function<bool()>&);

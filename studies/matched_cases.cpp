@@ -11,6 +11,8 @@
 #include "common/case_setup.hpp"
 #include "common/errors.hpp"
 #include "common/material.hpp"
+#include "engines/hard_particle/hard_run.hpp"
+#include "engines/soft_particle/soft_run.hpp"
 #include "studies/tangential_calibration.hpp"
 
 namespace bagnold::studies {
@@ -229,6 +231,17 @@ std::vector<StudyCase> expand_study(const StudySpec& spec) {
       sc.series = label;
       sc.cost = estimate_cost(sc.resolved, sc.contact_time);
       add(std::move(sc));
+    }
+  }
+  // What each engine checks before its packing, once the study as a whole is known to make a map, so
+  // that a case that cannot run stops the study before any case runs (a box too small for the hard
+  // engine's cells had failed the hard cases after the soft ones had run).
+  for (const auto& sc : cases) {
+    try {
+      hard::check_case_fits(sc.resolved);
+      soft::check_case_fits(sc.resolved);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("case {}: {}", sc.id, e.what()));
     }
   }
   return cases;

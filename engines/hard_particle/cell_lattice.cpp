@@ -32,18 +32,31 @@ double cell_width(const Box<D>& box, double min_cell_size, std::size_t particle_
   for (int k = 0; k < D; ++k) w = std::min(w, box.length(k) / cells_needed(k, displaced(box)));
   return std::max(min_cell_size, w);
 }
-} // namespace
 
+// The cell width, once every axis is known to get the cells it needs (CellGrid counts floor(L / width)
+// cells along an axis).
 template <int D>
-CellLattice<D>::CellLattice(const Box<D>& box, double min_cell_size, std::size_t particle_count)
-    : grid_(box, cell_width(box, min_cell_size, particle_count)), sheared_(displaced(box)) {
+double checked_width(const Box<D>& box, double min_cell_size, std::size_t particle_count) {
+  const double width = cell_width(box, min_cell_size, particle_count);
   for (int k = 0; k < D; ++k) {
-    const int needed = cells_needed(k, sheared_);
-    if (grid_.cells_per_side()[k] < needed)
+    const int needed = cells_needed(k, displaced(box));
+    if (!(std::floor(box.length(k) / width) >= needed))
       throw InputError(fmt::format("the hard-particle engine needs at least {} cells of width >= {} along {} "
                                    "(the box is {} long): use more particles or a larger box",
                                    needed, min_cell_size, "xyz"[k], box.length(k)));
   }
+  return width;
+}
+} // namespace
+
+template <int D>
+void CellLattice<D>::check_fits(const Box<D>& box, double min_cell_size, std::size_t particle_count) {
+  (void)checked_width(box, min_cell_size, particle_count);
+}
+
+template <int D>
+CellLattice<D>::CellLattice(const Box<D>& box, double min_cell_size, std::size_t particle_count)
+    : grid_(box, checked_width(box, min_cell_size, particle_count)), sheared_(displaced(box)) {
   count_.assign(grid_.cell_count(), 0);
   slots_.assign(grid_.cell_count() * capacity_, none);
   stencil_.resize(grid_.cell_count());

@@ -37,6 +37,8 @@ public:
   // are at most about 8 cells a particle (at least 1024; cell_lattice.cpp). The boundary rows are treated
   // as sheared when the box shears or has a non-zero offset.
   CellLattice(const Box<D>& box, double min_cell_size, std::size_t particle_count);
+  // Throws the InputError the constructor would (too few cells along an axis), without building anything.
+  static void check_fits(const Box<D>& box, double min_cell_size, std::size_t particle_count);
 
   [[nodiscard]] const CellGrid<D>& grid() const { return grid_; }
   // Whether the y-images are displaced (shear, or a fixed non-zero offset).

@@ -54,28 +54,35 @@ bool use_lists(const Box<D>& box, const HardEngineConfig& c) {
 
 // The configuration with its shell resolved (HardEngineConfig::shell_for) in list mode.
 template <int D>
-HardEngineConfig with_shell(HardEngineConfig c, const ParticleSet<D>& p, const Box<D>& box) {
+HardEngineConfig with_shell(HardEngineConfig c, double largest_radius, const Box<D>& box) {
   if (!use_lists(box, c)) return c;
   double shortest = box.lengths()[0];
   for (int k = 1; k < D; ++k) shortest = std::min(shortest, box.lengths()[k]);
-  c.shell = c.shell_for(shortest, 2.0 * largest_radius(p));
+  c.shell = c.shell_for(shortest, 2.0 * largest_radius);
   return c;
 }
 
-// Cells must reach every partner: contact distance, plus both shells in list mode.
+// Cells must reach every partner: contact distance, plus both shells in list mode (c with its shell).
 template <int D>
-double cell_reach(const ParticleSet<D>& p, const Box<D>& box, const HardEngineConfig& c) {
-  const double d = 2.0 * largest_radius(p);
+double cell_reach(double largest_radius, const Box<D>& box, const HardEngineConfig& c) {
+  const double d = 2.0 * largest_radius;
   return use_lists(box, c) ? d * (1.0 + 2.0 * *c.shell) : d;
 }
 } // namespace
 
 template <int D, class Calendar>
+void HardEngine<D, Calendar>::check_fits(const Box<D>& box, double largest_radius, std::size_t particle_count,
+                                         const HardEngineConfig& config) {
+  const HardEngineConfig resolved = with_shell(config, largest_radius, box);
+  CellLattice<D>::check_fits(box, cell_reach(largest_radius, box, resolved), particle_count);
+}
+
+template <int D, class Calendar>
 HardEngine<D, Calendar>::HardEngine(const ParticleSet<D>& particles, const Box<D>& box, const HardEngineConfig& config)
-    : box_(box), image_(box), config_(with_shell(config, particles, box)),
+    : box_(box), image_(box), config_(with_shell(config, largest_radius(particles), box)),
       smooth_(config.law.mu == 0.0 || config.law.beta0 == -1.0), lists_(use_lists(box, config)),
       prefetch_(lists_ && particles.size() >= prefetch_from), shell_fitted_(!config.shell),
-      lattice_(box, cell_reach(particles, box, config_), particles.size()), particles_(particles) {
+      lattice_(box, cell_reach(largest_radius(particles), box, config_), particles.size()), particles_(particles) {
   const std::size_t n = particles.size();
   if (n < 2) throw InputError("the hard-particle engine needs at least two particles");
   if (config_.uses_tc_model()) tc_ = *config_.tc_duration;

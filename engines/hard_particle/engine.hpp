@@ -87,6 +87,10 @@ class HardEngine {
 public:
   // Particles must lie in the box without overlap (InputError otherwise); velocities are lab-frame.
   HardEngine(const ParticleSet<D>& particles, const Box<D>& box, const HardEngineConfig& config);
+  // Throws the InputError the constructor would for a box too small for its cells, from the box and the
+  // largest radius alone (before a packing is made).
+  static void check_fits(const Box<D>& box, double largest_radius, std::size_t particle_count,
+                         const HardEngineConfig& config);
 
   // Runs until time t (or until the watchdog finds the run collapsed) and returns the state.
   RunState advance_to(double t);

@@ -26,6 +26,26 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
+// A box too small for the engine's cells, found from the radii the packing will draw (packing_draw)
+// rather than after the packing (a study ran its soft cases before its hard ones failed on it).
+template <int D>
+void check_fits(const Case& c) {
+  const PackingDraw draw = packing_draw<D>(c);
+  try {
+    HardEngine<D>::check_fits(Box<D>(Vec<D>::Constant(draw.side), c.flow.shear_rate), draw.largest_radius, c.state.N,
+                              HardEngineConfig{});
+  } catch (const InputError& e) {
+    // The side the cells need: 5 contact distances along x under shear (cells), 4 shells' reaches of the
+    // smallest fitted shell otherwise (lists); N grows as the side's D-th power at this nu.
+    const double d_max = 2.0 * draw.largest_radius;
+    const double needed =
+        c.flow.shear_rate > 0.0 ? 5.0 * d_max : 4.0 * d_max * (1.0 + 2.0 * HardEngineConfig::smallest_fitted_shell);
+    const double n_min = std::ceil(1.01 * static_cast<double>(c.state.N) * std::pow(needed / draw.side, D));
+    throw InputError(fmt::format("state.N = {} at state.nu = {}: {}; at this state.nu that needs about state.N >= {}",
+                                 c.state.N, *c.state.nu, e.what(), n_min));
+  }
+}
+
 template <int D>
 RunResult run(const Case& c, const RunOptions& opt) {
   check_case_can_run(c);
@@ -34,6 +54,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const bool sheared = shear_rate > 0.0;
   const double d = c.material.d;
 
+  check_fits<D>(c);
   InitialState<D> init = initial_state<D>(c, opt.stop_during_setup);
 
   const RunSchedule schedule = run_schedule(c);
@@ -301,6 +322,13 @@ RunResult run(const Case& c, const RunOptions& opt) {
   return result;
 }
 } // namespace
+
+void check_case_fits(const Case& c) {
+  if (c.engine.type != EngineType::hard) return;
+  check_case_can_run(c);
+  if (c.state.D == 2) check_fits<2>(c);
+  else check_fits<3>(c);
+}
 
 RunResult run_hard_case(const Case& c, const RunOptions& options) {
   if (c.engine.type != EngineType::hard)

@@ -13,4 +13,9 @@ namespace bagnold::hard {
 
 RunResult run_hard_case(const Case& c, const RunOptions& options);
 
+// The checks run_hard_case makes before its packing (check_case_can_run, and a box wide enough for the
+// engine's cells from the radii the packing will draw), for a study to refuse a case before its first
+// case runs. A soft case passes.
+void check_case_fits(const Case& c);
+
 } // namespace bagnold::hard

@@ -132,7 +132,13 @@ void note_stiffest(const SoftSample<D>& s, RunState& r, const Case& c, double pr
       mode.limit_share(), s.deepest_overlap / c.material.d, c.engine.dt_fraction * mode.largest_step_factor()));
 }
 
-// Contact time of the lightest pair relative to the reference pair of two diameter-d particles.
+// Contact time of the lightest pair relative to the reference pair of two diameter-d particles, from
+// the lightest particle's mass over m_p and the smallest radius.
+double fastest_pair_factor(double mass_ratio, double a_min, const Material& m) {
+  if (m.hertz_law()) return std::pow(mass_ratio, 0.4) * std::pow(0.5 * m.diameter() / a_min, 0.2);
+  return std::sqrt(mass_ratio); // linear law with e per pair: t_c ~ sqrt(m_eff / K)
+}
+
 template <int D>
 double fastest_pair_factor(const ParticleSet<D>& p, const Material& m) {
   double m_min = INFINITY, a_min = INFINITY;
@@ -140,16 +146,43 @@ double fastest_pair_factor(const ParticleSet<D>& p, const Material& m) {
     m_min = std::min(m_min, p.mass[i]);
     a_min = std::min(a_min, p.radius[i]);
   }
-  const double mass_ratio = m_min / m.particle_mass();
-  if (m.hertz_law()) return std::pow(mass_ratio, 0.4) * std::pow(0.5 * m.diameter() / a_min, 0.2);
-  return std::sqrt(mass_ratio); // linear law with e per pair: t_c ~ sqrt(m_eff / K)
+  return fastest_pair_factor(m_min / m.particle_mass(), a_min, m);
 }
 
-// A floor under fastest_pair_factor known before the packing: the lightest particle the polydispersity
-// allows (diameter d (1 - p)); for Hertz the radius factor (d / 2 a_min)^(1/5) is at least 1.
-double fastest_pair_factor_floor(const Case& c, const Material& m) {
-  const double mass_ratio = std::pow(1.0 - c.state.polydispersity, c.state.D);
-  return m.hertz_law() ? std::pow(mass_ratio, 0.4) : std::sqrt(mass_ratio);
+// What the case asks of the engine that needs its particles' sizes, checked from the radii the packing
+// will draw (packing_draw) before it spends minutes on a state the engine then refuses.
+template <int D>
+void check_fits(const Case& c, const Material& material) {
+  if (c.state.N >= NeighbourPair<D>::max_particles)
+    throw InputError(fmt::format("state.N = {} is more than the soft engine takes: allowed: [2, {}]", c.state.N,
+                                 NeighbourPair<D>::max_particles - 1));
+  const RunSchedule schedule = run_schedule(c);
+  const double time_per_unit = schedule.time_per_unit;
+  const double warmup = schedule.warmup, measure = schedule.measure, interval = schedule.interval;
+  const char* unit = schedule.sheared ? "strain" : "time";
+  // The step of the lightest pair (the run's own, to round-off: it takes the masses of the particles).
+  const PackingDraw draw = packing_draw<D>(c);
+  const double dt =
+      c.engine.dt_fraction * material.contact_time() *
+      fastest_pair_factor(std::pow(2.0 * draw.smallest_radius / c.material.d, D), draw.smallest_radius, material);
+  // The clock adds dt each step: once t / dt reaches 2^53, t + dt rounds back to t and the run would
+  // never end; 2^52 keeps a factor 2 from that (run.measure_strain = 1e308 was accepted and showed a
+  // 300-digit time left).
+  constexpr double most_steps = 4503599627370496.0; // 2^52
+  if (const double steps = (warmup + measure) * time_per_unit / dt; !(steps < most_steps))
+    throw InputError(fmt::format("run.warmup_{} = {} and run.measure_{} = {} take {} time steps of {:.3g} {}, "
+                                 "more than the 2^52 its clock can count: allowed: at most {:.3g} {} in all",
+                                 unit, warmup, unit, measure,
+                                 std::isinf(steps) ? std::string("more than 1e308") : fmt::format("{:.3g}", steps),
+                                 dt / time_per_unit, unit, most_steps * dt / time_per_unit, unit));
+  // A sample is taken at the step that reaches its time: with steps longer than the interval, samples
+  // would repeat one step's values under different strains (flow.kstar = 0.1 did, with state ok).
+  if (interval * time_per_unit < dt)
+    throw InputError(fmt::format(
+        "run.sample_interval = {} ({}) is shorter than one time step ({:.3g} {}: engine.dt_fraction = {} of the "
+        "contact time): samples would repeat a step; allowed: at least one step (a stiffer flow.kstar or "
+        "flow.K, or a smaller engine.dt_fraction, shortens the step)",
+        interval, unit, dt / time_per_unit, unit, c.engine.dt_fraction));
 }
 
 template <int D>
@@ -159,30 +192,11 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const double shear_rate = c.flow.shear_rate;
   const bool sheared = shear_rate > 0.0;
   const double d = c.material.d;
-
-  // The clock adds dt each step: once t / dt reaches 2^53, t + dt rounds back to t and the run would
-  // never end; 2^52 keeps a factor 2 from that (run.measure_strain = 1e308 was accepted and showed a
-  // 300-digit time left). Checked with the shortest step the polydispersity allows, before the packing.
+  check_fits<D>(c, material);
   const RunSchedule schedule = run_schedule(c);
   const double time_per_unit = schedule.time_per_unit;
   const double warmup = schedule.warmup, measure = schedule.measure, interval = schedule.interval;
   const double tc = material.contact_time();
-  {
-    constexpr double most_steps = 4503599627370496.0; // 2^52
-    const double dt_floor = c.engine.dt_fraction * tc * fastest_pair_factor_floor(c, material);
-    if (const double steps = (warmup + measure) * time_per_unit / dt_floor; !(steps < most_steps)) {
-      const char* unit = sheared ? "strain" : "time";
-      throw InputError(fmt::format("run.warmup_{} = {} and run.measure_{} = {} take {} time steps of {:.3g} {}, "
-                                   "more than the 2^52 its clock can count: allowed: at most {:.3g} {} in all",
-                                   unit, warmup, unit, measure,
-                                   std::isinf(steps) ? std::string("more than 1e308") : fmt::format("{:.3g}", steps),
-                                   dt_floor / time_per_unit, unit, most_steps * dt_floor / time_per_unit, unit));
-    }
-  }
-  // Before the packing, which would first spend minutes on a state the engine then refuses.
-  if (c.state.N >= NeighbourPair<D>::max_particles)
-    throw InputError(fmt::format("state.N = {} is more than the soft engine takes: allowed: [2, {}]", c.state.N,
-                                 NeighbourPair<D>::max_particles - 1));
   InitialState<D> init = initial_state<D>(c, opt.stop_during_setup);
 
   const double dt = c.engine.dt_fraction * tc * fastest_pair_factor(init.particles, material);
@@ -198,17 +212,8 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const std::size_t n = init.particles.size();
   SoftEngine<D> engine(std::move(init.particles), init.box, material, settings);
 
-  // Progress is counted in strain with shear, in time without (the schedule above).
-  // A sample is taken at the step that reaches its time: with steps longer than the interval, samples
-  // would repeat one step's values under different strains (flow.kstar = 0.1 did, with state ok).
-  if (interval * time_per_unit < dt) {
-    const char* unit = sheared ? "strain" : "time";
-    throw InputError(fmt::format(
-        "run.sample_interval = {} ({}) is shorter than one time step ({:.3g} {}: engine.dt_fraction = {} of the "
-        "contact time): samples would repeat a step; allowed: at least one step (a stiffer flow.kstar or "
-        "flow.K, or a smaller engine.dt_fraction, shortens the step)",
-        interval, unit, dt / time_per_unit, unit, c.engine.dt_fraction));
-  }
+  // Progress is counted in strain with shear, in time without (the schedule above); a sample interval
+  // of at least one step was checked before the packing (check_fits).
   const std::size_t samples = std::max<std::size_t>(1, static_cast<std::size_t>(std::floor(measure / interval + 1e-9)));
   if (samples < 20 && opt.warn)
     opt.warn(fmt::format(
@@ -429,6 +434,14 @@ RunResult run(const Case& c, const RunOptions& opt) {
   return result;
 }
 } // namespace
+
+void check_case_fits(const Case& c) {
+  if (c.engine.type != EngineType::soft) return;
+  check_case_can_run(c);
+  const Material material(material_input(c));
+  if (c.state.D == 2) check_fits<2>(c, material);
+  else check_fits<3>(c, material);
+}
 
 RunResult run_soft_case(const Case& c, const RunOptions& options) {
   if (c.engine.type != EngineType::soft)

@@ -27,4 +27,9 @@ using bagnold::RunResult;
 // Throws InputError for cases that cannot run (checked before anything is computed or written).
 RunResult run_soft_case(const Case& c, const RunOptions& options);
 
+// The checks run_soft_case makes before its packing (check_case_can_run, then what needs the radii
+// the packing will draw: the engine's particle limit, the clock's 2^52 steps, a sample interval of at
+// least one step), for a study to refuse a case before its first case runs. A hard case passes.
+void check_case_fits(const Case& c);
+
 } // namespace bagnold::soft

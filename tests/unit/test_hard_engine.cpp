@@ -427,3 +427,34 @@ TEST_CASE("the storage re-sort interval: 30 collisions per particle below 524288
   config.reorder_interval = 3.0;
   CHECK(config.reorder_interval_for(1000) == 3.0);
 }
+
+TEMPLATE_TEST_CASE_SIG("HardEngine::check_fits refuses exactly the boxes the engine refuses", "[hard][input]",
+                       ((int D), D), 2, 3) {
+  // Around the smallest boxes the cells allow: lists without shear (4 cells of 1.1 d and more), cells
+  // with it (5 along x).
+  const double shear = GENERATE(0.0, 1.0);
+  const double nu = D == 2 ? 0.6 : 0.4;
+  int refused = 0, accepted = 0;
+  for (std::size_t n = D == 2 ? 8 : 30; n <= (D == 2 ? 40u : 120u); n += D == 2 ? 1 : 3) {
+    const InitialState<D> s = fluid<D>(n, nu, 5, shear);
+    double largest = 0.0;
+    for (double a : s.particles.radius) largest = std::max(largest, a);
+    bool engine_refuses = false;
+    try {
+      HardEngine<D> engine(s.particles, s.box, HardEngineConfig{});
+    } catch (const InputError&) {
+      engine_refuses = true;
+    }
+    bool check_refuses = false;
+    try {
+      HardEngine<D>::check_fits(s.box, largest, n, HardEngineConfig{});
+    } catch (const InputError&) {
+      check_refuses = true;
+    }
+    INFO("N = " << n << ", shear " << shear << ", side " << s.box.length(0));
+    CHECK(check_refuses == engine_refuses);
+    (engine_refuses ? refused : accepted) += 1;
+  }
+  CHECK(refused > 0); // the range straddles the limit
+  CHECK(accepted > 0);
+}

@@ -111,6 +111,26 @@ TEST_CASE("a box too small for the hard engine is refused naming state.N and sta
   REQUIRE_THROWS_AS(hard::run_hard_case(c, RunOptions{}), InputError);
   REQUIRE_THROWS_WITH(hard::run_hard_case(c, RunOptions{}),
                       Catch::Contains("state.N = 20 at state.nu = 0.3") && Catch::Contains("needs at least 4 cells"));
+  // Before the packing, from the radii it will draw (the message names the N that would do); and so
+  // for a study.
+  REQUIRE_THROWS_WITH(hard::run_hard_case(c, RunOptions{}), Catch::Contains("needs about state.N >= "));
+  REQUIRE_THROWS_WITH(hard::check_case_fits(c), Catch::Contains("needs at least 4 cells"));
+  // The N it names is enough (lists of the smallest fitted shell; under shear 5 cells along x).
+  const Case sheared = parse_case("[state]\nN = 20\nnu = 0.3\n[material]\ne = 0.9\n[flow]\nshear_rate = 1\n"
+                                  "[engine]\ntype = hard\ntc_model = off\n[run]\nmeasure_strain = 1\n");
+  for (const Case* small : {&c, &sheared}) {
+    std::string message;
+    try {
+      hard::check_case_fits(*small);
+    } catch (const InputError& e) {
+      message = e.what();
+    }
+    const auto at = message.find("state.N >= ");
+    REQUIRE(at != std::string::npos);
+    const std::string enough = message.substr(at + 11);
+    INFO(message);
+    CHECK_NOTHROW(hard::check_case_fits(parse_case(to_ini(*small), {"state.N=" + enough})));
+  }
 }
 
 TEST_CASE("a hard run takes floor(measure / interval) samples, the last at the run's end", "[hard][run]") {

@@ -160,6 +160,20 @@ TEMPLATE_TEST_CASE_SIG("the same seed gives bit-identical packings, another seed
   }
 }
 
+TEMPLATE_TEST_CASE_SIG("draw_packing_box gives the box and extreme radii of the packing, without it", "[packing]",
+                       ((int D), D), 2, 3) {
+  const double polydispersity = GENERATE(0.0, 0.3);
+  const PackingSpec spec{300, dense_nu<D>(), 1.5, polydispersity};
+  Random rng(77, 0);
+  const PackingDraw draw = draw_packing_box<D>(spec, rng); // a copy: rng is not advanced
+  const auto packed = make_packing<D>(spec, rng, 0.0);
+  for (int k = 0; k < D; ++k) CHECK(packed.box.length(k) == draw.side);
+  const auto [lo, hi] = std::minmax_element(packed.particles.radius.begin(), packed.particles.radius.end());
+  CHECK(*lo == draw.smallest_radius);
+  CHECK(*hi == draw.largest_radius);
+  REQUIRE_THROWS_WITH(draw_packing_box<D>({300, 0.99}, Random(1)), Catch::Contains("state.nu"));
+}
+
 TEMPLATE_TEST_CASE_SIG("invalid packing specs are rejected with the field, value and range", "[packing]", ((int D), D),
                        2, 3) {
   Random rng(9);

@@ -122,3 +122,19 @@ TEST_CASE("a step too long for the contacts the run makes is labelled unstable-s
     CHECK(beyond);
   }
 }
+
+TEST_CASE("soft::check_case_fits makes the run's checks before the packing, for a study", "[soft][run][input]") {
+  // k* = 0.1: one step is longer than the sample interval (bad-input catalogue 72).
+  const Case slow = parse_case(small_case, {"flow.kstar=0.1"});
+  REQUIRE_THROWS_WITH(soft::check_case_fits(slow), Catch::Contains("is shorter than one time step"));
+  REQUIRE_THROWS_WITH(soft::run_soft_case(slow, soft::RunOptions{}), Catch::Contains("is shorter than one time step"));
+  CHECK_NOTHROW(soft::check_case_fits(parse_case(small_case)));
+  // The step is that of the lightest pair the packing will draw: polydisperse steps are shorter, so an
+  // interval between the two steps passes only with the polydispersity (k* = 0.1: t_c = 5.1, dt 0.10 for
+  // equal spheres, 0.036 with diameters down to half).
+  const Case even = parse_case(small_case, {"flow.kstar=0.1", "run.sample_interval=0.05"});
+  const Case mixed = parse_case(small_case, {"flow.kstar=0.1", "run.sample_interval=0.05", "state.polydispersity=0.5"});
+  CHECK_THROWS_WITH(soft::check_case_fits(even), Catch::Contains("is shorter than one time step"));
+  CHECK_NOTHROW(soft::check_case_fits(mixed));
+  CHECK_NOTHROW(soft::check_case_fits(parse_case(small_case, {"engine.type=hard", "material.mu=0"})));
+}

@@ -319,6 +319,12 @@ TEST_CASE("bad study commands exit 2 with a message", "[study]") {
   CHECK(status == 2);
   CHECK_THAT(log, Contains("nu"));
   CHECK_FALSE(fs::exists(dir / "x" / "cases.csv"));
+  // A box too small for the hard engine's cells refuses the study before any case runs (its soft cases
+  // used to run first, and its hard cases then failed).
+  std::tie(status, log) = run({"study", "regime-map", "--quick", "--set", "state.N=50", "--out", (dir / "y").string()});
+  CHECK(status == 2);
+  CHECK_THAT(log, Contains("the hard-particle engine needs at least 5 cells") && Contains("state.N >= "));
+  CHECK_FALSE(fs::exists(dir / "y" / "cases"));
 }
 
 TEST_CASE("an interrupted case whose checkpoint belongs to other inputs is refused up front", "[study]") {
@@ -340,12 +346,12 @@ TEST_CASE("extending a finished study drops its old map until the new cases are 
   REQUIRE(fs::exists(out / "regime_map.csv"));
   auto stop_at_once = options_for(out);
   stop_at_once.stop_requested = [] { return true; };
-  const auto r = run_study(parse_study(tiny_study, {"sweep.state.nu=0.3,0.35"}), stop_at_once);
+  const auto r = run_study(parse_study(tiny_study, {"sweep.state.nu=0.3,0.32"}), stop_at_once);
   CHECK_FALSE(r.finished);
   CHECK(r.cases_reused == 3);
   CHECK_FALSE(fs::exists(out / "regime_map.csv"));
   CHECK_FALSE(fs::exists(out / "boundary.csv"));
-  const auto done = run_study(parse_study(tiny_study, {"sweep.state.nu=0.3,0.35"}), options_for(out));
+  const auto done = run_study(parse_study(tiny_study, {"sweep.state.nu=0.3,0.32"}), options_for(out));
   CHECK(done.finished);
   CHECK(read_csv(out / "regime_map.csv").row_count() == 4);
 }

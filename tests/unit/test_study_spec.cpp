@@ -23,7 +23,7 @@ name = small
 tolerance = 0.08
 
 [state]
-N = 64
+N = 100
 seed = 7
 
 [material]
@@ -169,7 +169,7 @@ TEST_CASE("the bridge adds a hard case at every stiffness with that stiffness's 
 
 TEST_CASE("physical inputs: a fixed K and a range of shear rates give k* = K / (rho_p d^3 gammadot^2)", "[study]") {
   const auto cases = expand_study(
-      parse_study("[state]\nN = 64\nnu = 0.3\n[material]\ne = 0.9\nd = 0.002\nrho_p = 2500\n[flow]\nK = 2000\n"
+      parse_study("[state]\nN = 100\nnu = 0.3\n[material]\ne = 0.9\nd = 0.002\nrho_p = 2500\n[flow]\nK = 2000\n"
                   "[run]\nmeasure_strain = 1\n[sweep]\nflow.shear_rate = 10, 100\n"));
   REQUIRE(cases.size() == 3);
   // Sorted by k*: the slower shear is the stiffer case.
@@ -180,14 +180,14 @@ TEST_CASE("physical inputs: a fixed K and a range of shear rates give k* = K / (
 }
 
 TEST_CASE("studies that cannot make a map are refused before anything runs", "[study]") {
-  CHECK_THROWS_WITH(expand_study(parse_study("[state]\nN = 64\nnu = 0.3\n[material]\ne = 0.9\n[flow]\nshear_rate = 0\n"
+  CHECK_THROWS_WITH(expand_study(parse_study("[state]\nN = 100\nnu = 0.3\n[material]\ne = 0.9\n[flow]\nshear_rate = 0\n"
                                              "K = 100\n[run]\nmeasure_time = 1\n")),
                     Contains("needs shear"));
   CHECK_THROWS_WITH(expand_study(parse_study(small_study, {"material.e=1.5"})),
                     Contains("case soft-nu0.3-kstar1000") && Contains("material.e"));
   CHECK_THROWS_WITH(expand_study(parse_study(small_study, {"sweep.state.nu=0.9"})), Contains("nu"));
   CHECK_THROWS_WITH(
-      expand_study(parse_study("[state]\nN = 64\nnu = 0.3\n[material]\ne = 0.9\n[flow]\nK = 100\n"
+      expand_study(parse_study("[state]\nN = 100\nnu = 0.3\n[material]\ne = 0.9\n[flow]\nK = 100\n"
                                "[run]\nmeasure_strain = 1\n[sweep]\nflow.shear_rate = 1, 2\nmaterial.rho_p = 1, 4\n")),
       Contains("same k*"));
 }
