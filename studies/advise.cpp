@@ -6,12 +6,14 @@
 #include <map>
 #include <set>
 #include <string_view>
+#include <tuple>
 #include <utility>
 
 #include <fmt/format.h>
 
 #include "common/errors.hpp"
 #include "common/io/csv.hpp"
+#include "studies/classification.hpp"
 
 namespace bagnold::studies {
 
@@ -59,6 +61,25 @@ struct TableReader {
   }
 };
 
+// The tables a study writes hold only values its engines and classification make; a value outside
+// that is a hand edit or damage, and advice built on it would look as sound as any (delta_tau = 5,
+// k* = -5 or a regime 'bogus' had been taken as they were).
+const char* const damaged = "the table was edited or damaged: run the study again into a new folder";
+
+void require_cell(const std::string& where, std::string_view column, double value, const Range& range,
+                  bool may_be_empty = false) {
+  if (range.contains(value) || (may_be_empty && std::isnan(value))) return;
+  throw InputError(fmt::format("{}, column {}: {} is outside {}{}: {}", where, column, value, range.str(),
+                               may_be_empty ? " (or empty)" : "", damaged));
+}
+
+// A measured value: a finite mean or none, and a finite error of at least zero or none.
+void require_measured(const std::string& where, std::string_view column, const MapValue& v) {
+  if (std::isinf(v.mean))
+    throw InputError(fmt::format("{}, column {}: {} is not a finite number: {}", where, column, v.mean, damaged));
+  require_cell(where, std::string(column) + "_err", v.error, Range::non_negative(), true);
+}
+
 bool parse_on_off(const std::string& word, std::string_view where) {
   if (word == "on" || word == "true" || word == "1") return true;
   if (word.empty() || word == "off" || word == "false" || word == "0") return false;
@@ -88,8 +109,13 @@ std::map<std::string, MapMaterial> soft_materials(const fs::path& path) {
     m.restitution = r.number(i, "material_e");
     m.friction = r.number(i, "material_mu");
     m.ks_over_k = r.number(i, "material_ks_over_k");
+    // The ranges a case file takes (docs/case-files.md).
+    require_cell(where, "material_e", m.restitution, Range::open_closed(0.0, 1.0));
+    require_cell(where, "material_mu", m.friction, Range::non_negative());
+    require_cell(where, "material_ks_over_k", m.ks_over_k, Range::closed(0.0, 1e6));
     m.law = parse_law(r.optional_text(i, "material_law"), where);
     const double damping = r.number(i, "material_tangential_damping", false);
+    require_cell(where, "material_tangential_damping", damping, Range::closed(0.0, 1e6), true);
     m.tangential_damping = std::isfinite(damping) ? damping : 0.0;
     m.clamp_attraction = parse_on_off(r.optional_text(i, "material_clamp_attraction"), where);
     materials[r.text_at(i, "case_id")] = m;
@@ -102,9 +128,33 @@ std::vector<MapBoundary> read_boundaries(const fs::path& path) {
   const CsvTable table = read_csv(path);
   const TableReader r{table, path.string()};
   std::vector<MapBoundary> rows;
-  for (std::size_t i = 0; i < table.row_count(); ++i)
-    rows.push_back({r.text_at(i, "series"), r.number(i, "nu"), r.text_at(i, "boundary"), r.number(i, "kstar_c"),
-                    r.number(i, "kstar_c_low"), r.number(i, "kstar_c_high"), r.number(i, "tolerance", false)});
+  std::set<std::string> series;
+  for (std::size_t i = 0; i < table.row_count(); ++i) {
+    const MapBoundary b{r.text_at(i, "series"),         r.number(i, "nu"),          r.text_at(i, "boundary"),
+                        r.number(i, "kstar_c"),         r.number(i, "kstar_c_low"), r.number(i, "kstar_c_high"),
+                        r.number(i, "tolerance", false)};
+    const std::string where = fmt::format("{}, row {}", path.string(), i + 2);
+    if (!series.insert(b.series).second)
+      throw InputError(fmt::format("{}: series '{}' has a second row: {}", where, b.series, damaged));
+    require_cell(where, "nu", b.nu, Range::open(0.0, 1.0));
+    const std::set<std::string> kinds{"crossed", "inertial-everywhere", "never-inertial", "undefined"};
+    if (!kinds.contains(b.kind))
+      throw InputError(fmt::format("{}, column boundary: '{}' is not one of crossed, inertial-everywhere, "
+                                   "never-inertial, undefined: {}",
+                                   where, b.kind, damaged));
+    // k*_c only where the boundary crossed the sweep; its bounds may be absent; low <= k*_c <= high.
+    require_cell(where, "kstar_c", b.kstar_c, Range::positive(), b.kind != "crossed");
+    if (b.kind != "crossed" && !std::isnan(b.kstar_c))
+      throw InputError(fmt::format("{}, column kstar_c: {} with boundary {}, which has none: {}", where, b.kstar_c,
+                                   b.kind, damaged));
+    require_cell(where, "kstar_c_low", b.kstar_c_low, Range::positive(), true);
+    require_cell(where, "kstar_c_high", b.kstar_c_high, Range::positive(), true);
+    if (b.kstar_c_low > b.kstar_c || b.kstar_c > b.kstar_c_high || b.kstar_c_low > b.kstar_c_high)
+      throw InputError(fmt::format("{}: kstar_c_low {}, kstar_c {} and kstar_c_high {} are not in order: {}", where,
+                                   b.kstar_c_low, b.kstar_c, b.kstar_c_high, damaged));
+    require_cell(where, "tolerance", b.tolerance, Range::open(0.0, 1.0), true);
+    rows.push_back(b);
+  }
   return rows;
 }
 
@@ -135,6 +185,51 @@ RegimeMap load_regime_map(const fs::path& dir) {
     p.delta_tau = r.value(i, "delta_tau");
     p.delta_p = r.value(i, "delta_p");
     p.delta = r.value(i, "delta");
+    const std::string where = fmt::format("{}, row {}", map_path.string(), i + 2);
+    require_cell(where, "nu", p.nu, Range::open(0.0, 1.0));
+    require_cell(where, "kstar", p.kstar, Range::positive());
+    require_cell(where, "tc_omega", p.tc_omega, Range::non_negative(), true);
+    require_measured(where, "delta_tau", p.delta_tau);
+    require_measured(where, "delta_p", p.delta_p);
+    require_measured(where, "delta", p.delta);
+    // The deltas follow from the row's own stresses as the classification computed them
+    // (ratio_minus_one), and delta is the larger of the two in magnitude.
+    const auto agrees = [](double a, double b) {
+      return (std::isnan(a) && std::isnan(b)) || std::abs(a - b) <= 1e-12 * std::max(1.0, std::abs(b));
+    };
+    for (const auto& [name, soft, hard, delta] : {std::tuple{"delta_tau", "tau_bagnold", "tau_hard", p.delta_tau},
+                                                  std::tuple{"delta_p", "p_bagnold", "p_hard", p.delta_p}}) {
+      const std::string hard_name = hard;
+      const Measured expected = ratio_minus_one({r.number(i, soft), r.number(i, std::string(soft) + "_err")},
+                                                {r.number(i, hard), r.number(i, hard_name + "_err")});
+      if (!std::isnan(expected.mean) && !(agrees(delta.mean, expected.mean) && agrees(delta.error, expected.error)))
+        throw InputError(fmt::format("{}, column {}: {} +- {} is not {} / {} - 1 = {} +- {} of the same row: {}", where,
+                                     name, delta.mean, delta.error, soft, hard, expected.mean, expected.error,
+                                     damaged));
+    }
+    const MapValue& larger = std::isnan(p.delta_tau.mean)                            ? p.delta_p
+                             : std::isnan(p.delta_p.mean)                            ? p.delta_tau
+                             : std::abs(p.delta_p.mean) > std::abs(p.delta_tau.mean) ? p.delta_p
+                                                                                     : p.delta_tau;
+    if (!(agrees(p.delta.mean, larger.mean) && agrees(p.delta.error, larger.error)))
+      throw InputError(fmt::format("{}, column delta: {} is not the larger of delta_tau ({}) and delta_p ({}): {}",
+                                   where, p.delta.mean, p.delta_tau.mean, p.delta_p.mean, damaged));
+    const std::set<std::string> regimes{"inertial", "elastic-inertial", "elastic-quasistatic", "hard-model-fails",
+                                        "no-data"};
+    if (!regimes.contains(p.regime))
+      throw InputError(fmt::format("{}, column regime: '{}' is not one of inertial, elastic-inertial, "
+                                   "elastic-quasistatic, hard-model-fails, no-data: {}",
+                                   where, p.regime, damaged));
+    if ((p.regime == "inertial" || p.regime == "elastic-inertial") && std::isnan(p.delta.mean))
+      throw InputError(fmt::format("{}: regime {} without a delta: {}", where, p.regime, damaged));
+    for (const MapPoint& q : map.points) {
+      if (q.series == p.series && q.kstar == p.kstar)
+        throw InputError(
+            fmt::format("{}: series '{}' has a second point at k* = {}: {}", where, p.series, p.kstar, damaged));
+      if (q.series == p.series && q.nu != p.nu)
+        throw InputError(
+            fmt::format("{}: series '{}' has points at nu = {} and {}: {}", where, p.series, q.nu, p.nu, damaged));
+    }
     const auto m = materials.find(p.case_id);
     if (m == materials.end())
       throw InputError(fmt::format("{}, row {}: soft case '{}' is not a soft row of {}", map_path.string(), i + 2,

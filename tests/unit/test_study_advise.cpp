@@ -156,11 +156,13 @@ void write_map_folder(const RegimeMap& map, const fs::path& dir) {
       else if (c == "hard_case_id") row.emplace_back("hard-" + p.series);
       else if (c == "soft_state" || c == "hard_state") row.emplace_back("ok");
       else if (c == "tau_bagnold") row.emplace_back(tau);
-      else if (c == "tau_bagnold_err") row.emplace_back(0.02 * tau);
+      // The stresses give the deltas as the classification computes them (advise checks that):
+      // with the hard error 0, delta_tau_err = tau_bagnold_err / tau_hard.
+      else if (c == "tau_bagnold_err") row.emplace_back(p.delta_tau.error * tau_hard);
       else if (c == "tau_elastic") row.emplace_back(tau / p.kstar);
       else if (c == "tau_elastic_err") row.emplace_back(0.02 * tau / p.kstar);
       else if (c == "tau_hard") row.emplace_back(tau_hard);
-      else if (c == "tau_hard_err") row.emplace_back(0.01 * tau_hard);
+      else if (c == "tau_hard_err") row.emplace_back(0.0);
       else if (c == "tc_omega") row.emplace_back(p.tc_omega);
       else if (c == "delta_tau") row.emplace_back(p.delta_tau.mean);
       else if (c == "delta_tau_err") row.emplace_back(p.delta_tau.error);
@@ -602,6 +604,59 @@ TEST_CASE("load_regime_map reads back a study folder", "[advise]") {
   fs::remove(dir / "cases.csv");
   CHECK(contains(message_of([&] { (void)load_regime_map(dir.path()); }), "cases.csv is missing"));
   CHECK(contains(message_of([&] { (void)load_regime_map(dir / "nowhere"); }), "no such folder"));
+}
+
+namespace {
+// The folder's table `file` with one cell replaced (row counted from 0 after the header).
+void edit_cell(const fs::path& dir, const std::string& file, std::size_t row, const std::string& column,
+               const std::string& value) {
+  const CsvTable t = read_csv(dir / file);
+  CsvTable out(t.header());
+  for (std::size_t i = 0; i < t.row_count(); ++i) {
+    CsvRow cells;
+    for (const auto& name : t.header()) cells.push_back(i == row && name == column ? CsvCell(value) : t.at(i, name));
+    out.add_row(cells);
+  }
+  out.write(dir / file);
+}
+} // namespace
+
+TEST_CASE("load_regime_map refuses a table whose values no study writes", "[advise][input]") {
+  // Hand edits and damage had been taken as they were: delta_tau = 5, a regime 'bogus', k* = -5, an
+  // infinite error, two rows of one point, kstar_c = -5, tangential_damping = -1, Ks/K = nan.
+  struct Edit {
+    const char* file;
+    std::size_t row;
+    const char* column;
+    const char* value;
+    const char* message;
+  };
+  const Edit edit = GENERATE(
+      Edit{"regime_map.csv", 0, "delta_tau", "5", "is not tau_bagnold / tau_hard - 1"},
+      Edit{"regime_map.csv", 0, "tau_hard", "0.3", "is not tau_bagnold / tau_hard - 1"},
+      Edit{"regime_map.csv", 0, "delta", "0.5", "column delta: 0.5 is not the larger of delta_tau"},
+      Edit{"regime_map.csv", 0, "regime", "bogus", "column regime: 'bogus' is not one of inertial"},
+      Edit{"regime_map.csv", 0, "kstar", "-5", "column kstar: -5 is outside (0, inf)"},
+      Edit{"regime_map.csv", 1, "nu", "0.4", "has points at nu = 0.3 and 0.4"},
+      Edit{"regime_map.csv", 1, "kstar", "100", "has a second point at k* = 100"},
+      Edit{"regime_map.csv", 0, "delta_p_err", "inf", "column delta_p_err: inf is outside [0, inf)"},
+      Edit{"regime_map.csv", 0, "tc_omega", "-1", "column tc_omega: -1"},
+      Edit{"boundary.csv", 0, "kstar_c", "-5", "column kstar_c: -5 is outside (0, inf)"},
+      Edit{"boundary.csv", 0, "kstar_c_low", "1e9", "are not in order"},
+      Edit{"boundary.csv", 0, "boundary", "sideways", "column boundary: 'sideways'"},
+      Edit{"boundary.csv", 1, "series", "nu=0.3", "series 'nu=0.3' has a second row"},
+      Edit{"cases.csv", 0, "material_tangential_damping", "-1", "column material_tangential_damping: -1"},
+      Edit{"cases.csv", 0, "material_ks_over_k", "nan", "column material_ks_over_k: nan is outside [0, 1000000]"},
+      Edit{"cases.csv", 0, "material_e", "1.5", "column material_e: 1.5 is outside (0, 1]"});
+  const test::ScratchDir dir("advise-damaged");
+  write_map_folder(synthetic_map(), dir.path());
+  REQUIRE_NOTHROW(load_regime_map(dir.path()));
+  edit_cell(dir.path(), edit.file, edit.row, edit.column, edit.value);
+  const std::string message = message_of([&] { (void)load_regime_map(dir.path()); });
+  INFO(edit.file << " " << edit.column << " = " << edit.value);
+  CHECK(contains(message, edit.message));
+  CHECK(contains(message, fmt::format("{}, row {}", edit.file, edit.row + 2)));
+  CHECK(contains(message, "the table was edited or damaged"));
 }
 
 // ---------------------------------------------------------------------------------------- CLI
