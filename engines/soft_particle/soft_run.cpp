@@ -58,6 +58,7 @@ struct RunState {
   ModeStep stiffest_tangential;
   double deepest_overlap = 0.0;
   bool unstable_warned = false;
+  bool deep_warned = false; // not in checkpoints: a continued run may say it again
 };
 
 void save_run(CheckpointWriter& out, const std::string& case_text, RunState& r) {
@@ -112,6 +113,13 @@ void note_stiffest(const SoftSample<D>& s, RunState& r, const Case& c, double pr
   const bool finite = std::isfinite(s.translational_temperature) && std::isfinite(s.stress.pressure());
   keep_stiffer(r.stiffest_normal, finite ? s.stiffest_normal : ModeStep{NAN, NAN});
   keep_stiffer(r.stiffest_tangential, s.stiffest_tangential);
+  if (!r.deep_warned && s.deepest_overlap > 0.5 * c.material.d && opt.warn) {
+    r.deep_warned = true;
+    opt.warn(fmt::format("at {} {:.6g} a contact is {:.3g} d deep, more than half a diameter: there the contact law "
+                         "no longer describes spheres (a stiffer material, a larger k*, keeps contacts shallow; "
+                         "deepest_overlap_over_d in the summary)",
+                         sheared ? "strain" : "time", progress, s.deepest_overlap / c.material.d));
+  }
   const bool normal = !s.stiffest_normal.stable();
   if (r.unstable_warned || (finite && !normal && s.stiffest_tangential.stable())) return;
   r.unstable_warned = true;
@@ -175,6 +183,28 @@ void check_fits(const Case& c, const Material& material) {
                                  unit, warmup, unit, measure,
                                  std::isinf(steps) ? std::string("more than 1e308") : fmt::format("{:.3g}", steps),
                                  dt / time_per_unit, unit, most_steps * dt / time_per_unit, unit));
+  // A temperature given so high that a typical impact (relative speed sqrt(2 D T), head on) presses the
+  // spheres more than half a diameter into each other: the contact law no longer describes spheres
+  // (state.temperature = 1e50 had run with state ok, the particles crossing the box many times a step and
+  // never touching at a sample). The default temperature is the flow's own scale and is not refused.
+  if (c.state.temperature && *c.state.temperature > 0) {
+    const double T = *c.state.temperature;
+    const double v = std::sqrt(2.0 * D * T);
+    const PairMass pair = material.reference_pair();
+    const HertzLaw* hertz = material.hertz_law() ? &*material.hertz_law() : nullptr;
+    const double R = 0.25 * c.material.d;
+    const double deepest =
+        hertz ? hertz->max_overlap(pair, R, v) : v * std::sqrt(pair.reduced / material.normal_law().K);
+    if (deepest > 0.5 * c.material.d) {
+      // Linear: the overlap grows as v, Hertz as v^(4/5); T as v^2.
+      const double v_most = hertz ? v * std::pow(0.5 * c.material.d / deepest, 1.25) : v * 0.5 * c.material.d / deepest;
+      throw InputError(fmt::format(
+          "state.temperature = {}: a typical impact (relative speed sqrt(2 D T) = {:.3g}) would press the spheres "
+          "{:.3g} d into each other, more than half a diameter, where the contact law no longer describes spheres: "
+          "allowed: state.temperature up to {:.3g} at this stiffness",
+          T, v, deepest / c.material.d, v_most * v_most / (2.0 * D)));
+    }
+  }
   // A sample is taken at the step that reaches its time: with steps longer than the interval, samples
   // would repeat one step's values under different strains (flow.kstar = 0.1 did, with state ok).
   if (interval * time_per_unit < dt)

@@ -5,7 +5,9 @@
 #include <vector>
 
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 
+#include "common/contact_laws.hpp"
 #include "common/errors.hpp"
 #include "common/io/atomic_file.hpp"
 #include "common/io/case_file.hpp"
@@ -137,4 +139,38 @@ TEST_CASE("soft::check_case_fits makes the run's checks before the packing, for 
   CHECK_THROWS_WITH(soft::check_case_fits(even), Catch::Contains("is shorter than one time step"));
   CHECK_NOTHROW(soft::check_case_fits(mixed));
   CHECK_NOTHROW(soft::check_case_fits(parse_case(small_case, {"engine.type=hard", "material.mu=0"})));
+}
+
+TEST_CASE("an initial temperature that would press spheres through each other is refused, and deep contacts "
+          "are warned about",
+          "[soft][run][input]") {
+  // T = 1e50 had run with state ok: the particles crossed the box many times a step and never touched.
+  const Case hot = parse_case(small_case, {"state.temperature=1e50"});
+  std::string message;
+  try {
+    soft::check_case_fits(hot);
+  } catch (const InputError& e) {
+    message = e.what();
+  }
+  REQUIRE_THAT(message, Catch::Contains("state.temperature = 1e+50: a typical impact") &&
+                            Catch::Contains("more than half a diameter"));
+  // The temperature it allows: head on at sqrt(2 D T) the undamped overlap v sqrt(m_eff / K) is d / 2, so
+  // T = K d^2 / (8 D m_eff) = 1e4 / (24 pi / 12) = 1592 for k* = 1e4, d = rho_p = 1.
+  const auto at = message.find("up to ");
+  REQUIRE(at != std::string::npos);
+  const double most = std::stod(message.substr(at + 6));
+  CHECK(most == Approx(1e4 / (24.0 * pi / 12.0)).epsilon(2e-3));
+  CHECK_NOTHROW(soft::check_case_fits(parse_case(small_case, {fmt::format("state.temperature={}", 0.99 * most)})));
+  CHECK_THROWS(soft::check_case_fits(parse_case(small_case, {fmt::format("state.temperature={}", 1.01 * most)})));
+  // The flow's own temperature is not refused, but contacts deeper than half a diameter are said (k* = 0.3).
+  const Case soft_flow = parse_case(small_case, {"flow.kstar=0.3", "run.sample_interval=0.1", "run.measure_strain=2",
+                                                 "run.checkpoint_interval=0", "run.snapshot_interval=0"});
+  std::vector<std::string> warnings;
+  soft::RunOptions options;
+  options.warn = [&](const std::string& w) { warnings.push_back(w); };
+  const auto r = soft::run_soft_case(soft_flow, options);
+  REQUIRE(r.finished);
+  CHECK(r.summary.at(0, "deepest_overlap_over_d").number() > 0.5);
+  CHECK(std::any_of(warnings.begin(), warnings.end(),
+                    [](const std::string& w) { return w.find("more than half a diameter") != std::string::npos; }));
 }
