@@ -17,6 +17,7 @@
 #include "engines/soft_particle/soft_run.hpp"
 #include "tools/commands.hpp"
 #include "tools/options.hpp"
+#include "tools/output_folder.hpp"
 #include "tools/time_left_text.hpp"
 
 namespace bagnold::cli {
@@ -57,6 +58,8 @@ int run(const Arguments& args) {
   const std::filesystem::path out =
       vm.count("out") ? std::filesystem::path(vm["out"].as<std::string>())
                       : std::filesystem::path(vm["case"].as<std::string>()).replace_extension("").concat("-results");
+  // Room for snapshots/frame_000000.extxyz and a temporary file's suffix.
+  require_usable_folder(vm.count("out") ? "--out" : "the results folder CASE-results", out, 64);
   soft::RunOptions run_options;
   run_options.out = out;
   bool on_progress_line = false; // a warning then starts a line of its own

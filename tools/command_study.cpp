@@ -18,6 +18,7 @@
 
 #include "tools/commands.hpp"
 #include "tools/options.hpp"
+#include "tools/output_folder.hpp"
 #include "tools/time_left_text.hpp"
 
 namespace bagnold::cli {
@@ -105,6 +106,8 @@ int study(const Arguments& args) {
     throw InputError("--out = '' is empty: expected the study folder's path (or leave --out out for regime-map, or "
                      "regime-map-quick)");
   run.out = vm.count("out") ? vm["out"].as<std::string>() : (quick ? "regime-map-quick" : "regime-map");
+  // Room for cases/<case id>/snapshots/frame_000000.extxyz and a temporary file's suffix.
+  require_usable_folder("--out", run.out, 256);
   unsigned cores = std::max(1U, std::thread::hardware_concurrency());
   // Ranks on one machine share its cores.
   for (const char* name : {"OMPI_COMM_WORLD_LOCAL_SIZE", "MPI_LOCALNRANKS"})

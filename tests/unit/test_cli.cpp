@@ -237,6 +237,20 @@ TEST_CASE("bagnold run checks the case file, the material and the packing before
   const auto bad = run_bagnold("run " + cases + "sheared_soft_3d.ini --set material.e=3");
   CHECK(bad.status == 2);
   CHECK_THAT(bad.out, Catch::Contains("material.e = 3 is outside the allowed range (0, 1]"));
+  // An output folder the file system cannot name is refused before the run (it had failed when the
+  // first file was written, exit 1), for run and study alike.
+  const std::string long_name(300, 'x');
+  const auto named = run_bagnold("run " + cases + "sheared_soft_3d.ini --out /tmp/" + long_name);
+  CHECK(named.status == 2);
+  CHECK_THAT(named.out, Catch::Contains("is 300 characters long, more than the 255"));
+  const auto study = run_bagnold("study regime-map --quick --no-figures --out /tmp/" + long_name);
+  CHECK(study.status == 2);
+  CHECK_THAT(study.out, Catch::Contains("is 300 characters long"));
+  std::string deep = "/tmp";
+  while (deep.size() < 4000) deep += "/" + std::string(200, 'y');
+  const auto nested = run_bagnold("study regime-map --quick --no-figures --out " + deep);
+  CHECK(nested.status == 2);
+  CHECK_THAT(nested.out, Catch::Contains("longer than the 4096 a path may be"));
   const auto dense = run_bagnold("run " + cases + "sheared_soft_3d.ini --set state.nu=0.9999");
   CHECK(dense.status == 2);
   CHECK_THAT(dense.out, Catch::Contains("state.nu = 0.9999 is outside the allowed range (0, 0.62]"));
