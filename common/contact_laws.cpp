@@ -5,6 +5,8 @@
 #include <mutex>
 #include <utility>
 
+#include <fmt/format.h>
+
 #include "common/errors.hpp"
 
 namespace bagnold {
@@ -96,7 +98,14 @@ HertzLaw HertzLaw::from_material(double youngs_modulus, double poisson_ratio, do
   require_in_range("material.youngs_modulus", youngs_modulus, Range::positive());
   require_in_range("material.poisson_ratio", poisson_ratio, Range::open(-1.0, 0.5));
   const double one_side = (1.0 - poisson_ratio * poisson_ratio) / youngs_modulus;
-  return {1.0 / (2.0 * one_side), damping_for_restitution(check_restitution(e))};
+  // Near critical damping the restitution of the scaled impact flattens out below what its integration
+  // resolves (e = 1e-12 came out as 8e-8 after 27 s of root finding), and each integration of the
+  // long, slow rebound takes longer: the Hertz law takes e from 1e-3 (1 s to find).
+  if (check_restitution(e) < hertz_least_restitution)
+    throw InputError(fmt::format("material.e = {} with material.law = hertz: allowed: [{}, 1] (below it the "
+                                 "damping of the Hertz law cannot be found from e; the linear law takes any e)",
+                                 e, hertz_least_restitution));
+  return {1.0 / (2.0 * one_side), damping_for_restitution(e)};
 }
 
 double HertzLaw::stiffness(double effective_radius) const {
@@ -193,7 +202,9 @@ double HertzLaw::damping_for_restitution(double e) {
   return hertz_memo().get(e, 0, [e] {
     // restitution(damping) decreases monotonically from 1 at damping 0: bracket, then regula falsi
     // with the Illinois rule (the retained end's value halved when an end is kept twice), which
-    // reaches the bisection's 1e-12 in some ten integrations instead of forty-five.
+    // reaches the bisection's 1e-13 in some ten integrations instead of forty-five. The damping differs
+    // from the bisection's (before 2026-12-18) by 1e-13 to 1e-9 relative, so a Hertz run continued from
+    // an older checkpoint is not bit for bit the older uninterrupted run.
     double lo = 0.0, hi = 1.0;
     double f_lo = 1.0 - e, f_hi = integrate_scaled_hertz_impact(hi).restitution - e;
     while (f_hi > 0.0) {
@@ -202,9 +213,15 @@ double HertzLaw::damping_for_restitution(double e) {
       hi *= 2.0;
       f_hi = integrate_scaled_hertz_impact(hi).restitution - e;
     }
+    // Where the restitution is too small for the integration to resolve its differences (e below about
+    // 1e-6), false position stalls: a bisection step whenever two steps have not halved the bracket
+    // keeps the bisection's pace as the worst case.
     int kept = 0; // +1: lo kept last time, -1: hi kept
+    double width_two_ago = hi - lo;
     for (int it = 0; it < 200 && hi - lo > 1e-13 * hi; ++it) {
-      double mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+      const bool bisect = it % 2 == 1 && hi - lo > 0.5 * width_two_ago;
+      if (it % 2 == 1) width_two_ago = hi - lo;
+      double mid = bisect ? 0.5 * (lo + hi) : (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
       if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
       const double f_mid = integrate_scaled_hertz_impact(mid).restitution - e;
       if (f_mid == 0.0) return mid;

@@ -76,6 +76,9 @@ double sticking_tangential_restitution(double ks_over_k, double inertia_factor);
 // Hertz contact: F = k_H delta^(3/2) + damping * sqrt(m_eff k_H) delta^(1/4) d(delta)/dt.
 // The delta^(1/4) damping (Tsuji, Tanaka & Ishida 1992) makes the restitution independent of the
 // impact speed; `damping` is dimensionless and fixed by the restitution alone.
+// The smallest restitution the Hertz law takes (HertzLaw::from_material).
+inline constexpr double hertz_least_restitution = 1e-3;
+
 struct HertzLaw {
   double effective_modulus = 0.0; // E* with 1/E* = (1 - nu_i^2)/E_i + (1 - nu_j^2)/E_j
   double damping = 0.0;

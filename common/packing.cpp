@@ -245,7 +245,9 @@ PackingDraw draw_packing_box(const PackingSpec& spec, Random rng) {
   validate_fields<D>(spec);
   const std::vector<double> radius = draw_radii(spec, rng);
   const auto [smallest, largest] = std::minmax_element(radius.begin(), radius.end());
-  return {box_side<D>(radius, spec.nu), *smallest, *largest};
+  const double side = box_side<D>(radius, spec.nu);
+  require_box_fits<D>(spec, side, 2.0 * *largest * (1.0 + packing_inflation)); // as make_packing checks it
+  return {side, *smallest, *largest};
 }
 
 template <int D>

@@ -88,8 +88,8 @@ void check_packing_spec(const PackingSpec& spec);
 
 // The box side and the extreme radii make_packing draws for this spec from this generator state (the
 // radii are its first draws), without the packing: what the box must hold (an engine's cells, the
-// lightest pair's step) can be checked before minutes go into packing it. O(N); fields checked as
-// make_packing checks them.
+// lightest pair's step) can be checked before minutes go into packing it. O(N); fields and the box's
+// room for minimum image checked as make_packing checks them.
 struct PackingDraw {
   double side;
   double smallest_radius;

@@ -103,12 +103,13 @@ int run(const Arguments& args) {
                        "summary says state = collapsed. The TC model (engine.tc_model = on) prevents it.\n");
   if (result.summary.find_column("state") && result.summary.at(0, "state").text() == "unstable-step")
     fmt::print(stderr,
-               "\rbagnold run: warning: the time step was beyond its stability limit in some contacts ({}); the "
-               "summary says state = unstable-step and its numbers are not to be trusted: lower "
-               "engine.dt_fraction\n",
+               "\rbagnold run: warning: the time step did not integrate the contacts ({}); the summary says state "
+               "= unstable-step and its numbers are not to be trusted: lower engine.dt_fraction\n",
                std::isnan(result.summary.at(0, "step_limit_share").number())
                    ? std::string("the state went non-finite")
-                   : fmt::format("step_limit_share {:.3g}", result.summary.at(0, "step_limit_share").number()));
+                   : fmt::format("step_limit_share {:.3g}, energy_residual {:.3g}",
+                                 result.summary.at(0, "step_limit_share").number(),
+                                 result.summary.at(0, "energy_residual").number()));
   fmt::print(stderr, "\rbagnold run: done, {} {} in {:.1f} s; results in {}\n", result.steps,
              hard ? "collisions" : "steps", result.wall_seconds, out.string());
   std::fputs(result.summary.str().c_str(), stdout);

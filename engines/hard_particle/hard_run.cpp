@@ -28,6 +28,19 @@ double seconds_since(Clock::time_point start) { return std::chrono::duration<dou
 
 // A box too small for the engine's cells, found from the radii the packing will draw (packing_draw)
 // rather than after the packing (a study ran its soft cases before its hard ones failed on it).
+// Whether the engine's cells fit the box the packing draws for this case.
+template <int D>
+bool cells_fit(const Case& c) {
+  const PackingDraw draw = packing_draw<D>(c);
+  try {
+    HardEngine<D>::check_fits(Box<D>(Vec<D>::Constant(draw.side), c.flow.shear_rate), draw.largest_radius, c.state.N,
+                              HardEngineConfig{});
+  } catch (const InputError&) {
+    return false;
+  }
+  return true;
+}
+
 template <int D>
 void check_fits(const Case& c) {
   const PackingDraw draw = packing_draw<D>(c);
@@ -36,13 +49,21 @@ void check_fits(const Case& c) {
                               HardEngineConfig{});
   } catch (const InputError& e) {
     // The side the cells need: 5 contact distances along x under shear (cells), 4 shells' reaches of the
-    // smallest fitted shell otherwise (lists); N grows as the side's D-th power at this nu.
+    // smallest fitted shell otherwise (lists); N grows as the side's D-th power at this nu. More
+    // particles draw more radii, whose largest can only grow (polydisperse: the estimate fell short in a
+    // third of the cases), so the N named is the first that fits from there, in steps of 2 %, with the
+    // radii the packing would draw for it.
     const double d_max = 2.0 * draw.largest_radius;
     const double needed =
         c.flow.shear_rate > 0.0 ? 5.0 * d_max : 4.0 * d_max * (1.0 + 2.0 * HardEngineConfig::smallest_fitted_shell);
-    const double n_min = std::ceil(1.01 * static_cast<double>(c.state.N) * std::pow(needed / draw.side, D));
-    throw InputError(fmt::format("state.N = {} at state.nu = {}: {}; at this state.nu that needs about state.N >= {}",
-                                 c.state.N, *c.state.nu, e.what(), n_min));
+    Case more = c;
+    more.state.N =
+        static_cast<std::size_t>(std::ceil(static_cast<double>(c.state.N) * std::pow(needed / draw.side, D)));
+    for (int tries = 0; tries < 200 && !cells_fit<D>(more); ++tries)
+      more.state.N =
+          std::max(more.state.N + 1, static_cast<std::size_t>(std::ceil(1.02 * static_cast<double>(more.state.N))));
+    throw InputError(fmt::format("state.N = {} at state.nu = {}: {}; at this state.nu and seed state.N = {} fits",
+                                 c.state.N, *c.state.nu, e.what(), more.state.N));
   }
 }
 

@@ -972,6 +972,16 @@ double SoftEngine<D>::kinetic_energy() const {
 }
 
 template <int D>
+double SoftEngine<D>::peculiar_kinetic_energy() const {
+  const ParticleSet<D> p = particles();
+  double e = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    e += 0.5 * p.mass[i] * box_.peculiar_velocity(p.position[i], p.velocity[i]).squaredNorm() +
+         0.5 * p.inertia[i] * angular_norm2(p.spin[i]);
+  return e;
+}
+
+template <int D>
 Vec<D> SoftEngine<D>::momentum() const {
   const ParticleSet<D> p = particles();
   Vec<D> m = Vec<D>::Zero();

@@ -112,6 +112,9 @@ public:
   // Total kinetic energy (translational + rotational) in the lab frame and total momentum.
   [[nodiscard]] double kinetic_energy() const;
   [[nodiscard]] Vec<D> momentum() const;
+  // Kinetic energy of the motion relative to the mean shear flow (peculiar velocities C = v - shear_rate
+  // y e_x with wrapped y, and spins): the energy the shear's work and the dissipation change.
+  [[nodiscard]] double peculiar_kinetic_energy() const;
   // Elastic energy stored in the contacts (normal springs; tangential springs).
   [[nodiscard]] double elastic_energy() const;
 

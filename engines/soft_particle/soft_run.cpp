@@ -59,6 +59,9 @@ struct RunState {
   double deepest_overlap = 0.0;
   bool unstable_warned = false;
   bool deep_warned = false; // not in checkpoints: a continued run may say it again
+  // Peculiar kinetic plus elastic energy when the measurement began, for its energy balance (NaN for
+  // a run continued from a checkpoint written before the balance was kept: then not judged).
+  double energy_at_start = NAN;
 };
 
 void save_run(CheckpointWriter& out, const std::string& case_text, RunState& r) {
@@ -73,6 +76,7 @@ void save_run(CheckpointWriter& out, const std::string& case_text, RunState& r) 
       r.stiffest_normal.omega_dt,     r.stiffest_normal.gamma_dt, r.stiffest_tangential.omega_dt,
       r.stiffest_tangential.gamma_dt, r.deepest_overlap,          r.unstable_warned ? 1.0 : 0.0};
   out.put_f64s("run.stiffest", stiffest);
+  out.put_f64("run.energy_at_start", r.energy_at_start);
 }
 
 void load_run(const CheckpointReader& in, RunState& r) {
@@ -80,6 +84,7 @@ void load_run(const CheckpointReader& in, RunState& r) {
   r.measure_start = in.get_f64("run.measure_start");
   r.samples_done = in.get_u64("run.samples_done");
   r.snapshots = in.get_u64("run.snapshots");
+  r.energy_at_start = in.has("run.energy_at_start") ? in.get_f64("run.energy_at_start") : NAN;
   r.series.for_each([&](const char* name, BlockAverager& a) {
     a.clear();
     for (double x : in.get_f64s(std::string("run.series.") + name)) a.add(x);
@@ -99,6 +104,10 @@ void load_run(const CheckpointReader& in, RunState& r) {
     r.unstable_warned = v[5] != 0.0;
   }
 }
+
+// The largest share of the measurement's energy flow its balance may leave open (state unstable-step
+// beyond it).
+constexpr double energy_residual_limit = 0.5;
 
 // Keeps the stiffest contacts of the samples so far, and warns once when a sample's took the step beyond
 // its stability limit: a Hertz contact deeper than the reference impact's (step_stability.hpp), which
@@ -168,11 +177,21 @@ void check_fits(const Case& c, const Material& material) {
   const double time_per_unit = schedule.time_per_unit;
   const double warmup = schedule.warmup, measure = schedule.measure, interval = schedule.interval;
   const char* unit = schedule.sheared ? "strain" : "time";
-  // The step of the lightest pair (the run's own, to round-off: it takes the masses of the particles).
+  // The step of the lightest pair, as the run will take it (the particles' masses are rho_p times
+  // the ball's volume).
   const PackingDraw draw = packing_draw<D>(c);
   const double dt =
       c.engine.dt_fraction * material.contact_time() *
-      fastest_pair_factor(std::pow(2.0 * draw.smallest_radius / c.material.d, D), draw.smallest_radius, material);
+      fastest_pair_factor(c.material.rho_p * ball_volume<D>(draw.smallest_radius) / material.particle_mass(),
+                          draw.smallest_radius, material);
+  // The neighbour list's cells must be at most half the box (CellGrid refuses them after the packing).
+  const double range = 2.0 * draw.largest_radius + c.engine.skin * c.material.d;
+  if (range > 0.5 * draw.side)
+    throw InputError(
+        fmt::format("state.N = {} at state.nu = {} with engine.skin = {}: the neighbour list's range {:.4g} "
+                    "(the largest contact distance and the skin) exceeds half the box side {:.4g}: use "
+                    "more particles or a smaller engine.skin",
+                    c.state.N, *c.state.nu, c.engine.skin, range, draw.side));
   // The clock adds dt each step: once t / dt reaches 2^53, t + dt rounds back to t and the run would
   // never end; 2^52 keeps a factor 2 from that (run.measure_strain = 1e308 was accepted and showed a
   // 300-digit time left).
@@ -317,6 +336,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
     engine.reset_stress_average();
     run_state.warmed_up = true;
     run_state.measure_start = engine.time();
+    run_state.energy_at_start = engine.peculiar_kinetic_energy() + engine.elastic_energy();
   }
   const double measure_start = run_state.measure_start;
   Series& series = run_state.series;
@@ -396,8 +416,26 @@ RunResult run(const Case& c, const RunOptions& opt) {
   ModeStep stiffest = run_state.stiffest_normal;
   keep_stiffer(stiffest, run_state.stiffest_tangential);
   const double step_limit_share = stiffest.limit_share(); // NaN where the state went non-finite
+  // The measurement's energy balance: the peculiar kinetic and elastic energy change by the shear's
+  // work (tau shear_rate V t, tau with its kinetic part as sampled) less what the contacts dissipated.
+  // A stable step closes it to the integrator's error and the sampling of the kinetic stress (within
+  // 2.2 % in the quick map's cases); a step that blows the state up makes it of order 1 (every blow-up
+  // measured: 0.97 to 1.0), which a two-body step_limit_share below 1 does not exclude (a particle in
+  // many contacts has faster modes: dense flows at e = 0.02 blew up from a share of 0.45).
+  const double work = sheared ? tau.mean * shear_rate * volume * measured_time : 0.0;
+  const double dissipated = tally.normal_dissipation + tally.tangential_dissipation;
+  const double energy_change = engine.peculiar_kinetic_energy() + engine.elastic_energy() - run_state.energy_at_start;
+  const double energy_residual =
+      (energy_change + dissipated - work) / std::max({std::abs(work), std::abs(dissipated), std::abs(energy_change)});
+  const bool unbalanced = std::abs(energy_residual) > energy_residual_limit;
+  if (unbalanced && opt.warn)
+    opt.warn(fmt::format("the energy balance of the measurement does not close: the energy changed by {:.4g}, the "
+                         "shear did {:.4g} of work and the contacts dissipated {:.4g} (energy_residual {:.3g}, beyond "
+                         "{}): the step did not integrate the contacts (a particle in several contacts has modes "
+                         "faster than one pair's); use a smaller engine.dt_fraction",
+                         energy_change, work, dissipated, energy_residual, energy_residual_limit));
   SummaryBuilder b;
-  b.add("state", step_limit_share < 1.0 ? "ok" : "unstable-step");
+  b.add("state", step_limit_share < 1.0 && !unbalanced ? "ok" : "unstable-step");
   b.add("engine", "soft");
   b.add("dimension", static_cast<long long>(D));
   b.add("n", static_cast<unsigned long long>(n));
@@ -437,6 +475,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   b.add("enduring_stress_fraction", series.enduring_tau.result().mean / tau.mean);
   b.add("deepest_overlap_over_d", run_state.deepest_overlap / d);
   b.add("step_limit_share", step_limit_share);
+  b.add("energy_residual", energy_residual);
   // Dissipation per unit volume and time, in Bagnold units rho_p d^2 gammadot^3.
   const double dissipation_scale = sheared ? bagnold * shear_rate : NAN;
   b.add("normal_dissipation_bagnold", tally.normal_dissipation / (volume * measured_time) / dissipation_scale);

@@ -153,6 +153,12 @@ TEST_CASE("Hertz damping is found to the integrator's own precision, and found a
   CHECK(HertzLaw::damping_for_restitution(e) == damping); // the kept answer
 }
 
+TEST_CASE("the Hertz law refuses a restitution below what its damping can be found for", "[contact_laws]") {
+  CHECK_THROWS_WITH(HertzLaw::from_material(1e6, 0.3, 1e-4),
+                    Catch::Contains("material.e = 0.0001 with material.law = hertz: allowed: [0.001, 1]"));
+  CHECK_NOTHROW(HertzLaw::from_material(1e6, 0.3, 1e-3));
+}
+
 TEST_CASE("Hertz with the force clamped at zero: the realised restitution against direct integration",
           "[contact_laws]") {
   const double e = GENERATE(0.3, 0.7, 0.9);

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 
 #include "common/errors.hpp"
 #include "common/io/atomic_file.hpp"
@@ -113,24 +114,36 @@ TEST_CASE("a box too small for the hard engine is refused naming state.N and sta
                       Catch::Contains("state.N = 20 at state.nu = 0.3") && Catch::Contains("needs at least 4 cells"));
   // Before the packing, from the radii it will draw (the message names the N that would do); and so
   // for a study.
-  REQUIRE_THROWS_WITH(hard::run_hard_case(c, RunOptions{}), Catch::Contains("needs about state.N >= "));
+  REQUIRE_THROWS_WITH(hard::run_hard_case(c, RunOptions{}), Catch::Contains("fits"));
   REQUIRE_THROWS_WITH(hard::check_case_fits(c), Catch::Contains("needs at least 4 cells"));
-  // The N it names is enough (lists of the smallest fitted shell; under shear 5 cells along x).
-  const Case sheared = parse_case("[state]\nN = 20\nnu = 0.3\n[material]\ne = 0.9\n[flow]\nshear_rate = 1\n"
-                                  "[engine]\ntype = hard\ntc_model = off\n[run]\nmeasure_strain = 1\n");
-  for (const Case* small : {&c, &sheared}) {
-    std::string message;
-    try {
-      hard::check_case_fits(*small);
-    } catch (const InputError& e) {
-      message = e.what();
-    }
-    const auto at = message.find("state.N >= ");
-    REQUIRE(at != std::string::npos);
-    const std::string enough = message.substr(at + 11);
-    INFO(message);
-    CHECK_NOTHROW(hard::check_case_fits(parse_case(to_ini(*small), {"state.N=" + enough})));
-  }
+  // The N it names fits (lists of the smallest fitted shell; under shear 5 cells along x), also where
+  // more particles draw a larger largest diameter (polydisperse), in 2D and 3D.
+  int refused = 0;
+  for (const char* shear : {"shear_rate = 0\n[run]\nmeasure_time = 1\n", "shear_rate = 1\n[run]\nmeasure_strain = 1\n"})
+    for (const char* dimension : {"2", "3"})
+      for (const char* polydispersity : {"0", "0.2", "0.5"})
+        for (const char* n : {"36", "60"}) {
+          const Case small =
+              parse_case(fmt::format("[state]\nD = {}\nN = {}\nnu = 0.5\npolydispersity = {}\nseed = 3\n"
+                                     "[material]\ne = 0.9\n[flow]\n{}[engine]\ntype = hard\ntc_model = off\n",
+                                     dimension, n, polydispersity, shear));
+          std::string message;
+          try {
+            hard::check_case_fits(small);
+          } catch (const InputError& e) {
+            message = e.what();
+          }
+          INFO(message);
+          const auto at = message.find("seed state.N = ");
+          if (at == std::string::npos) {
+            CHECK(message.empty()); // it fitted
+            continue;
+          }
+          const std::string enough = message.substr(at + 15, message.find(' ', at + 15) - at - 15);
+          CHECK_NOTHROW(hard::check_case_fits(parse_case(to_ini(small), {"state.N=" + enough})));
+          ++refused;
+        }
+  CHECK(refused >= 8); // most of the 24 are too small
 }
 
 TEST_CASE("a hard run takes floor(measure / interval) samples, the last at the run's end", "[hard][run]") {

@@ -1,5 +1,6 @@
 // The soft run protocol: results folder, checkpoints, and continuing a stopped run.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -98,7 +99,10 @@ TEST_CASE("a step too long for the contacts the run makes is labelled unstable-s
     const char* dt_fraction;
     bool stable;
   };
-  const Row row = GENERATE(Row{"0.02", true}, Row{"0.07", false}, Row{"0.08", false});
+  // 0.05: every contact inside the two-body limit (step_limit_share 0.62), but particles in several
+  // contacts have faster modes, and the state blew up all the same (dissipation balance 22): the
+  // energy balance of the measurement, open by 0.95 of its flow, tells.
+  const Row row = GENERATE(Row{"0.02", true}, Row{"0.05", false}, Row{"0.07", false}, Row{"0.08", false});
   INFO("dt_fraction " << row.dt_fraction);
   const Case c = parse_case(hertz, {std::string("engine.dt_fraction=") + row.dt_fraction});
   std::vector<std::string> warnings;
@@ -110,18 +114,23 @@ TEST_CASE("a step too long for the contacts the run makes is labelled unstable-s
   const double share = r.summary.at(0, "step_limit_share").number();
   const bool beyond = std::any_of(warnings.begin(), warnings.end(), [](const std::string& w) {
     return w.find("beyond the explicit step's stability limit") != std::string::npos ||
-           w.find("no longer a finite number") != std::string::npos;
+           w.find("no longer a finite number") != std::string::npos ||
+           w.find("energy balance of the measurement does not close") != std::string::npos;
   });
+  const double residual = r.summary.at(0, "energy_residual").number();
   if (row.stable) {
     CHECK(state == "ok");
     CHECK(share > 0.0);
     CHECK(share < 1.0);
+    CHECK(std::abs(residual) < 0.01); // measured 2.6e-4
     CHECK(r.summary.at(0, "deepest_overlap_over_d").number() > 0.0);
     CHECK_FALSE(beyond);
   } else {
     CHECK(state == "unstable-step");
-    CHECK_FALSE(share < 1.0); // NaN where the state went non-finite
     CHECK(beyond);
+    // Where no contact went beyond the two-body limit, the energy balance is what tells (a state
+    // that blew up already in the warm-up may balance its enormous flows again).
+    if (share < 1.0) CHECK_FALSE(std::abs(residual) < 0.5);
   }
 }
 
@@ -139,6 +148,13 @@ TEST_CASE("soft::check_case_fits makes the run's checks before the packing, for 
   CHECK_THROWS_WITH(soft::check_case_fits(even), Catch::Contains("is shorter than one time step"));
   CHECK_NOTHROW(soft::check_case_fits(mixed));
   CHECK_NOTHROW(soft::check_case_fits(parse_case(small_case, {"engine.type=hard", "material.mu=0"})));
+  // The neighbour list's range (largest contact distance and skin) at most half the box, which its cell
+  // grid had refused only after the packing (N = 40 at nu = 0.5 with a skin of a diameter).
+  const Case wide = parse_case(small_case, {"state.N=40", "state.nu=0.5", "engine.skin=1"});
+  CHECK_THROWS_WITH(soft::check_case_fits(wide), Catch::Contains("engine.skin = 1: the neighbour list's range 2") &&
+                                                     Catch::Contains("exceeds half the box side"));
+  CHECK_THROWS_WITH(soft::run_soft_case(wide, soft::RunOptions{}), Catch::Contains("the neighbour list's range"));
+  CHECK_NOTHROW(soft::check_case_fits(parse_case(small_case, {"state.N=40", "state.nu=0.5", "engine.skin=0.3"})));
 }
 
 TEST_CASE("an initial temperature that would press spheres through each other is refused, and deep contacts "
