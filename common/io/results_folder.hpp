@@ -4,7 +4,7 @@
 //   DIR/case.ini          the fully resolved case (every key, defaults written out, the seed): re-runnable
 //   DIR/summary.csv       one header row and one data row (columns: docs/outputs.md)
 //   DIR/timeseries.csv    one row per sample
-//   DIR/snapshots/        frame_000000.extxyz / .vtk when snapshots are asked for
+//   DIR/snapshots/        frame_000000.extxyz when snapshots are asked for
 //   DIR/checkpoint.bin    the latest checkpoint when checkpoints are asked for
 // Every file is written atomically (io/atomic_file.hpp): a killed run leaves whole files only.
 #include <cstddef>

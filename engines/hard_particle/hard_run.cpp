@@ -115,6 +115,11 @@ RunResult run(const Case& c, const RunOptions& opt) {
     if ((boundaries.empty() ? 0.0 : boundaries.back()) < warmup && warmup < b) boundaries.push_back(warmup);
     boundaries.push_back(b);
   }
+  // Snapshots are written between pieces: a shorter interval had given fewer frames than asked, silently.
+  if (c.run.snapshot_interval > 0 && c.run.snapshot_interval < total / pieces && opt.warn)
+    opt.warn(fmt::format("run.snapshot_interval = {} is shorter than the {:.4g} between the run's {} pieces: hard "
+                         "snapshots are written between pieces, so they will be that far apart",
+                         c.run.snapshot_interval, total / pieces, pieces));
   std::size_t done_pieces = 0;
   std::size_t snapshots = 0;
   std::size_t skip = 0;

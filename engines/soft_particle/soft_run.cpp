@@ -267,6 +267,12 @@ RunResult run(const Case& c, const RunOptions& opt) {
   if (samples < 20 && opt.warn)
     opt.warn(fmt::format(
         "only {} samples in the measurement: block errors need at least 20 (lower run.sample_interval)", samples));
+  // Snapshots are written at samples: a shorter interval had given fewer frames than asked, silently.
+  if (c.run.snapshot_interval > 0 && c.run.snapshot_interval < interval && opt.warn)
+    opt.warn(
+        fmt::format("run.snapshot_interval = {} is shorter than run.sample_interval = {}: snapshots are written at "
+                    "samples, so they will be {} apart (at most {} frames)",
+                    c.run.snapshot_interval, interval, interval, samples));
 
   std::optional<ResultsFolder> folder;
   if (!opt.out.empty()) folder.emplace(opt.out);

@@ -1,4 +1,5 @@
 // The hard run protocol: results folder, and continuing a stopped run to the very same results.
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -189,4 +190,20 @@ TEST_CASE("a hard run whose collisions the TC model mostly made elastic says so"
   const auto dilute = hard::run_hard_case(parse_case(sheared_case), options);
   CHECK(dilute.summary.at(0, "tc_elastic_share").number() < 0.5);
   for (const auto& w : warnings) CHECK(w.find("the TC model made") == std::string::npos);
+}
+
+TEST_CASE("hard snapshots asked for more often than the run's pieces say how far apart they will be",
+          "[hard][run][snapshot]") {
+  test::ScratchDir dir("hard-run-frames");
+  // 3 strain in 200 pieces: 0.015 apart, from the measurement's start at strain 1.
+  const Case c = parse_case(sheared_case, {"run.snapshot_interval=0.001", "run.checkpoint_interval=0"});
+  std::vector<std::string> warnings;
+  RunOptions options;
+  options.out = dir / "run";
+  options.warn = [&](const std::string& w) { warnings.push_back(w); };
+  REQUIRE(hard::run_hard_case(c, options).finished);
+  CHECK(std::any_of(warnings.begin(), warnings.end(), [](const std::string& w) {
+    return w.find("run.snapshot_interval = 0.001 is shorter than the 0.015 between the run's 200 pieces") !=
+           std::string::npos;
+  }));
 }

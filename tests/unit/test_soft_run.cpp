@@ -190,3 +190,22 @@ TEST_CASE("an initial temperature that would press spheres through each other is
   CHECK(std::any_of(warnings.begin(), warnings.end(),
                     [](const std::string& w) { return w.find("more than half a diameter") != std::string::npos; }));
 }
+
+TEST_CASE("snapshots asked for more often than the samples are taken say how far apart they will be",
+          "[soft][run][snapshot]") {
+  test::ScratchDir dir("soft-run-frames");
+  const Case c = parse_case(small_case, {"run.snapshot_interval=0.01", "run.checkpoint_interval=0"});
+  std::vector<std::string> warnings;
+  soft::RunOptions options;
+  options.out = dir / "run";
+  options.warn = [&](const std::string& w) { warnings.push_back(w); };
+  REQUIRE(soft::run_soft_case(c, options).finished);
+  CHECK(std::any_of(warnings.begin(), warnings.end(), [](const std::string& w) {
+    return w.find("run.snapshot_interval = 0.01 is shorter than run.sample_interval = 0.05") != std::string::npos &&
+           w.find("0.05 apart (at most 20 frames)") != std::string::npos;
+  }));
+  std::size_t frames = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "run" / "snapshots"))
+    frames += entry.is_regular_file();
+  CHECK(frames == 20);
+}
