@@ -182,10 +182,17 @@ std::vector<StudyCase> expand_study(const StudySpec& spec) {
     }
     std::sort(soft.begin(), soft.end(),
               [](const StudyCase& a, const StudyCase& b) { return a.map_kstar < b.map_kstar; });
+    // Distinct beyond round-off: the slope of the elastic stress is a difference quotient in ln k*, and
+    // two k* a few ulps apart (1000 and 1000.0000000000001) had given it as NaN.
     for (std::size_t i = 1; i < soft.size(); ++i)
-      if (soft[i].map_kstar == soft[i - 1].map_kstar)
-        throw InputError(fmt::format("cases {} and {} have the same k* = {}: a series needs distinct stiffnesses",
-                                     soft[i - 1].id, soft[i].id, soft[i].map_kstar));
+      if (soft[i].map_kstar <= soft[i - 1].map_kstar * (1.0 + 1e-6))
+        throw InputError(fmt::format(
+            "cases {} and {} have {}: a series needs distinct stiffnesses (k* apart by more "
+            "than 1e-6 of itself)",
+            soft[i - 1].id, soft[i].id,
+            soft[i].map_kstar == soft[i - 1].map_kstar
+                ? fmt::format("the same k* = {}", soft[i].map_kstar)
+                : fmt::format("k* = {} and {}, the same to 1e-6", soft[i - 1].map_kstar, soft[i].map_kstar)));
     // The series' label: its swept values, and always its solid fraction.
     std::string label = fmt::format("nu={}", soft.front().nu);
     for (const auto& [axis, value] : series_choice)

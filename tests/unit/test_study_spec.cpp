@@ -190,6 +190,10 @@ TEST_CASE("studies that cannot make a map are refused before anything runs", "[s
       expand_study(parse_study("[state]\nN = 100\nnu = 0.3\n[material]\ne = 0.9\n[flow]\nK = 100\n"
                                "[run]\nmeasure_strain = 1\n[sweep]\nflow.shear_rate = 1, 2\nmaterial.rho_p = 1, 4\n")),
       Contains("same k*"));
+  // Distinct only in round-off: the slope between them would be NaN.
+  CHECK_THROWS_WITH(expand_study(parse_study(small_study, {"sweep.flow.kstar=1000,1000.0000000000001"})),
+                    Contains("k* = 1000 and 1000.0000000000001, the same to 1e-6"));
+  CHECK_NOTHROW(expand_study(parse_study(small_study, {"sweep.flow.kstar=1000,1000.01"})));
 }
 
 TEST_CASE("the embedded studies build: the default map and the quick one", "[study]") {
