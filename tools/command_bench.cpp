@@ -315,15 +315,15 @@ int bench(const Arguments& args) {
       "(defaults N = 4000, nu = 0.45, e = 1, no shear; 10 collisions per particle of warm-up).\n\noptions");
   options.add_options()("help,h", "show this help")("engine", po::value<std::string>(), "soft | hard")(
       "N", po::value<long>()->default_value(2000),
-      "particles")("nu", po::value<double>()->default_value(0.55),
-                   "solid fraction")("kstar", po::value<double>()->default_value(1e5),
+      "particles")("nu", po::value<double>()->default_value(0.55, "0.55"),
+                   "solid fraction")("kstar", po::value<double>()->default_value(1e5, "1e5"),
                                      "stiffness k*")("steps", po::value<long>()->default_value(2000), "timed steps")(
       "warmup-steps", po::value<long>()->default_value(500),
-      "untimed steps first")("e", po::value<double>()->default_value(0.7),
-                             "restitution")("mu", po::value<double>()->default_value(0.5), "friction")(
+      "untimed steps first")("e", po::value<double>()->default_value(0.7, "0.7"),
+                             "restitution")("mu", po::value<double>()->default_value(0.5, "0.5"), "friction")(
       "dimension", po::value<int>()->default_value(3), "2 or 3")("seed", po::value<std::string>()->default_value("1"),
                                                                  "seed of the packing")(
-      "collisions", po::value<double>()->default_value(250.0),
+      "collisions", po::value<double>()->default_value(250.0, "250"),
       "hard: timed collisions per particle")("shear", "hard: impose Lees-Edwards shear (e < 1 then uses the TC model)")(
       "shell", po::value<double>(),
       "hard: neighbour-list shell in largest diameters, in (0, 1] (lists are used without shear; unset: 0.3, "

@@ -108,9 +108,9 @@ po::options_description describe() {
       "vn", po::value<double>()->default_value(1.0),
       "approach speed |g|")("angle", po::value<double>()->default_value(0.0), "impact angle in degrees, [0, 90)")(
       "mu", po::value<double>()->default_value(0.0), "Coulomb friction")(
-      "ks-over-k", po::value<double>()->default_value(2.0 / 7.0), "tangential / normal spring, [0, 1e6]")(
+      "ks-over-k", po::value<double>()->default_value(2.0 / 7.0, "2/7"), "tangential / normal spring, [0, 1e6]")(
       "beta0", po::value<double>(), "hard: Walton's sticking restitution (default: from --ks-over-k)")(
-      "dt-fraction", po::value<double>()->default_value(0.02), "time step as a fraction of t_c, [1e-6, 0.5]")(
+      "dt-fraction", po::value<double>()->default_value(0.02, "0.02"), "time step as a fraction of t_c, [1e-6, 0.5]")(
       "phase", po::value<double>()->default_value(0.0), "contact begins this fraction into a step, [0, 1)")(
       "tangential-damping", po::value<double>()->default_value(0.0),
       "soft: tangential dashpot Cs as a fraction of the normal one C, >= 0 (acts with --mu > 0 and --angle > 0; "

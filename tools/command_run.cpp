@@ -40,10 +40,15 @@ int run(const Arguments& args) {
                                   "options");
   options.add_options()("help,h", "show this help")("set", po::value<std::vector<std::string>>()->composing(),
                                                     "override a case key: section.key=value")(
-      "out", po::value<std::string>(), "results folder")("case", po::value<std::string>(), "the case file");
+      "out", po::value<std::string>(), "results folder (default: CASE-results beside the case file)");
+  // The case file is a positional word, not an option a user types: kept out of --help.
+  po::options_description words;
+  words.add_options()("case", po::value<std::string>(), "the case file");
+  po::options_description all;
+  all.add(options).add(words);
   po::positional_options_description positional;
   positional.add("case", 1);
-  const auto vm = parse_options(args, options, positional);
+  const auto vm = parse_options(args, all, positional);
   if (vm.count("help")) {
     print_help(options);
     return exit_ok;

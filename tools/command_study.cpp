@@ -76,11 +76,15 @@ int study(const Arguments& args) {
       "out", po::value<std::string>(), "output folder (default: regime-map, or regime-map-quick)")(
       "set", po::value<std::vector<std::string>>()->composing(),
       "override: section.key=value (base case), study.key=value, sweep.section.key=a,b,c")(
-      "no-figures", "do not run the plotting script")("what", po::value<std::vector<std::string>>(),
-                                                      "study name and study file");
+      "no-figures", "do not run the plotting script");
+  // The positional words (the study's name and file) are not options a user types: kept out of --help.
+  po::options_description words;
+  words.add_options()("what", po::value<std::vector<std::string>>(), "study name and study file");
+  po::options_description all;
+  all.add(options).add(words);
   po::positional_options_description positional;
   positional.add("what", -1);
-  const auto vm = parse_options(args, options, positional);
+  const auto vm = parse_options(args, all, positional);
   if (vm.count("help")) {
     print_help(options);
     return exit_ok;
