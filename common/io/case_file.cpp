@@ -4,6 +4,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <string>
@@ -684,6 +685,24 @@ std::vector<std::string> ignored_engine_keys(const Case& c) {
   return out;
 }
 
+namespace {
+// The memory limit of this process's control group in bytes (cgroup v2 memory.max, or v1
+// memory.limit_in_bytes), infinite where there is none or it cannot be read.
+double memory_limit_of_this_process() {
+  for (const char* file : {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
+    std::ifstream in(file);
+    std::string word;
+    if (!(in >> word) || word == "max") continue;
+    try {
+      std::size_t used = 0;
+      const double bytes = std::stod(word, &used);
+      if (used == word.size() && bytes > 0) return bytes;
+    } catch (const std::exception&) {}
+  }
+  return INFINITY;
+}
+} // namespace
+
 void check_case_can_run(const Case& c) {
   validate_case(c);
   // Units: the engines compute in the case's own units, and a double holds about 1e-308 to 1e308. The
@@ -723,13 +742,18 @@ void check_case_can_run(const Case& c) {
   // bytes a particle (docs/hard-engine.md, docs/soft-engine-throughput-log.md), so this never refuses a
   // run that would fit.
   if (const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE); pages > 0 && page > 0) {
-    const double memory = static_cast<double>(pages) * static_cast<double>(page);
+    double memory = static_cast<double>(pages) * static_cast<double>(page);
+    // A container's limit (cgroup v2, or v1) below the machine's memory is what the run may use.
+    const double limit = memory_limit_of_this_process();
+    const bool limited = limit < memory;
+    memory = std::min(memory, limit);
     constexpr double least_bytes_per_particle = 300.0;
     if (static_cast<double>(c.state.N) * least_bytes_per_particle > memory)
       throw InputError(fmt::format("state.N = {} needs at least {:.3g} GB ({:g} bytes a particle), more than this "
-                                   "machine's {:.3g} GB: allowed: state.N up to {:.0f} here",
+                                   "{}'s {:.3g} GB: allowed: state.N up to {:.0f} here",
                                    c.state.N, static_cast<double>(c.state.N) * least_bytes_per_particle / 1e9,
-                                   least_bytes_per_particle, memory / 1e9, memory / least_bytes_per_particle));
+                                   least_bytes_per_particle, limited ? "container" : "machine", memory / 1e9,
+                                   memory / least_bytes_per_particle));
   }
   const Material material(material_input(c));
   if (c.flow.shear_rate > 0)
