@@ -112,8 +112,9 @@ hard::HardBenchSpec hard_spec(const po::variables_map& vm) {
     fail_input("--calendar", calendar, "auto, heap, buckets or boost");
   spec.seed = seed_option(vm);
   spec.windows = vm["windows"].as<long>();
-  if (vm.count("shell"))
-    spec.shell = require_in_range("--shell", vm["shell"].as<double>(), Range::open_closed(0.0, 1.0));
+  // A shell far below the default makes every small move a shell exit: 1e-6 ran for ever, 1e-300 ended
+  // collapsed with no collision. The engine's own smallest fitted shell is 0.05.
+  if (vm.count("shell")) spec.shell = require_in_range("--shell", vm["shell"].as<double>(), Range::closed(0.01, 1.0));
   return spec;
 }
 
@@ -231,11 +232,13 @@ soft::BenchSpec soft_spec(const po::variables_map& vm) {
   spec.N = static_cast<std::size_t>(n);
   refuse_other_engine_options(vm, {"collisions", "shear", "shell", "calendar"}, "soft", "hard");
   spec.nu = nu_option(vm["nu"].as<double>(), spec.dimension);
-  spec.kstar = vm["kstar"].as<double>();
+  // Named as the options (material.e had been named for --e). k* from 1 (softer, contacts go deeper
+  // than half a diameter) to 1e12 (1e300 had run a step of 1e-152 shear times).
+  spec.kstar = require_in_range("--kstar", vm["kstar"].as<double>(), Range::closed(1.0, 1e12));
   spec.steps = vm["steps"].as<long>();
   spec.warmup_steps = std::max(0L, vm["warmup-steps"].as<long>());
-  spec.e = vm["e"].as<double>();
-  spec.mu = vm["mu"].as<double>();
+  spec.e = require_in_range("--e", vm["e"].as<double>(), Range::open_closed(0.0, 1.0));
+  spec.mu = require_in_range("--mu", vm["mu"].as<double>(), Range::non_negative());
   spec.seed = seed_option(vm);
   spec.windows = vm["windows"].as<long>();
   return spec;

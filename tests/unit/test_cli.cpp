@@ -213,7 +213,11 @@ TEST_CASE("bagnold collide and bench with the hard engine", "[cli]") {
            {"bench hard --N 300 --nu 1e-7", "--nu = 1e-07 is outside the range bench hard allows, [0.01, 0.62]"},
            {"bench soft --N 300 --collisions 5", "--collisions is an option of bench hard, not of bench soft"},
            {"bench soft --N 300 --calendar heap", "--calendar is an option of bench hard"},
-           {"bench soft --N 300 --nu 0.7", "--nu = 0.7 is outside the allowed range (0, 0.62]"}}) {
+           {"bench soft --N 300 --nu 0.7", "--nu = 0.7 is outside the allowed range (0, 0.62]"},
+           {"bench soft --N 300 --kstar 1e300", "--kstar = 1e+300 is outside the allowed range [1, 1000000000000]"},
+           {"bench soft --N 300 --e 2", "--e = 2 is outside the allowed range (0, 1]"},
+           {"bench soft --N 300 --mu -1", "--mu = -1 is outside the allowed range [0, inf)"},
+           {"bench hard --N 300 --shell 1e-6", "--shell = 1e-06 is outside the allowed range [0.01, 1]"}}) {
     INFO(command);
     const auto refused = run_bagnold(command);
     CHECK(refused.status == 2);
