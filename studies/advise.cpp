@@ -244,11 +244,21 @@ RegimeMap load_regime_map(const fs::path& dir) {
 // -------------------------------------------------------------------------------- the query
 
 void check_query(const AdviceQuery& q) {
+  // Units a double computes in, as for case files (check_case_can_run): --d = 1e-300 had been refused
+  // as 'particle mass = 0', a quantity the user did not give.
+  const Range units = Range::closed(1e-100, 1e100);
   require_in_range("--d", q.diameter, Range::positive());
+  require_in_range("--d", q.diameter, units);
   require_in_range("--rho-p", q.density, Range::positive());
+  require_in_range("--rho-p", q.density, units);
   require_in_range("--e", q.restitution, Range::open_closed(0.0, 1.0));
   require_in_range("--mu", q.friction, Range::non_negative());
   require_in_range("--shear-rate", q.shear_rate, Range::positive());
+  require_in_range("--shear-rate", q.shear_rate, units);
+  if (const double mass = q.density * std::pow(q.diameter, 3); !units.contains(mass))
+    throw InputError(fmt::format("--d = {} and --rho-p = {} give a particle mass of about {:.3g}, outside the "
+                                 "[1e-100, 1e100] advise can compute with: choose units nearer the particles' own",
+                                 q.diameter, q.density, mass));
   require_in_range("--nu", q.nu, Range::open(0.0, 1.0));
   const bool hertz = q.youngs_modulus || q.poisson_ratio;
   if (q.stiffness && hertz)
@@ -259,11 +269,13 @@ void check_query(const AdviceQuery& q) {
   if (hertz && !(q.youngs_modulus && q.poisson_ratio))
     throw InputError("the Hertz law needs both --youngs-modulus and --poisson-ratio");
   if (q.stiffness) require_in_range("--K", *q.stiffness, Range::positive());
+  if (q.stiffness) require_in_range("--K", *q.stiffness, units);
   if (q.youngs_modulus) require_in_range("--youngs-modulus", *q.youngs_modulus, Range::positive());
+  if (q.youngs_modulus) require_in_range("--youngs-modulus", *q.youngs_modulus, units);
   if (q.poisson_ratio) require_in_range("--poisson-ratio", *q.poisson_ratio, Range::open(-1.0, 0.5));
   if (q.dimension && *q.dimension != 2 && *q.dimension != 3)
     throw InputError(fmt::format("--dimension = {} is invalid: expected 2 or 3", *q.dimension));
-  if (q.ks_over_k) require_in_range("--ks-over-k", *q.ks_over_k, Range::non_negative());
+  if (q.ks_over_k) require_in_range("--ks-over-k", *q.ks_over_k, Range::closed(0.0, 1e6));
   if (q.tangential_damping) require_in_range("--tangential-damping", *q.tangential_damping, Range::closed(0.0, 1e6));
 }
 

@@ -567,6 +567,17 @@ TEST_CASE("advise rejects bad input naming the option and the allowed range", "[
   q.nu = 1.2;
   CHECK(contains(message_of([&] { check_query(q); }), "--nu = 1.2"));
   q = matching_query(0.4, 3e3);
+  q.diameter = 1e-300; // not 'particle mass = 0'
+  CHECK(contains(message_of([&] { check_query(q); }), "--d = 1e-300 is outside the allowed range [1e-100"));
+  q = matching_query(0.4, 3e3);
+  q.diameter = 1e-40;
+  CHECK(contains(message_of([&] { check_query(q); }), "give a particle mass of about"));
+  q = matching_query(0.4, 3e3);
+  q.stiffness.reset();
+  q.youngs_modulus = 1e-300;
+  q.poisson_ratio = 0.3;
+  CHECK(contains(message_of([&] { check_query(q); }), "--youngs-modulus = 1e-300 is outside"));
+  q = matching_query(0.4, 3e3);
   q.shear_rate = 0.0;
   CHECK(contains(message_of([&] { check_query(q); }), "--shear-rate = 0"));
   q = matching_query(0.4, 3e3);
