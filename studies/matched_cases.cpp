@@ -99,7 +99,7 @@ StudyCase make_case(const StudySpec& spec, const std::vector<std::string>& overr
       else all[it->second] = o;
     }
   try {
-    sc.resolved = parse_case(spec.base_case, all, "the study's base case");
+    sc.resolved = parse_case(spec.base_case, all, "the study's base case", "its --set and sweep values");
     check_case_can_run(sc.resolved);
   } catch (const InputError& e) {
     throw InputError(fmt::format("case {}: {}", sc.id, e.what()));

@@ -1,5 +1,6 @@
 #include "studies/study_spec.hpp"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "common/errors.hpp"
+#include "common/io/case_file.hpp"
 
 namespace bagnold::studies {
 
@@ -104,7 +106,7 @@ std::string_view study_owned(std::string_view key) {
   if (key == "engine.type") return "the study runs every point with both engines";
   if (key == "engine.tc") return "study.hard_tc_fraction sets the hard cases' TC time";
   if (key == "engine.beta0") return "study.hard_beta0 sets the hard cases' beta0";
-  if (key == "engine.tc_share_limit") return "study.tc_elastic_limit sets the hard limit's";
+  if (key == "engine.tc_share_limit") return "study.tc_elastic_limit sets it for the hard limit case";
   return {};
 }
 
@@ -113,6 +115,17 @@ void check_sweepable(std::string_view key) {
     throw InputError(fmt::format("sweep.{} cannot be swept: {}", key, why));
   if (key.find('.') == std::string_view::npos || key.front() == '.')
     throw InputError(fmt::format("sweep key '{}' does not name a case key: expected section.key, e.g. state.nu", key));
+  // A key no case has (it had been reported for its first case, as '--set: unknown key').
+  const auto fields = case_fields(Case{});
+  if (std::none_of(fields.begin(), fields.end(), [&](const auto& f) { return f.first == key; })) {
+    const std::string section(key.substr(0, key.find('.')));
+    std::string known;
+    for (const auto& [name, value] : fields)
+      if (name.starts_with(section + ".")) known += (known.empty() ? "" : ", ") + name.substr(section.size() + 1);
+    throw InputError(known.empty()
+                         ? fmt::format("sweep.{} does not name a case key: there is no section [{}]", key, section)
+                         : fmt::format("sweep.{} does not name a case key: [{}] has {}", key, section, known));
+  }
 }
 
 void set_sweep(StudySpec& spec, std::string_view key, std::string_view text) {

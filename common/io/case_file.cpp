@@ -586,13 +586,14 @@ void validate_case(const Case& c) {
   check_run(c);
 }
 
-Case parse_case(std::string_view ini_text, const std::vector<std::string>& overrides, std::string_view source) {
+Case parse_case(std::string_view ini_text, const std::vector<std::string>& overrides, std::string_view source,
+                std::string_view overrides_source) {
   Case c;
   in_context(source, [&] {
     std::map<std::string, std::string> seen;
     for (const auto& [dotted, value] : read_assignments(ini_text)) assign(c, dotted, value, seen);
   });
-  in_context("--set", [&] {
+  in_context(overrides_source, [&] {
     // Overrides have their own `seen`: replacing a file value is their purpose.
     std::map<std::string, std::string> seen;
     for (const auto& text : overrides) {

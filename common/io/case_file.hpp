@@ -110,10 +110,11 @@ struct Case {
 };
 
 // Parses INI text, applies the overrides ("section.key=value", in order), fills the defaults that
-// depend on other keys and validates. `source` names the text in error messages (a file name).
+// depend on other keys and validates. `source` names the text in error messages (a file name), and
+// `overrides_source` the overrides (a study's come from --set and from its sweep).
 // Throws InputError naming the field, the value as given and what is allowed.
 Case parse_case(std::string_view ini_text, const std::vector<std::string>& overrides = {},
-                std::string_view source = "<case>");
+                std::string_view source = "<case>", std::string_view overrides_source = "--set");
 
 // Reads and parses a case file; InputError if it cannot be read.
 Case read_case(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});

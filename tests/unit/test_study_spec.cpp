@@ -190,6 +190,13 @@ TEST_CASE("studies that cannot make a map are refused before anything runs", "[s
       expand_study(parse_study("[state]\nN = 100\nnu = 0.3\n[material]\ne = 0.9\n[flow]\nK = 100\n"
                                "[run]\nmeasure_strain = 1\n[sweep]\nflow.shear_rate = 1, 2\nmaterial.rho_p = 1, 4\n")),
       Contains("same k*"));
+  // A sweep key no case has is named as the sweep's, not as a --set of its first case.
+  CHECK_THROWS_WITH(expand_study(parse_study(small_study, {"sweep.state.bogus=1,2"})),
+                    Contains("sweep.state.bogus does not name a case key: [state] has D, N, nu"));
+  CHECK_THROWS_WITH(expand_study(parse_study(small_study, {"sweep.foo.bar=1,2"})),
+                    Contains("sweep.foo.bar does not name a case key: there is no section [foo]"));
+  CHECK_THROWS_WITH(expand_study(parse_study(small_study, {"sweep.engine.tc_share_limit=0.1,0.2"})),
+                    Contains("study.tc_elastic_limit sets it for the hard limit case"));
   // Distinct only in round-off: the slope between them would be NaN.
   CHECK_THROWS_WITH(expand_study(parse_study(small_study, {"sweep.flow.kstar=1000,1000.0000000000001"})),
                     Contains("k* = 1000 and 1000.0000000000001, the same to 1e-6"));
