@@ -243,6 +243,23 @@ std::vector<StudyCase> expand_study(const StudySpec& spec) {
   // What each engine checks before its packing, once the study as a whole is known to make a map, so
   // that a case that cannot run stops the study before any case runs (a box too small for the hard
   // engine's cells had failed the hard cases after the soft ones had run).
+  // A too small box is said for every hard case at once, with the N that fits them all (the first
+  // case's N alone had failed at the next one, at another nu).
+  std::size_t fitting = 0;
+  const StudyCase* first_small = nullptr;
+  for (const auto& sc : cases)
+    if (const auto n = hard::state_n_that_fits(sc.resolved)) {
+      fitting = std::max(fitting, *n);
+      if (!first_small) first_small = &sc;
+    }
+  if (first_small) {
+    try {
+      hard::check_case_fits(first_small->resolved);
+    } catch (const InputError& e) {
+      throw InputError(
+          fmt::format("case {}: {}; state.N = {} fits every case of the study", first_small->id, e.what(), fitting));
+    }
+  }
   for (const auto& sc : cases) {
     try {
       hard::check_case_fits(sc.resolved);

@@ -329,7 +329,7 @@ int bench(const Arguments& args) {
       "collisions", po::value<double>()->default_value(250.0, "250"),
       "hard: timed collisions per particle")("shear", "hard: impose Lees-Edwards shear (e < 1 then uses the TC model)")(
       "shell", po::value<double>(),
-      "hard: neighbour-list shell in largest diameters, in (0, 1] (lists are used without shear; unset: 0.3, "
+      "hard: neighbour-list shell in largest diameters, in [0.01, 1] (lists are used without shear; unset: 0.3, "
       "smaller in a box too small for it)")(
       "calendar", po::value<std::string>()->default_value("auto"),
       "hard: auto (the engine's: heap below 32768 particles, buckets from there) | heap (an indexed heap) | "

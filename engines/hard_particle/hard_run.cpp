@@ -26,8 +26,6 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-// A box too small for the engine's cells, found from the radii the packing will draw (packing_draw)
-// rather than after the packing (a study ran its soft cases before its hard ones failed on it).
 // Whether the engine's cells fit the box the packing draws for this case.
 template <int D>
 bool cells_fit(const Case& c) {
@@ -41,6 +39,28 @@ bool cells_fit(const Case& c) {
   return true;
 }
 
+// An N whose drawn box the cells fit, for a case whose box they do not. The side the cells need: 5
+// contact distances along x under shear (cells), 4 shells' reaches of the smallest fitted shell
+// otherwise (lists); N grows as the side's D-th power at this nu. More particles draw more radii, whose
+// largest can only grow (polydisperse: that estimate fell short in a third of the cases), so the N is
+// the first that fits from there, in steps of 2 %, with the radii the packing would draw for it.
+template <int D>
+std::size_t fitting_n(const Case& c) {
+  const PackingDraw draw = packing_draw<D>(c);
+  const double d_max = 2.0 * draw.largest_radius;
+  const double needed =
+      c.flow.shear_rate > 0.0 ? 5.0 * d_max : 4.0 * d_max * (1.0 + 2.0 * HardEngineConfig::smallest_fitted_shell);
+  Case more = c;
+  more.state.N = std::max(
+      c.state.N, static_cast<std::size_t>(std::ceil(static_cast<double>(c.state.N) * std::pow(needed / draw.side, D))));
+  for (int tries = 0; tries < 200 && !cells_fit<D>(more); ++tries)
+    more.state.N =
+        std::max(more.state.N + 1, static_cast<std::size_t>(std::ceil(1.02 * static_cast<double>(more.state.N))));
+  return more.state.N;
+}
+
+// A box too small for the engine's cells, found from the radii the packing will draw (packing_draw)
+// rather than after the packing (a study ran its soft cases before its hard ones failed on it).
 template <int D>
 void check_fits(const Case& c) {
   const PackingDraw draw = packing_draw<D>(c);
@@ -48,22 +68,8 @@ void check_fits(const Case& c) {
     HardEngine<D>::check_fits(Box<D>(Vec<D>::Constant(draw.side), c.flow.shear_rate), draw.largest_radius, c.state.N,
                               HardEngineConfig{});
   } catch (const InputError& e) {
-    // The side the cells need: 5 contact distances along x under shear (cells), 4 shells' reaches of the
-    // smallest fitted shell otherwise (lists); N grows as the side's D-th power at this nu. More
-    // particles draw more radii, whose largest can only grow (polydisperse: the estimate fell short in a
-    // third of the cases), so the N named is the first that fits from there, in steps of 2 %, with the
-    // radii the packing would draw for it.
-    const double d_max = 2.0 * draw.largest_radius;
-    const double needed =
-        c.flow.shear_rate > 0.0 ? 5.0 * d_max : 4.0 * d_max * (1.0 + 2.0 * HardEngineConfig::smallest_fitted_shell);
-    Case more = c;
-    more.state.N =
-        static_cast<std::size_t>(std::ceil(static_cast<double>(c.state.N) * std::pow(needed / draw.side, D)));
-    for (int tries = 0; tries < 200 && !cells_fit<D>(more); ++tries)
-      more.state.N =
-          std::max(more.state.N + 1, static_cast<std::size_t>(std::ceil(1.02 * static_cast<double>(more.state.N))));
     throw InputError(fmt::format("state.N = {} at state.nu = {}: {}; at this state.nu and seed state.N = {} fits",
-                                 c.state.N, *c.state.nu, e.what(), more.state.N));
+                                 c.state.N, *c.state.nu, e.what(), fitting_n<D>(c)));
   }
 }
 
@@ -348,6 +354,12 @@ RunResult run(const Case& c, const RunOptions& opt) {
   return result;
 }
 } // namespace
+
+std::optional<std::size_t> state_n_that_fits(const Case& c) {
+  if (c.engine.type != EngineType::hard) return std::nullopt;
+  if (c.state.D == 2 ? cells_fit<2>(c) : cells_fit<3>(c)) return std::nullopt;
+  return c.state.D == 2 ? fitting_n<2>(c) : fitting_n<3>(c);
+}
 
 void check_case_fits(const Case& c) {
   if (c.engine.type != EngineType::hard) return;

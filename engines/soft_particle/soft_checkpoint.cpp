@@ -153,6 +153,7 @@ void SoftEngine<D>::save(CheckpointWriter& out) const {
   out.put_u64s("soft.tallies.counts", std::vector<std::uint64_t>{tallies_.new_contacts, tallies_.ended_contacts});
   out.put_f64s("soft.tallies.sums", std::vector<double>{tallies_.duration_sum, tallies_.duration_sum2,
                                                         tallies_.normal_dissipation, tallies_.tangential_dissipation});
+  out.put_f64("soft.tallies.stiffness_work", tallies_.stiffness_work);
   out.put_f64s("soft.sample.contact_virial", flatten_matrix<D>(contact_virial_));
   out.put_f64s("soft.sample.enduring_virial", flatten_matrix<D>(enduring_virial_));
   out.put_u64("soft.sample.virial_evaluations", virial_evaluations_);
@@ -242,6 +243,8 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   if (counts.size() != 2 || sums.size() != 4 || per_particle.size() != n || energies.size() != 2)
     in.fail("the tally sections have the wrong length");
   const std::uint64_t steps = in.get_u64("soft.steps");
+  // Checkpoints from before 2026-12-18 have no such tally: counted from the restore on.
+  const double stiffness_work = in.has("soft.tallies.stiffness_work") ? in.get_f64("soft.tallies.stiffness_work") : 0.0;
   const Mat<D> contact_virial = unflatten_matrix<D>(in, "soft.sample.contact_virial");
   const Mat<D> enduring_virial = unflatten_matrix<D>(in, "soft.sample.enduring_virial");
   const std::uint64_t virial_evaluations = in.get_u64("soft.sample.virial_evaluations");
@@ -271,7 +274,7 @@ void SoftEngine<D>::restore(const CheckpointReader& in) {
   } else {
     open_half_kick(velocity_increment, spin_increment); // the previous step's accelerations
   }
-  tallies_ = {counts[0], counts[1], sums[0], sums[1], sums[2], sums[3]};
+  tallies_ = {counts[0], counts[1], sums[0], sums[1], sums[2], sums[3], stiffness_work};
   contact_virial_ = contact_virial;
   enduring_virial_ = enduring_virial;
   virial_evaluations_ = virial_evaluations;

@@ -98,6 +98,7 @@ struct Lanes {
   double overlap[block], arm_i[block], arm_j[block];
   double f[D][block], tau[A][block];
   double vn[block], fn[block], energy[block], spring_energy[block];
+  double spring_energy_rotated[block]; // the spring's energy at this step's stiffness before it moves
   double normal_dissipation[block], tangential_dissipation[block];
 };
 
@@ -214,6 +215,7 @@ BAGNOLD_SOFT_LANE_CLONES void contact_law(const Law& law, Lanes<D>& lanes, std::
     lanes.arm_j[l] = arm_j;
     lanes.energy[l] = response.energy;
     lanes.spring_energy[l] = spring_energy;
+    lanes.spring_energy_rotated[l] = spring_energy_before;
     lanes.normal_dissipation[l] = (fn - response.elastic) * (-vn) * dt;
     lanes.tangential_dissipation[l] = -ft_vt * dt - (spring_energy - spring_energy_before);
   }
@@ -864,6 +866,8 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
           c.spring[a] = lanes.spring[a][l];
           f[a] = lanes.f[a][l];
         }
+        // The rotation keeps the spring's length, so this is what its stiffness's change added.
+        tallies_.stiffness_work += lanes.spring_energy_rotated[l] - c.spring_energy;
         c.spring_energy = lanes.spring_energy[l];
         next_contacts_.push_back(c);
         Push& out = push[pushes++];

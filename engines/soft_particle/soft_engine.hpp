@@ -56,6 +56,10 @@ struct ContactTallies {
   double duration_sum2 = 0.0;
   double normal_dissipation = 0.0;
   double tangential_dissipation = 0.0;
+  // The energy a loaded tangential spring gains as its stiffness changes with the overlap (Hertz-Mindlin:
+  // 1/2 (Ks_new - Ks_old) |xi|^2 a step): the model's own source and sink of energy, not a dissipation;
+  // 0 (to round-off) for the linear law. An energy balance needs it.
+  double stiffness_work = 0.0;
 };
 
 template <int D>

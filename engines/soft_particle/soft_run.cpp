@@ -107,7 +107,7 @@ void load_run(const CheckpointReader& in, RunState& r) {
 
 // The largest share of the measurement's energy flow its balance may leave open (state unstable-step
 // beyond it).
-constexpr double energy_residual_limit = 0.5;
+constexpr double energy_residual_limit = 0.05;
 
 // Keeps the stiffest contacts of the samples so far, and warns once when a sample's took the step beyond
 // its stability limit: a Hertz contact deeper than the reference impact's (step_stability.hpp), which
@@ -249,6 +249,18 @@ RunResult run(const Case& c, const RunOptions& opt) {
   InitialState<D> init = initial_state<D>(c, opt.stop_during_setup);
 
   const double dt = c.engine.dt_fraction * tc * fastest_pair_factor(init.particles, material);
+  // Inside the two-body limit but near it, a particle's collective modes in a dense flow go unstable
+  // (from a share of 0.35 at e = 0.02): said before the run, which the energy balance judges after it.
+  if (opt.warn) {
+    ModeStep reference = normal_mode_step(material, c.engine.dt_fraction * tc);
+    if (c.material.mu > 0)
+      keep_stiffer(reference, tangential_mode_step(material, c.engine.dt_fraction * tc, c.material.tangential_damping));
+    if (const double share = reference.limit_share(); share > 0.3)
+      opt.warn(fmt::format("engine.dt_fraction = {} takes {:.2f} of the two-body stability limit at material.e = {}: "
+                           "in dense flows particles in several contacts went unstable from 0.35; below {:.3g} keeps "
+                           "it under 0.3 (energy_residual in the summary tells)",
+                           c.engine.dt_fraction, share, *c.material.e, c.engine.dt_fraction * 0.3 / share));
+  }
   if (c.engine.dt_fraction > 0.05 && opt.warn)
     opt.warn(fmt::format("engine.dt_fraction = {} is above 0.05: single collisions lose accuracy (docs/collide.md); "
                          "0.02 is the default",
@@ -423,17 +435,27 @@ RunResult run(const Case& c, const RunOptions& opt) {
   keep_stiffer(stiffest, run_state.stiffest_tangential);
   const double step_limit_share = stiffest.limit_share(); // NaN where the state went non-finite
   // The measurement's energy balance: the peculiar kinetic and elastic energy change by the shear's
-  // work (tau shear_rate V t, tau with its kinetic part as sampled) less what the contacts dissipated.
-  // A stable step closes it to the integrator's error and the sampling of the kinetic stress (within
-  // 2.2 % in the quick map's cases); a step that blows the state up makes it of order 1 (every blow-up
-  // measured: 0.97 to 1.0), which a two-body step_limit_share below 1 does not exclude (a particle in
-  // many contacts has faster modes: dense flows at e = 0.02 blew up from a share of 0.45).
+  // work (tau shear_rate V t, tau with its kinetic part as sampled) and the tangential springs'
+  // stiffness work (Hertz-Mindlin) less what the contacts dissipated. A stable step closes it to the
+  // integrator's error and the sampling of the kinetic stress (|residual| at most 3e-3 in some 25 normal
+  // cases: dilute to dense, 2D and 3D, Hertz and linear, friction, clamping, polydispersity, hot starts,
+  // cooling); a step that blows the state up opens it by 0.2 to 1 (dissipation balances of 1.3 to 1e5),
+  // which a two-body step_limit_share below 1 does not exclude (a particle in many contacts has faster
+  // modes: dense flows at e = 0.02 blew up from a share of 0.35). Between the two, near the unstable step,
+  // 0.01-0.03 (e = 0.02, nu 0.55, dt_fraction 0.025). Measured over at least a
+  // tenth of the energy there is (an elastic gas without shear neither works nor dissipates: its drift
+  // of 1e-4 had read as 1), and judged only with 20 samples or more (the kinetic stress sampled a few
+  // times misses the work of a heating gas by up to half).
   const double work = sheared ? tau.mean * shear_rate * volume * measured_time : 0.0;
   const double dissipated = tally.normal_dissipation + tally.tangential_dissipation;
-  const double energy_change = engine.peculiar_kinetic_energy() + engine.elastic_energy() - run_state.energy_at_start;
+  const double energy_now = engine.peculiar_kinetic_energy() + engine.elastic_energy();
+  const double energy_change = energy_now - run_state.energy_at_start;
   const double energy_residual =
-      (energy_change + dissipated - work) / std::max({std::abs(work), std::abs(dissipated), std::abs(energy_change)});
-  const bool unbalanced = std::abs(energy_residual) > energy_residual_limit;
+      (energy_change + dissipated - work - tally.stiffness_work) /
+      std::max({std::abs(work), std::abs(dissipated), std::abs(energy_change), std::abs(tally.stiffness_work),
+                0.1 * std::max(std::abs(energy_now), std::abs(run_state.energy_at_start))});
+  const bool judged = samples >= 20;
+  const bool unbalanced = judged && std::abs(energy_residual) > energy_residual_limit;
   if (unbalanced && opt.warn)
     opt.warn(fmt::format("the energy balance of the measurement does not close: the energy changed by {:.4g}, the "
                          "shear did {:.4g} of work and the contacts dissipated {:.4g} (energy_residual {:.3g}, beyond "

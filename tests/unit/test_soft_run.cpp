@@ -209,3 +209,44 @@ TEST_CASE("snapshots asked for more often than the samples are taken say how far
     frames += entry.is_regular_file();
   CHECK(frames == 20);
 }
+
+TEST_CASE("the measurement's energy balance closes for stable steps and tells a slowly growing instability",
+          "[soft][run][step]") {
+  struct Row {
+    const char* name;
+    const char* text;
+    bool stable;
+  };
+  const Row row = GENERATE(
+      // An elastic gas without shear neither works nor dissipates: its integrator drift of 1e-4 of the
+      // energy had read as a residual of 1 (the floor of a tenth of the energy keeps it 5e-4).
+      Row{"elastic, no shear",
+          "[state]\nnu = 0.3\nN = 300\nseed = 2\n[material]\ne = 1\n[flow]\nshear_rate = 0\nK = 1e4\n"
+          "[run]\nwarmup_time = 0.1\nmeasure_time = 3\n",
+          true},
+      // Hertz-Mindlin: the tangential stiffness follows the overlap, and its work (1/2 dKs |xi|^2) had
+      // left the balance open by 0.027 at nu = 0.1; with it 0.003. The gas heats: dissipation balance 0.37.
+      Row{"Hertz with friction, heating",
+          "[state]\nnu = 0.1\nN = 300\nseed = 2\n[material]\ne = 0.8\nmu = 0.5\nlaw = hertz\n"
+          "youngs_modulus = 1e5\npoisson_ratio = 0.3\n[flow]\nshear_rate = 1\n[run]\nwarmup_strain = 1\n"
+          "measure_strain = 3\n",
+          true},
+      // Every contact inside the two-body limit (share 0.44), the state slowly blown up by collective
+      // modes: dissipation balance 1.29, residual 0.22 (the same at dt_fraction 0.015: 1e-4).
+      Row{"dense, e = 0.02, dt_fraction 0.028",
+          "[state]\nN = 200\nnu = 0.5\nseed = 3\n[material]\ne = 0.02\nmu = 0.5\n[flow]\nshear_rate = 1\n"
+          "kstar = 1e4\n[engine]\ndt_fraction = 0.028\n[run]\nwarmup_strain = 5\nmeasure_strain = 10\n",
+          false});
+  INFO(row.name);
+  const auto r = soft::run_soft_case(parse_case(row.text), soft::RunOptions{});
+  REQUIRE(r.finished);
+  const double residual = r.summary.at(0, "energy_residual").number();
+  CHECK(r.summary.at(0, "step_limit_share").number() < 1.0);
+  if (row.stable) {
+    CHECK(r.summary.at(0, "state").text() == "ok");
+    CHECK(std::abs(residual) < 0.005);
+  } else {
+    CHECK(r.summary.at(0, "state").text() == "unstable-step");
+    CHECK(residual > 0.1);
+  }
+}

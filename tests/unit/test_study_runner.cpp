@@ -323,7 +323,8 @@ TEST_CASE("bad study commands exit 2 with a message", "[study]") {
   // used to run first, and its hard cases then failed).
   std::tie(status, log) = run({"study", "regime-map", "--quick", "--set", "state.N=50", "--out", (dir / "y").string()});
   CHECK(status == 2);
-  CHECK_THAT(log, Contains("the hard-particle engine needs at least 5 cells") && Contains("seed state.N = 84 fits"));
+  CHECK_THAT(log, Contains("the hard-particle engine needs at least 5 cells") && Contains("seed state.N = 84 fits") &&
+                      Contains("state.N = 144 fits every case of the study"));
   CHECK_FALSE(fs::exists(dir / "y" / "cases"));
 }
 
