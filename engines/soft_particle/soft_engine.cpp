@@ -215,7 +215,8 @@ BAGNOLD_SOFT_LANE_CLONES void contact_law(const Law& law, Lanes<D>& lanes, std::
     lanes.arm_j[l] = arm_j;
     lanes.energy[l] = response.energy;
     lanes.spring_energy[l] = spring_energy;
-    lanes.spring_energy_rotated[l] = spring_energy_before;
+    // The linear law's Ks is constant: no stiffness work (and no cost in its loop).
+    if constexpr (!std::is_same_v<Law, LinearLaw>) lanes.spring_energy_rotated[l] = spring_energy_before;
     lanes.normal_dissipation[l] = (fn - response.elastic) * (-vn) * dt;
     lanes.tangential_dissipation[l] = -ft_vt * dt - (spring_energy - spring_energy_before);
   }
@@ -867,7 +868,8 @@ void SoftEngine<D>::contact_loop(const Law& law, bool kick) {
           f[a] = lanes.f[a][l];
         }
         // The rotation keeps the spring's length, so this is what its stiffness's change added.
-        tallies_.stiffness_work += lanes.spring_energy_rotated[l] - c.spring_energy;
+        if constexpr (!std::is_same_v<Law, LinearLaw>)
+          tallies_.stiffness_work += lanes.spring_energy_rotated[l] - c.spring_energy;
         c.spring_energy = lanes.spring_energy[l];
         next_contacts_.push_back(c);
         Push& out = push[pushes++];
