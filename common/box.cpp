@@ -1,5 +1,7 @@
 #include "common/box.hpp"
 
+#include <cmath>
+
 #include "common/errors.hpp"
 
 namespace bagnold {
@@ -13,7 +15,11 @@ struct Folded {
   int boxes;
 };
 Folded fold(double x, double L) {
-  int k = static_cast<int>(std::floor(x / L + 0.5));
+  // A position more than 2^30 boxes away, or not a number, belongs to a state that blew up (an unstable
+  // soft step): it becomes NaN, which the run reports, instead of overflowing the int (undefined).
+  const double boxes = std::floor(x / L + 0.5);
+  if (!(std::abs(boxes) < 1073741824.0)) return {NAN, 0};
+  int k = static_cast<int>(boxes);
   double r = x - k * L;
   for (int guard = 0; guard < 4; ++guard) {
     if (r >= 0.5 * L) {
@@ -55,10 +61,10 @@ template <int D>
 int Box<D>::wrap(Vec<D>& x, Vec<D>& v) const {
   const Folded y = fold(x.y(), lengths_.y());
   const int crossed = y.boxes;
+  x.y() = y.x; // itself when no box was crossed (x - 0 L); NaN for a blown-up state
   if (crossed != 0) {
     // Leaving through the top (crossed > 0) re-enters at the bottom as the image one box below,
     // which lags by the offset and moves slower by the image velocity.
-    x.y() = y.x;
     x.x() -= crossed * offset_;
     v.x() -= crossed * image_velocity();
   }

@@ -28,8 +28,10 @@ template <int D>
 std::array<int, D> CellGrid<D>::cell_coordinates(const Vec<D>& x) const {
   std::array<int, D> c{};
   for (int k = 0; k < D; ++k) {
-    const int ck = static_cast<int>(std::floor((x[k] + 0.5 * lengths_[k]) / width_[k]));
-    c[k] = std::clamp(ck, 0, n_[k] - 1); // round-off at the box edges
+    // Clamped as a double: round-off at the box edges, and a position gone non-finite (a blown-up
+    // state) gets a cell rather than an int overflow (NaN: cell 0).
+    const double ck = std::floor((x[k] + 0.5 * lengths_[k]) / width_[k]);
+    c[k] = ck >= 0.0 ? static_cast<int>(std::min(ck, static_cast<double>(n_[k] - 1))) : 0;
   }
   return c;
 }
@@ -49,7 +51,9 @@ void CellGrid<D>::build(const Box<D>& box, const std::vector<Vec<D>>& positions)
   cell_of_.resize(positions.size());
   std::fill(start_.begin(), start_.end(), 0u);
   for (std::size_t i = 0; i < positions.size(); ++i) {
-    assert(box.contains(positions[i]));
+    // Inside, or no longer a position at all (a state an unstable soft step blew up, which the run
+    // reports; such positions are binned into a cell like any other, not read out of bounds).
+    assert(box.contains(positions[i]) || !positions[i].allFinite());
     cell_of_[i] = static_cast<std::uint32_t>(cell_index(cell_coordinates(positions[i])));
     ++start_[cell_of_[i] + 1];
   }

@@ -364,6 +364,17 @@ void SoftEngine<D>::sort_particles() {
 
 template <int D>
 void SoftEngine<D>::rebuild() {
+  // Positions no longer finite (an unstable step blew the state up) cannot be binned or given periodic
+  // images (the image codes of a NaN separation had indexed out of the image table): the engine stops
+  // moving the state instead.
+  // Between builds a particle moves less than the skin, so one far beyond the box (or NaN) has been
+  // thrown by such a step too.
+  const Vec<D> far = 1e6 * box_.lengths();
+  for (const Vec<D>& x : particles_.position)
+    if (!(x.cwiseAbs().array() < far.array()).all()) {
+      diverged_ = true;
+      return;
+    }
   if (settings_.spatial_sort && (list_.builds() % settings_.sort_every_builds == 0)) sort_particles();
   const auto key = [](const NeighbourPair<D>& p) { return (static_cast<std::uint64_t>(p.i) << 32) | p.j(); };
   // The touching pairs, in list order (the order of contacts_).
@@ -465,6 +476,15 @@ template <int D>
 void SoftEngine<D>::step(bool observe) {
   observe_ = observe;
   const double dt = settings_.dt;
+  if (diverged_) {
+    // A state an unstable step blew up is left as it is: its clock runs on so that a run reaches its
+    // end, and its samples read non-finite, which the run reports (state unstable-step).
+    observed_ = observe;
+    time_ += dt;
+    ++steps_;
+    box_.advance_offset(dt);
+    return;
+  }
   const double shear_rate = box_.shear_rate();
   auto& p = particles_;
   // Local pointers and a local running maximum: with the members the compiler reloaded every array's
@@ -937,7 +957,7 @@ SoftSample<D> SoftEngine<D>::sample() const {
   s.stiffest_normal = stiffest_normal_;
   s.stiffest_tangential = stiffest_tangential_;
   s.deepest_overlap = deepest_overlap_;
-  s.translational_temperature = translational_temperature(at_step, box_);
+  s.translational_temperature = diverged_ ? NAN : translational_temperature(at_step, box_);
   s.rotational_temperature = rotational_temperature(at_step);
   return s;
 }

@@ -203,6 +203,7 @@ private:
   double pair_radius_ = 0.0;
   double pair_reach_ = 0.0;
   double particle_radius_ = 0.0;
+  bool diverged_ = false; // positions went non-finite: the state is no longer stepped (rebuild)
   bool observe_ = false;  // record observables in the next force evaluation
   bool observed_ = false; // the last force evaluation recorded them
   std::vector<Angular<D>> angular_acceleration_;
