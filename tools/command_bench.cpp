@@ -316,14 +316,14 @@ int bench(const Arguments& args) {
       "time of the stepping loop, after an untimed warm-up) for a sheared packing at nu with e = 0.7,\n"
       "mu = 0.5, Ks/K = 2/7, dt = t_c/50, skin 0.2 d unless set. hard: collisions and events per second\n"
       "(defaults N = 4000, nu = 0.45, e = 1, no shear; 10 collisions per particle of warm-up).\n\noptions");
-  options.add_options()("help,h", "show this help")("engine", po::value<std::string>(), "soft | hard")(
-      "N", po::value<long>()->default_value(2000),
-      "particles")("nu", po::value<double>()->default_value(0.55, "0.55"),
-                   "solid fraction")("kstar", po::value<double>()->default_value(1e5, "1e5"),
-                                     "stiffness k*")("steps", po::value<long>()->default_value(2000), "timed steps")(
-      "warmup-steps", po::value<long>()->default_value(500),
-      "untimed steps first")("e", po::value<double>()->default_value(0.7, "0.7"),
-                             "restitution")("mu", po::value<double>()->default_value(0.5, "0.5"), "friction")(
+  options.add_options()("help,h", "show this help")("N", po::value<long>()->default_value(2000),
+                                                    "particles (hard: 4000 unless set)")(
+      "nu", po::value<double>()->default_value(0.55, "0.55"), "solid fraction (hard: 0.45 unless set)")(
+      "kstar", po::value<double>()->default_value(1e5, "1e5"),
+      "stiffness k*")("steps", po::value<long>()->default_value(2000),
+                      "timed steps")("warmup-steps", po::value<long>()->default_value(500), "untimed steps first")(
+      "e", po::value<double>()->default_value(0.7, "0.7"),
+      "restitution (hard: 1 unless set)")("mu", po::value<double>()->default_value(0.5, "0.5"), "friction")(
       "dimension", po::value<int>()->default_value(3), "2 or 3")("seed", po::value<std::string>()->default_value("1"),
                                                                  "seed of the packing")(
       "collisions", po::value<double>()->default_value(250.0, "250"),
@@ -340,9 +340,14 @@ int bench(const Arguments& args) {
       "sizes N1,N2,... instead of --N: a state of each, timed in turns (window 1 of every size, then window "
       "2, ...), every window with the same work (--steps or --collisions per particle at the largest size, "
       "proportionally more at smaller ones); the cost against the smallest size on stderr");
+  // The engine is a positional word (bench soft|hard), not an option a user types: kept out of --help.
+  po::options_description words;
+  words.add_options()("engine", po::value<std::string>(), "soft | hard");
+  po::options_description all;
+  all.add(options).add(words);
   po::positional_options_description positional;
   positional.add("engine", 1);
-  const auto vm = parse_options(args, options, positional);
+  const auto vm = parse_options(args, all, positional);
   if (vm.count("help")) {
     print_help(options);
     return exit_ok;

@@ -26,13 +26,18 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-// Whether the engine's cells fit the box the packing draws for this case.
+// The engine's own check that its cells fit the box the packing draws for this case.
+template <int D>
+void check_engine_fits(const Case& c) {
+  const PackingDraw draw = packing_draw<D>(c);
+  HardEngine<D>::check_fits(Box<D>(Vec<D>::Constant(draw.side), c.flow.shear_rate), draw.largest_radius, c.state.N,
+                            HardEngineConfig{});
+}
+
 template <int D>
 bool cells_fit(const Case& c) {
-  const PackingDraw draw = packing_draw<D>(c);
   try {
-    HardEngine<D>::check_fits(Box<D>(Vec<D>::Constant(draw.side), c.flow.shear_rate), draw.largest_radius, c.state.N,
-                              HardEngineConfig{});
+    check_engine_fits<D>(c);
   } catch (const InputError&) {
     return false;
   }
@@ -63,14 +68,33 @@ std::size_t fitting_n(const Case& c) {
 // rather than after the packing (a study ran its soft cases before its hard ones failed on it).
 template <int D>
 void check_fits(const Case& c) {
-  const PackingDraw draw = packing_draw<D>(c);
   try {
-    HardEngine<D>::check_fits(Box<D>(Vec<D>::Constant(draw.side), c.flow.shear_rate), draw.largest_radius, c.state.N,
-                              HardEngineConfig{});
+    check_engine_fits<D>(c);
   } catch (const InputError& e) {
     throw InputError(fmt::format("state.N = {} at state.nu = {}: {}; at this state.nu and seed state.N = {} fits",
                                  c.state.N, *c.state.nu, e.what(), fitting_n<D>(c)));
   }
+}
+
+// A run whose end its clock cannot resolve. Event times are absolute: at time t a double resolves
+// t 2^-52. The system's events come some 1 / (N omega) apart, omega the collision rate per particle
+// (at most about 100 per unit of the flow's own time: a strain under shear; unsheared, a diameter's
+// flight d / sqrt(T0) at the initial temperature). Up to 10^12 / N of those units the end's resolution,
+// 2.2e-4 / N, keeps the events 45 resolved instants apart or more, and a pair's separation, off by
+// its relative speed times that, within 1e-4 / N of a diameter. Far beyond, events pile onto one
+// instant and the watchdog would call a healthy flow collapsed (run.measure_strain = 1e308 had been
+// accepted and run without an end in sight). A run that reaches the bound takes 10^13 collisions.
+void check_clock_resolves_end(const Case& c) {
+  const RunSchedule schedule = run_schedule(c);
+  const double flight = schedule.sheared ? 1.0 : c.material.d / std::sqrt(c.state.temperature.value_or(1.0));
+  const char* unit = schedule.sheared ? "strain" : "time";
+  const double most_flights = 1e12 / static_cast<double>(c.state.N);
+  if (const double flights = (schedule.warmup + schedule.measure) / flight; !(flights <= most_flights))
+    throw InputError(
+        fmt::format("run.warmup_{} = {} and run.measure_{} = {} run the hard engine's clock of state.N = {} particles "
+                    "past what it resolves: allowed: at most {:.3g} in all (10^12 / N {})",
+                    unit, schedule.warmup, unit, schedule.measure, c.state.N, most_flights * flight,
+                    schedule.sheared ? "strain units" : "flights of a diameter at the initial temperature"));
 }
 
 template <int D>
@@ -81,6 +105,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const bool sheared = shear_rate > 0.0;
   const double d = c.material.d;
 
+  check_clock_resolves_end(c);
   check_fits<D>(c);
   InitialState<D> init = initial_state<D>(c, opt.stop_during_setup);
 
@@ -364,6 +389,7 @@ std::optional<std::size_t> state_n_that_fits(const Case& c) {
 void check_case_fits(const Case& c) {
   if (c.engine.type != EngineType::hard) return;
   check_case_can_run(c);
+  check_clock_resolves_end(c);
   if (c.state.D == 2) check_fits<2>(c);
   else check_fits<3>(c);
 }
