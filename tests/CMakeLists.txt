@@ -69,6 +69,6 @@ set_tests_properties("calendar bench: HeapCalendar and BoostHeapCalendar pop the
 # footprint out of range refused with a non-zero exit.
 add_test(NAME "memory probe: one CSV row of timings per footprint" COMMAND bagnold_memory_probe 1)
 set_tests_properties("memory probe: one CSV row of timings per footprint" PROPERTIES LABELS unit
-                     PASS_REGULAR_EXPRESSION "footprint_mib,latency_ns,[a-z0-9_,]+\n1,[0-9.]+,[0-9.]+,[0-9.]+,[0-9.]+,[0-9.]+,[0-9.]+\n")
+                     PASS_REGULAR_EXPRESSION "footprint_mib,latency_ns,[a-z0-9_,]+\n1,[0-9.]+,[0-9.]+,[0-9.]+,[0-9.]+,[0-9.]+,[0-9.]+,[0-9.]+\n")
 add_test(NAME "memory probe: a footprint out of range is refused" COMMAND bagnold_memory_probe 0)
 set_tests_properties("memory probe: a footprint out of range is refused" PROPERTIES LABELS unit WILL_FAIL TRUE)

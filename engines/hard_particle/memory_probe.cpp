@@ -14,7 +14,10 @@
 //   with_work_touch_ns_per_line, with_work_prefetch_ns_per_line: the same events with about 12 ns of
 //     dependent arithmetic per line after its read (an engine collision's work in the caches, 0.71 us,
 //     over its 56 lines), so that the 1 MiB row is the work alone and the rows beyond the caches show how
-//     much of the memory's time the work hides.
+//     much of the memory's time the work hides;
+//   with_work_8pages_touch_ns_per_line: those events with the work and the touch look-ahead, their 56
+//     lines on 8 random 4 kB pages (7 on each) instead of 56: what the page walks of the other columns
+//     cost (beyond the last-level cache every line on a new page also misses the page-table entry).
 // Pin it to one core (taskset -c 1). The chase order and the events come from a fixed seed.
 #include <cerrno>
 #include <cmath>
@@ -43,6 +46,7 @@ constexpr std::size_t reads = 4000000; // per measurement
 constexpr int chains = 32;
 constexpr std::size_t lines_per_event = 56;
 constexpr std::size_t ahead = 8;
+constexpr std::size_t pages_per_event = 8;
 constexpr int work_steps = 8; // dependent multiply-adds per line in the with_work columns
 
 // Every line's `next` set so that following it visits all lines once, in random order (a single cycle).
@@ -100,6 +104,25 @@ double events(const std::vector<Line>& lines, const std::vector<std::uint32_t>& 
   return 1e9 * seconds / static_cast<double>(picks.size());
 }
 
+// Events of lines_per_event lines on pages_per_event random 4 kB pages each: the lines of each page a
+// random pick of its 64.
+std::vector<std::uint32_t> page_grouped_picks(const std::vector<Line>& lines, bagnold::Random& rng) {
+  constexpr std::size_t page = 4096, per_page = page / sizeof(Line);
+  const auto address = reinterpret_cast<std::uintptr_t>(lines.data());
+  const std::size_t first = ((page - address % page) % page) / sizeof(Line); // the first line on a page start
+  const std::size_t pages = (lines.size() - first) / per_page;
+  std::vector<std::uint32_t> picks(reads);
+  std::size_t group[pages_per_event] = {};
+  for (std::size_t k = 0; k < reads; ++k) {
+    const std::size_t in_event = k % lines_per_event;
+    if (in_event == 0)
+      for (std::size_t& g : group) g = rng.uniform_index(pages);
+    picks[k] =
+        static_cast<std::uint32_t>(first + group[in_event % pages_per_event] * per_page + rng.uniform_index(per_page));
+  }
+  return picks;
+}
+
 // A footprint in MiB within [1, 65536], or exit status 2 with a message naming the argument.
 std::size_t footprint_argument(const char* text) {
   errno = 0;
@@ -119,7 +142,8 @@ int main(int argc, char** argv) {
   for (int a = 1; a < argc; ++a) sizes.push_back(footprint_argument(argv[a]));
   if (sizes.empty()) sizes = {1, 4, 8, 16, 32, 64, 128, 256, 512};
   std::printf("footprint_mib,latency_ns,chains32_ns_per_read,lookahead_touch_ns_per_line,"
-              "lookahead_prefetch_ns_per_line,with_work_touch_ns_per_line,with_work_prefetch_ns_per_line\n");
+              "lookahead_prefetch_ns_per_line,with_work_touch_ns_per_line,with_work_prefetch_ns_per_line,"
+              "with_work_8pages_touch_ns_per_line\n");
   bagnold::Random rng(1);
   for (const std::size_t mib : sizes) {
     std::vector<Line> lines(mib * (std::size_t{1} << 20) / sizeof(Line));
@@ -132,8 +156,9 @@ int main(int argc, char** argv) {
     const double prefetched = events<true>(lines, picks, 0);
     const double touched_work = events<false>(lines, picks, work_steps);
     const double prefetched_work = events<true>(lines, picks, work_steps);
-    std::printf("%zu,%.1f,%.1f,%.1f,%.1f,%.1f,%.1f\n", mib, latency, throughput, touched, prefetched, touched_work,
-                prefetched_work);
+    const double grouped_work = events<false>(lines, page_grouped_picks(lines, rng), work_steps);
+    std::printf("%zu,%.1f,%.1f,%.1f,%.1f,%.1f,%.1f,%.1f\n", mib, latency, throughput, touched, prefetched, touched_work,
+                prefetched_work, grouped_work);
     std::fflush(stdout);
   }
   return 0;

@@ -147,6 +147,26 @@ TEST_CASE("a box too small for the hard engine is refused naming state.N and sta
   CHECK(refused >= 8); // most of the 24 are too small
 }
 
+TEST_CASE("a hard run longer than its clock resolves is refused before the packing, also for a study",
+          "[hard][run][input]") {
+  // 10^12 / N units of the flow's time: strain under shear; unsheared, flights d / sqrt(T0).
+  const std::string sheared = "[state]\nN = 1000\nnu = 0.3\n[material]\ne = 0.9\n[flow]\nshear_rate = 2\n"
+                              "[engine]\ntype = hard\ntc_model = off\n[run]\nsample_interval = 1e6\n";
+  CHECK_NOTHROW(hard::check_case_fits(parse_case(sheared + "warmup_strain = 4e8\nmeasure_strain = 6e8\n")));
+  const Case long_sheared = parse_case(sheared + "warmup_strain = 4e8\nmeasure_strain = 6.1e8\n");
+  REQUIRE_THROWS_WITH(hard::check_case_fits(long_sheared),
+                      Catch::Contains("run.measure_strain = 610000000") && Catch::Contains("state.N = 1000") &&
+                          Catch::Contains("at most 1e+09"));
+  REQUIRE_THROWS_WITH(hard::run_hard_case(long_sheared, RunOptions{}), Catch::Contains("at most 1e+09"));
+  // Unsheared at T0 = 4 and d = 0.5: a flight is 0.25, so 2.5e8 time units.
+  const std::string still = "[state]\nN = 1000\nnu = 0.3\ntemperature = 4\n[material]\ne = 1\nd = 0.5\n"
+                            "[flow]\nshear_rate = 0\n[engine]\ntype = hard\ntc_model = off\n[run]\n"
+                            "sample_interval = 1e6\n";
+  CHECK_NOTHROW(hard::check_case_fits(parse_case(still + "measure_time = 2.5e8\n")));
+  REQUIRE_THROWS_WITH(hard::check_case_fits(parse_case(still + "measure_time = 2.6e8\n")),
+                      Catch::Contains("run.measure_time = 260000000") && Catch::Contains("at most 2.5e+08"));
+}
+
 TEST_CASE("a hard run takes floor(measure / interval) samples, the last at the run's end", "[hard][run]") {
   test::ScratchDir dir("hard-run-samples");
   struct Schedule {
