@@ -154,9 +154,9 @@ TEST_CASE("a hard run longer than its clock resolves is refused before the packi
                               "[engine]\ntype = hard\ntc_model = off\n[run]\nsample_interval = 1e6\n";
   CHECK_NOTHROW(hard::check_case_fits(parse_case(sheared + "warmup_strain = 4e8\nmeasure_strain = 6e8\n")));
   const Case long_sheared = parse_case(sheared + "warmup_strain = 4e8\nmeasure_strain = 6.1e8\n");
-  REQUIRE_THROWS_WITH(hard::check_case_fits(long_sheared),
-                      Catch::Contains("run.measure_strain = 610000000") && Catch::Contains("state.N = 1000") &&
-                          Catch::Contains("at most 1e+09"));
+  REQUIRE_THROWS_WITH(hard::check_case_fits(long_sheared), Catch::Contains("run.measure_strain = 610000000") &&
+                                                               Catch::Contains("state.N = 1000") &&
+                                                               Catch::Contains("at most 1e+09"));
   REQUIRE_THROWS_WITH(hard::run_hard_case(long_sheared, RunOptions{}), Catch::Contains("at most 1e+09"));
   // Unsheared at T0 = 4 and d = 0.5: a flight is 0.25, so 2.5e8 time units.
   const std::string still = "[state]\nN = 1000\nnu = 0.3\ntemperature = 4\n[material]\ne = 1\nd = 0.5\n"
