@@ -151,10 +151,11 @@ std::string_view to_string(Boundary::Kind kind) {
 }
 
 void validate(const ClassificationRules& rules) {
-  require_in_range("study.tolerance", rules.tolerance, Range::open(0.0, 1.0));
-  require_in_range("study.error_multiplier", rules.error_multiplier, Range::non_negative());
-  require_in_range("study.quasistatic_slope", rules.quasistatic_slope, Range::open(-1.0, 0.5));
-  require_in_range("study.persistent_stress_fraction", rules.persistent_stress_fraction, Range::closed(0.0, 1.0));
+  require_in_range("study.tolerance", rules.tolerance, ClassificationRules::tolerance_range());
+  require_in_range("study.error_multiplier", rules.error_multiplier, ClassificationRules::error_multiplier_range());
+  require_in_range("study.quasistatic_slope", rules.quasistatic_slope, ClassificationRules::quasistatic_slope_range());
+  require_in_range("study.persistent_stress_fraction", rules.persistent_stress_fraction,
+                   ClassificationRules::persistent_stress_fraction_range());
 }
 
 Measured ratio_minus_one(const Measured& a, const Measured& b) {

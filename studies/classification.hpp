@@ -8,6 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include "common/errors.hpp"
+
 namespace bagnold::studies {
 
 enum class Regime {
@@ -24,6 +26,12 @@ struct ClassificationRules {
   double error_multiplier = 1.0;           // within tolerance: |delta| - m * err <= tolerance
   double quasistatic_slope = -0.25;        // d ln(tau d/K) / d ln k* above this: quasi-static candidate
   double persistent_stress_fraction = 0.5; // ... and at least this share of stress in enduring contacts
+
+  // The allowed values (validate, and the study file's keys when they are read).
+  static Range tolerance_range() { return Range::open(0.0, 1.0); }
+  static Range error_multiplier_range() { return Range::non_negative(); }
+  static Range quasistatic_slope_range() { return Range::open(-1.0, 0.5); }
+  static Range persistent_stress_fraction_range() { return Range::closed(0.0, 1.0); }
 };
 
 // Throws InputError naming the study-file key (study.tolerance, study.error_multiplier,

@@ -1,10 +1,18 @@
 #include "studies/study_runner.hpp"
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <condition_variable>
 #include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <map>
 #include <mutex>
@@ -145,15 +153,54 @@ std::map<std::string, CaseRecord> reusable_records(const fs::path& out, const st
 
 // A folder is a study's only if it is empty or already one (study.ini): never write a study's files
 // into some unrelated folder of the user's.
+// The lock a running study holds on its folder (FolderLock): a study killed before it wrote study.ini
+// leaves a folder with only this file, which is as good as empty.
+constexpr const char* lock_name = "study.lock";
+
 void check_folder(const fs::path& out) {
   std::error_code ec;
   if (!fs::exists(out, ec)) return;
   if (!fs::is_directory(out, ec)) throw InputError(fmt::format("--out {} exists and is not a folder", out.string()));
   if (fs::exists(out / "study.ini", ec) || fs::is_empty(out, ec)) return;
+  if (auto entries = fs::directory_iterator(out, ec); !ec && entries != fs::directory_iterator() &&
+                                                      entries->path().filename() == lock_name &&
+                                                      ++entries == fs::directory_iterator())
+    return;
   throw InputError(fmt::format("--out {} is a folder that holds no study (no study.ini) and is not empty: give a new "
                                "or empty folder",
                                out.string()));
 }
+
+// An exclusive lock on the study folder for as long as this study writes into it: two studies run
+// into one folder had each run every case, overwriting the other's case folders and cases.csv. flock,
+// so that the kernel releases it when the process ends however it ends; the file stays (removing it
+// would race with a study that just opened it).
+class FolderLock {
+public:
+  explicit FolderLock(const fs::path& out) {
+    ensure_directory(out);
+    const fs::path file = out / lock_name;
+    fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0)
+      throw InputError(
+          fmt::format("--out {}: cannot open its lock file {}: {}", out.string(), file.string(), std::strerror(errno)));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int error = errno;
+      ::close(fd_);
+      if (error == EWOULDBLOCK)
+        throw InputError(fmt::format("--out {} is in use by another study running into it: wait for it to end, "
+                                     "or give another folder",
+                                     out.string()));
+      throw InputError(fmt::format("--out {}: cannot lock {}: {}", out.string(), file.string(), std::strerror(error)));
+    }
+  }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+  ~FolderLock() { ::close(fd_); }
+
+private:
+  int fd_ = -1;
+};
 
 std::string study_ini(const StudySpec& spec, const std::vector<StudyCase>& cases) {
   // The base case is written resolved (the first soft case; the sweep sets its swept keys), so the
@@ -253,23 +300,54 @@ CaseRecord run_one(const StudyCase& c, const fs::path& folder, const StudyOption
 
 } // namespace
 
+namespace {
+// Runs program with args, its output and errors into log (created or truncated), without a shell, so
+// that no character of a path is read as shell syntax (a folder named with a quote had broken the
+// command, and could have run another); the exit status, or -1 when it could not be started or
+// ended by a signal.
+int run_logged(const std::vector<std::string>& argv, const fs::path& log) {
+  posix_spawn_file_actions_t actions;
+  if (posix_spawn_file_actions_init(&actions) != 0) return -1;
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  std::vector<char*> args;
+  args.reserve(argv.size() + 1);
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  const int started = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (started != 0) {
+    write_file_atomically(log, fmt::format("could not start {}: {}\n", argv[0], std::strerror(started)));
+    return -1;
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+} // namespace
+
 std::string write_map(const StudySpec& spec, const fs::path& out, const StudyOptions& options) {
   const CsvTable cases = read_csv(out / "cases.csv");
   const auto tables = regime_tables(cases, spec.settings.rules);
+  // Figures of the tables before would no longer describe them (another tolerance, say): they go,
+  // and are drawn anew below or not at all.
+  std::error_code ec;
+  fs::remove_all(out / "figures", ec);
   tables.regime_map.write(out / "regime_map.csv");
   tables.boundary.write(out / "boundary.csv");
   if (options.plot_script.empty()) return "figures: not asked for";
-  std::error_code ec;
   if (!fs::exists(options.plot_script, ec))
     return fmt::format("figures: skipped, the plotting script {} is missing", options.plot_script.string());
   if (!fs::exists(options.python, ec))
     return fmt::format("figures: skipped, {} is missing; with Python and matplotlib run: python3 {} {}", options.python,
                        options.plot_script.string(), out.string());
   const fs::path log = out / "figures.log";
-  const std::string command = fmt::format("'{}' '{}' '{}' > '{}' 2>&1", options.python, options.plot_script.string(),
-                                          out.string(), log.string());
-  if (std::system(command.c_str()) != 0)
+  if (run_logged({options.python, options.plot_script.string(), out.string()}, log) != 0) {
+    fs::remove_all(out / "figures", ec); // a part of a set of figures would pass for the whole
     return fmt::format("figures: the plotting script failed (is python3-matplotlib installed?); see {}", log.string());
+  }
   return fmt::format("figures: {}", (out / "figures").string());
 }
 
@@ -281,6 +359,9 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
   const std::size_t others = net.size - 1;
   const auto cases = expand_study(spec); // every case checked before anything is written
   check_folder(options.out);
+  // Rank 0 writes the folder's tables, so it alone holds the lock (ranks may share the folder).
+  std::optional<FolderLock> lock;
+  if (root) lock.emplace(options.out);
   auto reusable = reusable_records(options.out, cases);
   // Every rank has read the same table before rank 0 writes anything: they agree on what is left.
   if (net.barrier) net.barrier();

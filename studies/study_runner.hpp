@@ -7,6 +7,7 @@
 //   DIR/boundary.csv     k*_c per series                             (when every case is done)
 //   DIR/cases/<id>/      each case's results folder (case.ini, summary.csv, timeseries.csv, checkpoint)
 //   DIR/figures/         the plots, when the plotting script can run
+//   DIR/study.lock       locked (flock) while a study runs into DIR: a second one is refused
 //
 // Cases run in parallel, `jobs` at a time, the most expensive first. Running the same study into the
 // same folder again skips the cases cases.csv already holds (a killed study loses at most the cases

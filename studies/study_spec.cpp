@@ -32,6 +32,16 @@ double parse_number(std::string_view field, std::string_view text) {
   return value;
 }
 
+// A number within range, or InputError naming the field, the text and the range.
+double parse_in_range(std::string_view field, std::string_view text, const Range& range) {
+  const std::string t(trim(text));
+  double value = 0.0;
+  const auto [end, error] = std::from_chars(t.data(), t.data() + t.size(), value);
+  if (t.empty() || error != std::errc{} || end != t.data() + t.size())
+    throw InputError(fmt::format("{} = '{}' is not a number: expected a number in {}", field, text, range.str()));
+  return require_in_range(field, value, range);
+}
+
 bool parse_on_off(std::string_view field, std::string_view text) {
   const auto t = trim(text);
   if (t == "on" || t == "true" || t == "yes") return true;
@@ -59,25 +69,32 @@ constexpr std::array<StudyKey, 9> study_keys{{
        if (trim(text).empty()) fail_input(field, text, "a non-empty name");
        s.name = std::string(trim(text));
      }},
-    {"tolerance", [](StudySettings& s, std::string_view field,
-                     std::string_view text) { s.rules.tolerance = parse_number(field, text); }},
-    {"error_multiplier", [](StudySettings& s, std::string_view field,
-                            std::string_view text) { s.rules.error_multiplier = parse_number(field, text); }},
-    {"quasistatic_slope", [](StudySettings& s, std::string_view field,
-                             std::string_view text) { s.rules.quasistatic_slope = parse_number(field, text); }},
+    {"tolerance",
+     [](StudySettings& s, std::string_view field, std::string_view text) {
+       s.rules.tolerance = parse_in_range(field, text, ClassificationRules::tolerance_range());
+     }},
+    {"error_multiplier",
+     [](StudySettings& s, std::string_view field, std::string_view text) {
+       s.rules.error_multiplier = parse_in_range(field, text, ClassificationRules::error_multiplier_range());
+     }},
+    {"quasistatic_slope",
+     [](StudySettings& s, std::string_view field, std::string_view text) {
+       s.rules.quasistatic_slope = parse_in_range(field, text, ClassificationRules::quasistatic_slope_range());
+     }},
     {"persistent_stress_fraction",
      [](StudySettings& s, std::string_view field, std::string_view text) {
-       s.rules.persistent_stress_fraction = parse_number(field, text);
+       s.rules.persistent_stress_fraction =
+           parse_in_range(field, text, ClassificationRules::persistent_stress_fraction_range());
      }},
     {"hard_bridge", [](StudySettings& s, std::string_view field,
                        std::string_view text) { s.hard_bridge = parse_on_off(field, text); }},
     {"hard_tc_fraction",
      [](StudySettings& s, std::string_view field, std::string_view text) {
-       s.hard_tc_fraction = require_in_range(field, parse_number(field, text), Range::closed(1e-9, 1.0));
+       s.hard_tc_fraction = parse_in_range(field, text, Range::closed(1e-9, 1.0));
      }},
     {"tc_elastic_limit",
      [](StudySettings& s, std::string_view field, std::string_view text) {
-       s.tc_elastic_limit = require_in_range(field, parse_number(field, text), Range::open_closed(0.0, 1.0));
+       s.tc_elastic_limit = parse_in_range(field, text, Range::open_closed(0.0, 1.0));
      }},
     {"hard_beta0",
      [](StudySettings& s, std::string_view field, std::string_view text) {

@@ -35,7 +35,7 @@ struct StudySettings {
   // Also a hard case at every k* whose TC model uses that k*'s own contact time: the bridge between
   // the engines (Luding & McNamara's TC model as a stand-in for finite contact duration).
   bool hard_bridge = false;
-  // The hard-limit case's TC contact time as a fraction of the stiffest soft case's, (0, 1]: the TC
+  // The hard-limit case's TC contact time as a fraction of the stiffest soft case's, [1e-9, 1]: the TC
   // model only guards against collapse there, so it must not be softer than any soft case. The share
   // of collisions it makes elastic biases the stresses by about as much: at nu = 0.35 (k* = 1e6) it
   // is 3.5 % at fraction 1 and 0.3 % at 0.1; at nu = 0.5, 26 %, 6.5 % and 1.1 % at 1, 0.1, 0.01.

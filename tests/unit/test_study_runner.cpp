@@ -8,8 +8,10 @@
 #include <set>
 #include <spawn.h>
 #include <string>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <thread>
+#include <unistd.h>
 #include <vector>
 
 #include <fmt/format.h>
@@ -227,6 +229,54 @@ TEST_CASE("a study does not write into a folder that holds something else", "[st
   CHECK(read_file(dir / "thesis.tex") == "precious");
   CHECK_THROWS_WITH(run_study(parse_study(tiny_study), options_for(dir / "thesis.tex")), Contains("not a folder"));
   CHECK_THROWS_WITH(run_study(parse_study(tiny_study), options_for(dir / "x", 0)), Contains("--jobs"));
+}
+
+TEST_CASE("a study folder in use by another study is refused, and free again once it ends", "[study]") {
+  test::ScratchDir dir("study");
+  const auto out = dir / "map";
+  fs::create_directories(out);
+  // Another study holds the lock (as FolderLock does): flock on study.lock.
+  const int other = ::open((out / "study.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  REQUIRE(other >= 0);
+  REQUIRE(::flock(other, LOCK_EX | LOCK_NB) == 0);
+  CHECK_THROWS_WITH(run_study(parse_study(tiny_study), options_for(out)), Contains("is in use by another study"));
+  CHECK_FALSE(fs::exists(out / "study.ini")); // nothing written
+  ::close(other);
+  // A folder holding only the lock file (a study killed before its study.ini) is taken as empty.
+  const auto r = run_study(parse_study(tiny_study), options_for(out));
+  CHECK(r.finished);
+  CHECK(r.cases_run == 3);
+}
+
+TEST_CASE("the figures are drawn anew or removed whenever the tables are rewritten, without a shell", "[study]") {
+  test::ScratchDir dir("study");
+  // A folder name a shell would have read as syntax: the plotting program gets it as one argument.
+  const auto out = dir / "it's a map; $(touch pwned)";
+  const auto spec = parse_study(tiny_study);
+  StudyOptions plotting = options_for(out);
+  const auto script = dir / "plot.sh";
+  write_file_atomically(script, "mkdir -p \"$1/figures\" && echo drawn > \"$1/figures/map.txt\" && echo plotted\n");
+  plotting.plot_script = script;
+  plotting.python = "/bin/sh";
+  const auto r = run_study(spec, plotting);
+  CHECK(r.finished);
+  CHECK(read_file(out / "figures" / "map.txt") == "drawn\n");
+  CHECK(read_file(out / "figures.log") == "plotted\n");
+  CHECK_FALSE(fs::exists(dir / "pwned"));
+  CHECK_FALSE(fs::exists("pwned"));
+  // Reclassified without figures: the old ones no longer describe the tables and are gone.
+  const auto again = run_study(parse_study(tiny_study, {"study.tolerance=0.2"}), options_for(out));
+  CHECK(again.cases_run == 0);
+  CHECK_FALSE(fs::exists(out / "figures"));
+  // A plotting program that fails leaves no figures either, and its log.
+  write_file_atomically(script, "mkdir -p \"$1/figures\" && echo half > \"$1/figures/map.txt\"\n"
+                                "echo broken >&2; exit 3\n");
+  fs::create_directories(out / "figures");
+  write_file_atomically(out / "figures" / "old.txt", "old");
+  const auto failed = run_study(spec, plotting);
+  CHECK_THAT(failed.figures, Contains("failed"));
+  CHECK(read_file(out / "figures.log") == "broken\n");
+  CHECK_FALSE(fs::exists(out / "figures")); // neither the old ones nor the half drawn
 }
 
 TEST_CASE("a study killed midway and rerun gives the tables of an uninterrupted one", "[study][kill]") {

@@ -107,6 +107,14 @@ TEST_CASE("bad study settings name the key and what is allowed", "[study]") {
   CHECK_THROWS_WITH(parse_study("[study]\nhard_bridge = maybe\n"),
                     Contains("study.hard_bridge") && Contains("on or off"));
   CHECK_THROWS_WITH(parse_study("[study]\nhard_tc_fraction = 0\n"), Contains("study.hard_tc_fraction"));
+  // A word where a number belongs: the range as well (it had said only "is not a number").
+  CHECK_THROWS_WITH(parse_study("[study]\ntolerance = abc\n"),
+                    Contains("study.tolerance = 'abc' is not a number") && Contains("(0, 1)"));
+  CHECK_THROWS_WITH(parse_study("[study]\nerror_multiplier = x\n"), Contains("[0, inf)"));
+  CHECK_THROWS_WITH(parse_study("[study]\nquasistatic_slope = x\n"), Contains("(-1, 0.5)"));
+  CHECK_THROWS_WITH(parse_study("[study]\npersistent_stress_fraction = x\n"), Contains("[0, 1]"));
+  CHECK_THROWS_WITH(parse_study("[study]\nhard_tc_fraction = x\n"), Contains("[1e-09, 1]"));
+  CHECK_THROWS_WITH(parse_study("[study]\ntc_elastic_limit = x\n"), Contains("(0, 1]"));
   CHECK_THROWS_WITH(parse_study("[study]\nhard_beta0 = guess\n"), Contains("calibrated or closed-form"));
   CHECK_THROWS_WITH(parse_study("[sweep]\nengine.type = soft, hard\n"), Contains("cannot be swept"));
   CHECK_THROWS_WITH(parse_study("[sweep]\nengine.tc = 1, 2\n"), Contains("cannot be swept"));
