@@ -574,11 +574,18 @@ const MapBoundary* boundary_of(const RegimeMap& map, const Series& s) {
   return nullptr;
 }
 
+// A boundary outside the sweep, with the side of its band that the error bars place inside it.
 std::string one_sided(const MapBoundary& b, const Series& s) {
   if (b.kind == "inertial-everywhere")
-    return fmt::format("series {} is inertial over its whole sweep: k*_c < {:.4g}", s.name, s.points.front().kstar);
+    return fmt::format("series {} is inertial over its whole sweep: k*_c < {:.4g}{}", s.name, s.points.front().kstar,
+                       b.kstar_c_high > s.points.front().kstar
+                           ? fmt::format(" (within the error bars up to {:.4g})", b.kstar_c_high)
+                           : "");
   if (b.kind == "never-inertial")
-    return fmt::format("series {} is never inertial in its sweep: k*_c > {:.4g}", s.name, s.points.back().kstar);
+    return fmt::format(
+        "series {} is not inertial at the top of its sweep: k*_c > {:.4g}{}", s.name, s.points.back().kstar,
+        b.kstar_c_low < s.points.back().kstar ? fmt::format(" (within the error bars from {:.4g})", b.kstar_c_low)
+                                              : "");
   return fmt::format("series {} has no boundary ({})", s.name, b.kind.empty() ? "undefined" : b.kind);
 }
 
@@ -619,9 +626,11 @@ BoundaryAdvice boundary_at(const RegimeMap& map, const std::vector<std::pair<con
   for (const auto* b : rows)
     if (std::isfinite(b->tolerance)) advice.tolerance = b->tolerance;
   std::vector<std::string> reasons;
-  for (std::size_t k = 0; k < rows.size(); ++k)
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    advice.kinds.push_back(rows[k]->kind);
     if (rows[k]->kind != "crossed" || !(rows[k]->kstar_c > 0))
       reasons.push_back(one_sided(*rows[k], *brackets[k].first));
+  }
   if (!reasons.empty()) {
     advice.statement = fmt::format("k*_c is not known at your nu: {}", fmt::join(reasons, "; "));
     return advice;
@@ -727,6 +736,15 @@ Interpolation interpolate(const RegimeMap& map, const MapMaterial& material, dou
     result.notes.push_back(fmt::format("the nearest map point says {} but k* is on the other side of the "
                                        "interpolated boundary: treat the point as near the boundary",
                                        result.regime));
+  // A series whose top k* is not inertial has no k*_c, yet a point lower down may be within the
+  // tolerance (|delta| need not fall monotonically): say so, rather than leave "inertial" beside
+  // "not inertial at the top of its sweep".
+  if (!result.boundary.known && result.regime == "inertial" &&
+      std::find(result.boundary.kinds.begin(), result.boundary.kinds.end(), "never-inertial") !=
+          result.boundary.kinds.end())
+    result.notes.emplace_back("the nearest map point is within the tolerance, but its series is not at the top of its "
+                              "sweep: |delta| does not fall steadily with k* there, so treat the point as near the "
+                              "boundary (a longer or larger map narrows the error bars)");
   return result;
 }
 

@@ -114,7 +114,8 @@ struct BoundaryAdvice {
   bool known = false; // k*_c (and its band, where finite) interpolated at nu
   double kstar_c = NAN, kstar_c_low = NAN, kstar_c_high = NAN;
   double tolerance = NAN;
-  std::string statement; // where k* lies relative to it, in words (or why it is unknown)
+  std::string statement;          // where k* lies relative to it, in words (or why it is unknown)
+  std::vector<std::string> kinds; // the boundary kind of each series it is read from
 };
 
 struct Interpolation {

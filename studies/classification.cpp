@@ -61,8 +61,24 @@ std::vector<Measured> slopes(std::span<const SoftPoint> points) {
   return result;
 }
 
+// The point's own rule is the boundary's central one (find_boundary): |delta| within the tolerance.
+// The error multiplier places the boundary's band (kstar_c_low, kstar_c_high) and says in the reason
+// whether the error bar reaches across the tolerance; it does not move the label. (Labels had taken
+// |delta| - m err instead, so that a series could be `inertial` at its top k* while its boundary said
+// never-inertial.)
 bool within_tolerance(const Measured& delta, const ClassificationRules& rules) {
-  return std::abs(delta.mean) - rules.error_multiplier * known_error(delta) <= rules.tolerance;
+  return std::abs(delta.mean) <= rules.tolerance;
+}
+
+// ", not by m errors" / ", but within m errors of it" where m error bars reach across the tolerance.
+std::string error_bar_note(const Measured& delta, const ClassificationRules& rules, bool within) {
+  const double reach = rules.error_multiplier * known_error(delta);
+  if (!(reach > 0.0)) return {};
+  const double w = std::abs(delta.mean);
+  if (within && w + reach > rules.tolerance) return fmt::format(", not by {} errors", num(rules.error_multiplier));
+  if (!within && w - reach <= rules.tolerance)
+    return fmt::format(", but within {} errors of it", num(rules.error_multiplier));
+  return {};
 }
 
 bool quasistatic(const SoftPoint& point, const Measured& slope, const ClassificationRules& rules) {
@@ -89,13 +105,13 @@ void label(ClassifiedPoint& out, const SoftPoint& point, const HardReference& ha
     out.reason = "no finite delta (a stress of the soft or hard case is missing or the hard one is zero)";
   } else if (within_tolerance(out.delta, rules)) {
     out.regime = Regime::inertial;
-    out.reason = fmt::format("|{}| = {} +- {} within tolerance {}", delta_name, num(std::abs(out.delta.mean)),
-                             num(out.delta.error), num(rules.tolerance));
+    out.reason = fmt::format("|{}| = {} +- {} within tolerance {}{}", delta_name, num(std::abs(out.delta.mean)),
+                             num(out.delta.error), num(rules.tolerance), error_bar_note(out.delta, rules, true));
   } else {
     out.regime = Regime::elastic_inertial;
-    out.reason =
-        fmt::format("|{}| = {} +- {} outside tolerance {} (slope {} +- {})", delta_name, num(std::abs(out.delta.mean)),
-                    num(out.delta.error), num(rules.tolerance), num(out.slope.mean), num(out.slope.error));
+    out.reason = fmt::format("|{}| = {} +- {} outside tolerance {}{} (slope {} +- {})", delta_name,
+                             num(std::abs(out.delta.mean)), num(out.delta.error), num(rules.tolerance),
+                             error_bar_note(out.delta, rules, false), num(out.slope.mean), num(out.slope.error));
   }
 }
 

@@ -23,7 +23,7 @@ std::string_view to_string(Regime regime); // "inertial", "elastic-inertial", ..
 
 struct ClassificationRules {
   double tolerance = 0.05;                 // |delta| allowed for `inertial`
-  double error_multiplier = 1.0;           // within tolerance: |delta| - m * err <= tolerance
+  double error_multiplier = 1.0;           // m: the boundary band where |delta| -+ m err crosses the tolerance
   double quasistatic_slope = -0.25;        // d ln(tau d/K) / d ln k* above this: quasi-static candidate
   double persistent_stress_fraction = 0.5; // ... and at least this share of stress in enduring contacts
 

@@ -308,7 +308,7 @@ std::string settings_ini(const StudySpec& spec) {
   std::string out = "[study]\n";
   out += fmt::format("name = {}\n", s.name);
   out += fmt::format("tolerance = {}                # |delta| allowed for the inertial regime\n", s.rules.tolerance);
-  out += fmt::format("error_multiplier = {}          # within tolerance: |delta| - m err <= tolerance\n",
+  out += fmt::format("error_multiplier = {}          # the boundary's band: where |delta| -+ m err crosses it\n",
                      s.rules.error_multiplier);
   out += fmt::format("quasistatic_slope = {}     # d ln(tau d/K)/d ln k* above this: quasi-static\n",
                      s.rules.quasistatic_slope);

@@ -214,7 +214,7 @@ def draw_boundary(ax, boundary_rows, groups):
     if above:
         ax.scatter([a[0] for a in above], [a[1] + offset for a in above], marker="^", s=90, zorder=4,
                    facecolors="none", edgecolors="tab:blue", linewidths=1.5,
-                   label="$k^*_c$ above the sweep (never inertial)")
+                   label="$k^*_c$ above the sweep (top of the sweep not inertial)")
 
 
 def draw_tc_omega(ax, placed):

@@ -470,6 +470,37 @@ TEST_CASE("advise tells when boundary.csv is missing or one-sided", "[advise]") 
   CHECK(contains(interpolate(map, map_material(), 0.4, 3e3).boundary.statement, "no boundary.csv"));
 }
 
+TEST_CASE("advise notes a point within the tolerance in a series not inertial at the top of its sweep", "[advise]") {
+  // |delta| is within the tolerance at k* = 1e5 of nu = 0.3 but not at 1e6: boundary.csv says
+  // never-inertial (its band reaching down to 3e4), the point says inertial; the advice says both and why.
+  RegimeMap map = synthetic_map();
+  for (auto& p : map.points) {
+    if (p.series != series_name(0.3)) continue;
+    if (p.kstar == 1e5) {
+      p.delta_tau = {0.04, 0.02};
+      p.delta = p.delta_tau;
+      p.regime = "inertial";
+    } else if (p.kstar == 1e6) {
+      p.delta_tau = {0.08, 0.03};
+      p.delta = p.delta_tau;
+      p.regime = "elastic-inertial";
+    }
+  }
+  map.boundaries[0] = {series_name(0.3), 0.3, "never-inertial", NAN, 3e4, NAN, 0.05};
+  const Interpolation r = interpolate(map, map_material(), 0.3, 1e5);
+  CHECK(r.regime == "inertial");
+  CHECK_FALSE(r.boundary.known);
+  CHECK(contains(r.boundary.statement, "not inertial at the top of its sweep: k*_c > 1e+06"));
+  CHECK(contains(r.boundary.statement, "within the error bars from 3e+04"));
+  CHECK(std::any_of(r.notes.begin(), r.notes.end(),
+                    [](const std::string& n) { return contains(n, "treat the point as near the boundary"); }));
+  // Where the point is not inertial, no such note.
+  const Interpolation top = interpolate(map, map_material(), 0.3, 1e6);
+  CHECK(top.regime == "elastic-inertial");
+  CHECK(std::none_of(top.notes.begin(), top.notes.end(),
+                     [](const std::string& n) { return contains(n, "does not fall steadily"); }));
+}
+
 // ---------------------------------------------------------------------------------- material
 
 TEST_CASE("advise computes k* and t_c from the user's material with the map's law", "[advise]") {

@@ -283,20 +283,64 @@ TEST_CASE("a soft point with no finite delta against an ok hard reference is no_
 
 // ---- tolerance and error multiplier ------------------------------------------------------------
 
-TEST_CASE("the error multiplier lets a point outside by its central value count as inertial", "[classification]") {
-  // delta = 0.07 +- 0.03 against tolerance 0.05: outside by the mean, inside within one error.
-  const std::vector<SoftPoint> points{soft_inertial(100.0, 1.07, 0.03), soft_inertial(1000.0, 1.0, 0.0)};
+TEST_CASE("a point is labelled by its central delta, the error multiplier only noted", "[classification]") {
+  // delta = 0.07 +- 0.03 against tolerance 0.05: outside by the mean, inside within one error. The label
+  // follows the mean, as the boundary's kind and kstar_c do, so that the two never contradict.
+  const std::vector<SoftPoint> points{soft_inertial(100.0, 1.07, 0.03), soft_inertial(1000.0, 1.04, 0.03)};
+  for (const double m : {0.0, 0.5, 1.0, 3.0}) {
+    const auto c = classify_series(points, hard_ok(), rules_with(0.05, m));
+    CHECK(c[0].delta.mean == Approx(0.07));
+    CHECK(c[0].delta.error == Approx(0.03));
+    CHECK(c[0].regime == Regime::elastic_inertial);
+    CHECK(c[1].regime == Regime::inertial);
+  }
+  // The reason says where m error bars reach across the tolerance: 0.07 - 0.03 <= 0.05, 0.04 + 0.03 > 0.05.
   const auto m1 = classify_series(points, hard_ok(), rules_with(0.05, 1.0));
-  CHECK(m1[0].delta.mean == Approx(0.07));
-  CHECK(m1[0].delta.error == Approx(0.03));
-  CHECK(m1[0].regime == Regime::inertial);
-  CHECK(classify_series(points, hard_ok(), rules_with(0.05, 0.0))[0].regime == Regime::elastic_inertial);
-  // 0.07 - 0.5 * 0.03 = 0.055 > 0.05
-  CHECK(classify_series(points, hard_ok(), rules_with(0.05, 0.5))[0].regime == Regime::elastic_inertial);
-  // 0.07 - 0.7 * 0.03 = 0.049 <= 0.05
-  CHECK(classify_series(points, hard_ok(), rules_with(0.05, 0.7))[0].regime == Regime::inertial);
-  // A looser tolerance takes it in without any error.
+  CHECK(contains(m1[0].reason, "outside tolerance 0.05, but within 1 errors of it"));
+  CHECK(contains(m1[1].reason, "within tolerance 0.05, not by 1 errors"));
+  // 0.07 - 0.5 * 0.03 = 0.055 > 0.05 and 0.04 + 0.5 * 0.03 = 0.055 > 0.05; with m = 0 never.
+  const auto half = classify_series(points, hard_ok(), rules_with(0.05, 0.5));
+  CHECK_FALSE(contains(half[0].reason, "errors"));
+  CHECK(contains(half[1].reason, "not by 0.5 errors"));
+  const auto m0 = classify_series(points, hard_ok(), rules_with(0.05, 0.0));
+  CHECK_FALSE(contains(m0[0].reason, "errors"));
+  CHECK_FALSE(contains(m0[1].reason, "errors"));
+  // A looser tolerance takes it in.
   CHECK(classify_series(points, hard_ok(), rules_with(0.08, 0.0))[0].regime == Regime::inertial);
+}
+
+TEST_CASE("labels and the boundary agree: every point at or above kstar_c is inertial", "[classification][boundary]") {
+  // Random monotone-ish series with error bars: where the boundary is crossed, points above kstar_c are
+  // inertial and the one just below it is not; never-inertial means the top point is not inertial;
+  // inertial-everywhere means every point is.
+  std::uint64_t state = 12345;
+  const auto uniform = [&state] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  for (int trial = 0; trial < 500; ++trial) {
+    std::vector<SoftPoint> points;
+    double level = 0.3 * uniform();
+    for (int k = 0; k < 5; ++k) {
+      points.push_back(soft_inertial(std::pow(10.0, k + 2), 1.0 + level + 0.03 * (uniform() - 0.5), 0.04 * uniform()));
+      level *= 0.3 + 0.5 * uniform();
+    }
+    const auto rules = rules_with(0.05, 1.0);
+    const auto c = classify_series(points, hard_ok(), rules);
+    const Boundary b = find_boundary(c, rules);
+    INFO("trial " << trial);
+    if (b.kind == Boundary::Kind::inertial_everywhere)
+      for (const auto& p : c) CHECK(p.regime == Regime::inertial);
+    if (b.kind == Boundary::Kind::never_inertial) CHECK(c.back().regime != Regime::inertial);
+    if (b.kind == Boundary::Kind::crossed) {
+      for (const auto& p : c)
+        if (p.kstar >= b.kstar_c) CHECK(p.regime == Regime::inertial);
+      std::size_t first_above = 0;
+      while (c[first_above].kstar < b.kstar_c) ++first_above;
+      REQUIRE(first_above > 0);
+      CHECK(c[first_above - 1].regime != Regime::inertial);
+    }
+  }
 }
 
 TEST_CASE("a delta exactly at the tolerance is inertial", "[classification]") {
@@ -308,12 +352,14 @@ TEST_CASE("a delta exactly at the tolerance is inertial", "[classification]") {
   CHECK(c[1].regime == Regime::elastic_inertial);
 }
 
-TEST_CASE("a NaN delta error counts as zero in the tolerance test", "[classification]") {
+TEST_CASE("a NaN delta error counts as zero in the reason's error bars", "[classification]") {
   const std::vector<SoftPoint> points{soft_inertial(100.0, 1.07, NAN), soft_inertial(1000.0, 1.04, NAN)};
   const auto c = classify_series(points, hard_ok(), rules_with(0.05, 3.0));
   CHECK(std::isnan(c[0].delta.error));
   CHECK(c[0].regime == Regime::elastic_inertial);
   CHECK(c[1].regime == Regime::inertial);
+  CHECK_FALSE(contains(c[0].reason, "errors"));
+  CHECK_FALSE(contains(c[1].reason, "errors"));
 }
 
 TEST_CASE("a negative delta is judged by its magnitude", "[classification]") {
