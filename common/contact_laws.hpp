@@ -50,6 +50,9 @@ struct SpringDashpot {
   // reaches zero, before delta does: shorter contact, larger realised restitution (VALIDATION 8.1).
   [[nodiscard]] double clamped_contact_time(PairMass m) const;
   [[nodiscard]] double clamped_restitution(PairMass m) const;
+  // How long the overlap of a clamped contact lasts: the force vanishes where K delta = -C delta',
+  // and the spheres, free of force from then on, close the rest of the overlap at that rate in C/K.
+  [[nodiscard]] double clamped_overlap_time(PairMass m) const { return clamped_contact_time(m) + C / K; }
 
   // Normal force (positive = repulsive) at overlap delta and approach rate d(delta)/dt.
   [[nodiscard]] double normal_force(double overlap, double approach_rate) const {

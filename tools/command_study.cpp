@@ -68,7 +68,7 @@ int study(const Arguments& args) {
       "Runs matched hard- and soft-particle cases over solid fraction and stiffness k* and draws the\n"
       "regime map: where the hard-particle (Bagnold) model holds and where softness matters. Without\n"
       "a study file it runs the embedded default (3D, e = 0.7, mu = 0.5, nu 0.30-0.60, k* 1e2-1e6;\n"
-      "under 10 minutes on 2 cores); --quick runs a small sweep (under 2 minutes). Rerunning the same\n"
+      "about 2.5 minutes on 2 cores); --quick runs a small sweep (about 20 s). Rerunning the same\n"
       "command on the same folder skips finished cases. Tables and figures: docs/regime-map.md.\n\noptions");
   options.add_options()("help,h", "show this help")("quick", "the small embedded sweep")(
       "jobs", po::value<int>(),

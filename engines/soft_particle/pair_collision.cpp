@@ -112,7 +112,10 @@ PairCollisionResult run(const Material& material, const PairCollisionSetup& s) {
   r.restitution_measured = gn_after / gn;
   r.tangential_restitution = gt > 0.0 ? -vt_after.y() / gt : NAN;
   r.spin_after = magnitude(q.spin[0]);
-  r.contact_time_predicted = tc;
+  // The engine's contact lasts as long as the overlap; with the force clamped that outlasts the force
+  // (tc, which sets the step) by C/K.
+  r.contact_time_predicted =
+      material.clamp_attraction() && !material.hertz_law() ? material.normal_law().clamped_overlap_time(pair) : tc;
   r.contact_time_measured = engine.tallies().duration_sum;
   const Angular<D> l_after = angular_momentum(q);
   const double l_scale = magnitude(l_before);

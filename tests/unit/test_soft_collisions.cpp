@@ -106,6 +106,12 @@ TEST_CASE("soft engine: the clamped law reproduces the realised-restitution tabl
     INFO("nominal e = " << nominal);
     CHECK(r.restitution_predicted == Approx(realised).margin(1e-4));
     CHECK(r.restitution_measured == Approx(realised).margin(1e-3));
+    // The overlap outlasts the force by C/K (it had been compared with the force's time: 15 % off at
+    // e = 0.5 whatever the step).
+    const SpringDashpot& law = m.normal_law();
+    CHECK(r.contact_time_predicted ==
+          Approx(law.clamped_contact_time(m.reference_pair()) + law.C / law.K).epsilon(1e-12));
+    CHECK(r.contact_time_measured == Approx(r.contact_time_predicted).epsilon(2e-3));
   }
 }
 
