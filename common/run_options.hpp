@@ -34,9 +34,10 @@ struct RunOptions {
 };
 
 struct RunResult {
-  bool finished = false;       // false: stopped on request, with a checkpoint to continue from
-  CsvTable summary{{"state"}}; // one row, the columns of docs/outputs.md (finished runs)
-  std::uint64_t steps = 0;     // time steps (soft) or collisions (hard)
+  bool finished = false;        // false: stopped on request, with a checkpoint to continue from
+  CsvTable summary{{"state"}};  // one row, the columns of docs/outputs.md (finished runs)
+  std::uint64_t steps = 0;      // time steps (soft) or collisions (hard), of the whole run
+  std::uint64_t steps_here = 0; // of them, those this process made (fewer in a continued run)
   double wall_seconds = 0.0;
 };
 

@@ -23,6 +23,8 @@ namespace po = boost::program_options;
 namespace {
 // The restitutions of the default table: the range the validation tests cover.
 const std::vector<double> default_restitutions{0.1, 0.3, 0.5, 0.7, 0.9, 0.99};
+// The soft collision's normal spring unless --K or --tc is given.
+constexpr double default_stiffness = 1e5;
 
 std::vector<std::string> header() {
   return {"engine",     "law",          "dimension",         "stiffness", "damping",       "mass",
@@ -53,7 +55,13 @@ int collide_hard_in(const po::variables_map& vm) {
     in.restitution = e;
     in.friction = mu;
     in.ks_over_k = ks;
-    in.stiffness_required = false;
+    // With a spring, beta0 is the soft law's own, -cos(omega_t t_c) over the damped contact time, as in
+    // a hard run of the same case (without one it had been the undamped -cos(pi sqrt((1 + 1/q) Ks/K)):
+    // 1 against 0.729 at e = 0.1). It depends on e and Ks/K alone, so the soft collision's default K serves.
+    in.diameter = 2.0 * radius;
+    in.density = mass / (D == 2 ? ball_volume<2>(radius) : ball_volume<3>(radius));
+    in.stiffness = default_stiffness;
+    in.shear_rate = 0.0;
     const Material material(in);
     const double beta0 = vm.count("beta0") ? vm["beta0"].as<double>() : material.sticking_tangential_restitution();
     const CollisionLaw law = mu > 0.0 ? CollisionLaw::rough(e, mu, beta0) : CollisionLaw::smooth(e);
@@ -200,7 +208,7 @@ int collide(const Arguments& args) {
     in.shear_rate = 0.0;
     const PairMass pair = PairMass::equal(mass);
     in.stiffness = vm.count("tc") ? SpringDashpot::from_contact_time_and_restitution(vm["tc"].as<double>(), e, pair).K
-                                  : (vm.count("K") ? vm["K"].as<double>() : 1e5);
+                                  : (vm.count("K") ? vm["K"].as<double>() : default_stiffness);
     const Material material(in);
     const auto r = soft::simulate_pair_collision(material, setup);
     const double gn = std::cos(setup.angle), gt = std::sin(setup.angle);

@@ -98,9 +98,9 @@ int run(const Arguments& args) {
   }
   if (!result.finished) {
     fmt::print(stderr,
-               "\rbagnold run: stopped by signal {} after {} {}; the checkpoint is in {}: run the same "
-               "command again to continue\n",
-               stop_signal.load(), result.steps, hard ? "collisions" : "steps", out.string());
+               "\rbagnold run: stopped by signal {} after {} {} in all ({} by this process); the checkpoint is "
+               "in {}: run the same command again to continue\n",
+               stop_signal.load(), result.steps, hard ? "collisions" : "steps", result.steps_here, out.string());
     return exit_failure;
   }
   if (result.summary.find_column("state") && result.summary.at(0, "state").text() == "collapsed")
@@ -115,8 +115,11 @@ int run(const Arguments& args) {
                    : fmt::format("step_limit_share {:.3g}, energy_residual {:.3g}",
                                  result.summary.at(0, "step_limit_share").number(),
                                  result.summary.at(0, "energy_residual").number()));
-  fmt::print(stderr, "\rbagnold run: done, {} {} in {:.1f} s; results in {}\n", result.steps,
-             hard ? "collisions" : "steps", result.wall_seconds, out.string());
+  const char* unit = hard ? "collisions" : "steps";
+  fmt::print(stderr, "\rbagnold run: done, {} {}{} in {:.1f} s; results in {}\n", result.steps, unit,
+             result.steps_here == result.steps ? std::string()
+                                               : fmt::format(" in all, {} of them by this process", result.steps_here),
+             result.wall_seconds, out.string());
   std::fputs(result.summary.str().c_str(), stdout);
   return exit_ok;
 }

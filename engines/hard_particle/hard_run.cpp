@@ -220,6 +220,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   auto stopped = [&] {
     RunResult r;
     r.steps = engine.counts().collisions;
+    r.steps_here = engine.counts().collisions - collisions_at_start;
     r.wall_seconds = seconds_since(start);
     return r;
   };
@@ -362,6 +363,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   result.finished = true;
   result.summary = std::move(b).table();
   result.steps = engine.counts().collisions;
+  result.steps_here = engine.counts().collisions - collisions_at_start;
   result.wall_seconds = wall;
   if (folder) {
     auto series = folder->time_series({sheared ? "strain" : "time", "tau_bagnold", "p_bagnold", "t_bagnold",

@@ -252,14 +252,25 @@ RunResult run(const Case& c, const RunOptions& opt) {
   // Inside the two-body limit but near it, a particle's collective modes in a dense flow go unstable
   // (from a share of 0.35 at e = 0.02): said before the run, which the energy balance judges after it.
   if (opt.warn) {
-    ModeStep reference = normal_mode_step(material, c.engine.dt_fraction * tc);
+    const ModeStep normal = normal_mode_step(material, c.engine.dt_fraction * tc);
+    ModeStep reference = normal;
     if (c.material.mu > 0)
       keep_stiffer(reference, tangential_mode_step(material, c.engine.dt_fraction * tc, c.material.tangential_damping));
-    if (const double share = reference.limit_share(); share > 0.3)
-      opt.warn(fmt::format("engine.dt_fraction = {} takes {:.2f} of the two-body stability limit at material.e = {}: "
-                           "in dense flows particles in several contacts went unstable from 0.35; below {:.3g} keeps "
-                           "it under 0.3 (energy_residual in the summary tells)",
-                           c.engine.dt_fraction, share, *c.material.e, c.engine.dt_fraction * 0.3 / share));
+    // The inputs that set the mode that takes the larger share (the tangential one: Ks/K and its dashpot).
+    const bool tangential = reference.limit_share() > normal.limit_share();
+    const std::string inputs =
+        tangential ? fmt::format("material.ks_over_k = {} and material.tangential_damping = {} (the tangential mode)",
+                                 c.material.ks_over_k, c.material.tangential_damping)
+                   : fmt::format("material.e = {}", *c.material.e);
+    if (const double share = reference.limit_share(); share > 0.3) {
+      // The factor s on dt with (s g + s^2 w^2 / 8) / (1/2) = 0.3.
+      const double a = reference.omega_dt * reference.omega_dt / 8.0, b = reference.gamma_dt;
+      const double s = a > 0.0 ? (-b + std::sqrt(b * b + 0.6 * a)) / (2.0 * a) : 0.15 / b;
+      opt.warn(fmt::format("engine.dt_fraction = {} takes {:.2f} of the two-body stability limit at {}: in dense flows "
+                           "particles in several contacts went unstable from 0.35; below {:.3g} keeps it under 0.3 "
+                           "(energy_residual in the summary tells)",
+                           c.engine.dt_fraction, share, inputs, c.engine.dt_fraction * s));
+    }
   }
   if (c.engine.dt_fraction > 0.05 && opt.warn)
     opt.warn(fmt::format("engine.dt_fraction = {} is above 0.05: single collisions lose accuracy (docs/collide.md); "
@@ -296,6 +307,11 @@ RunResult run(const Case& c, const RunOptions& opt) {
   // a warm-up, or one interval of a long one, may take hours, and a stop must be honoured within a step.
   // Stepping stops only between steps, and a checkpoint then holds the interval unfinished (the
   // engine's stress window included); the continued run takes the same steps to the same sample.
+  // Where this process began (a continued run: the checkpoint's step and time, set after the restore
+  // below): its rate and the time left count from there (they had counted the steps of earlier processes
+  // over this one's time, 5x too fast for a run continued at a fifth).
+  std::uint64_t steps_at_start = 0;
+  double done_at_start = 0.0;
   auto advance = [&](double target_time) {
     while (engine.time() < target_time) {
       if (opt.stop_requested && opt.stop_requested()) return false;
@@ -304,8 +320,9 @@ RunResult run(const Case& c, const RunOptions& opt) {
         last_report = Clock::now();
         const double done = engine.time() / time_per_unit;
         const double elapsed = seconds_since(start);
-        opt.progress({done, total, static_cast<double>(engine.steps()) * static_cast<double>(n) / elapsed,
-                      elapsed * (total - done) / std::max(done, 1e-300)});
+        opt.progress({done, total,
+                      static_cast<double>(engine.steps() - steps_at_start) * static_cast<double>(n) / elapsed,
+                      elapsed * (total - done) / std::max(done - done_at_start, 1e-300)});
       }
     }
     return true;
@@ -322,7 +339,8 @@ RunResult run(const Case& c, const RunOptions& opt) {
     engine.restore(in);
     load_run(in, run_state);
   }
-  const std::uint64_t steps_at_start = engine.steps();
+  steps_at_start = engine.steps();
+  done_at_start = engine.time() / time_per_unit;
   double next_checkpoint = INFINITY;
   auto write_checkpoint = [&] {
     CheckpointWriter out;
@@ -338,6 +356,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   auto stopped = [&] {
     RunResult r;
     r.steps = engine.steps();
+    r.steps_here = engine.steps() - steps_at_start;
     r.wall_seconds = seconds_since(start);
     return r;
   };
@@ -521,6 +540,7 @@ RunResult run(const Case& c, const RunOptions& opt) {
   result.finished = true;
   result.summary = std::move(b).table();
   result.steps = engine.steps();
+  result.steps_here = engine.steps() - steps_at_start;
   result.wall_seconds = wall;
   if (folder) {
     folder->write_case(c);

@@ -188,6 +188,17 @@ TEST_CASE("bagnold collide and bench with the hard engine", "[cli]") {
   CHECK(column(rows[0], rows[1], "beta_measured") ==
         Approx(-1 + 0.3 * 1.9 * 3.5 / std::tan(70 * 3.14159265358979 / 180)));
   CHECK(column(rows[0], rows[1], "energy_loss") == Approx(column(rows[0], rows[1], "energy_loss_formula")));
+  // The default beta0 is the soft law's, over the damped contact time, as the soft collision reports it
+  // (it had been the undamped 1 at e = 0.1 against the soft law's 0.729).
+  const auto hard = run_bagnold("collide --engine hard --e 0.1 --mu 0.5 --angle 20");
+  const auto soft = run_bagnold("collide --e 0.1 --mu 0.5 --angle 20");
+  REQUIRE(hard.status == 0);
+  REQUIRE(soft.status == 0);
+  const auto hard_rows = lines(hard.out), soft_rows = lines(soft.out);
+  REQUIRE(hard_rows.size() == 2);
+  REQUIRE(soft_rows.size() == 2);
+  CHECK(column(hard_rows[0], hard_rows[1], "beta0") == Approx(column(soft_rows[0], soft_rows[1], "beta_walton")));
+  CHECK(column(hard_rows[0], hard_rows[1], "beta0") == Approx(0.7293).margin(1e-4));
   // Options the operator cannot use are refused, naming the option, not ignored.
   for (const auto& [options, message] : std::vector<std::pair<std::string, std::string>>{
            {"--beta0 1.5 --mu 0.5", "--beta0 = 1.5 is outside the allowed range [-1, 1]"},

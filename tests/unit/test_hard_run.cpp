@@ -31,11 +31,16 @@ void check_same_outputs(const std::filesystem::path& a, const std::filesystem::p
 // Runs c with `stopping`, which must stop it with a checkpoint, continues it in the same folder without
 // a stop, and checks that it ends with the outputs of the uninterrupted run in `straight`.
 void stop_continue_and_compare(const Case& c, const RunOptions& stopping, const std::filesystem::path& straight) {
-  REQUIRE_FALSE(hard::run_hard_case(c, stopping).finished);
+  const RunResult first = hard::run_hard_case(c, stopping);
+  REQUIRE_FALSE(first.finished);
+  CHECK(first.steps_here == first.steps);
   REQUIRE(std::filesystem::exists(stopping.out / "checkpoint.bin"));
   RunOptions again;
   again.out = stopping.out;
-  REQUIRE(hard::run_hard_case(c, again).finished);
+  const RunResult second = hard::run_hard_case(c, again);
+  REQUIRE(second.finished);
+  // Each process counts its own collisions (its rate and the "done" line).
+  CHECK(second.steps_here == second.steps - first.steps);
   check_same_outputs(straight, stopping.out);
 }
 } // namespace

@@ -13,6 +13,8 @@
 #include "common/io/atomic_file.hpp"
 #include "common/io/case_file.hpp"
 #include "common/io/csv.hpp"
+#include "common/material.hpp"
+#include "common/step_stability.hpp"
 #include "engines/soft_particle/soft_run.hpp"
 #include "tests/support/scratch_dir.hpp"
 
@@ -59,6 +61,10 @@ TEST_CASE("a stopped soft run continues from its checkpoint to the very same res
   const auto second = soft::run_soft_case(c, again);
   REQUIRE(second.finished);
   CHECK(second.steps == straight.steps);
+  // Each process counts its own steps (its rate and the "done" line): the first's, then the rest.
+  CHECK(straight.steps_here == straight.steps);
+  CHECK(first.steps_here == first.steps);
+  CHECK(second.steps_here == straight.steps - first.steps);
 
   const auto a = read_csv(dir / "straight" / "summary.csv");
   const auto b = read_csv(resumed / "summary.csv");
@@ -189,6 +195,38 @@ TEST_CASE("an initial temperature that would press spheres through each other is
   CHECK(r.summary.at(0, "deepest_overlap_over_d").number() > 0.5);
   CHECK(std::any_of(warnings.begin(), warnings.end(),
                     [](const std::string& w) { return w.find("more than half a diameter") != std::string::npos; }));
+}
+
+TEST_CASE("the warning of a step near the two-body limit names the inputs of the stiffer mode and a step that "
+          "takes 0.3",
+          "[soft][run][step]") {
+  struct Row {
+    const char* set;
+    const char* names;
+  };
+  for (const Row& row : {Row{"material.ks_over_k=100", "material.ks_over_k = 100 and material.tangential_damping"},
+                         Row{"material.e=0.02", "at material.e = 0.02:"}}) {
+    const Case c = parse_case(small_case, {row.set, "run.warmup_strain=0.05", "run.measure_strain=0.1",
+                                           "run.checkpoint_interval=0", "run.snapshot_interval=0"});
+    std::vector<std::string> warnings;
+    soft::RunOptions options;
+    options.warn = [&](const std::string& w) { warnings.push_back(w); };
+    REQUIRE(soft::run_soft_case(c, options).finished);
+    const auto it = std::find_if(warnings.begin(), warnings.end(), [](const std::string& w) {
+      return w.find("of the two-body stability limit") != std::string::npos;
+    });
+    REQUIRE(it != warnings.end());
+    INFO(*it);
+    CHECK(it->find(row.names) != std::string::npos);
+    // The step it suggests takes 0.3 of the limit (the normal or tangential mode's share, not linear in dt).
+    const auto at = it->find("below ") + 6;
+    const double suggested = std::stod(it->substr(at, it->find(' ', at) - at));
+    const Material material(material_input(c));
+    const double dt = suggested * material.contact_time();
+    ModeStep mode = normal_mode_step(material, dt);
+    keep_stiffer(mode, tangential_mode_step(material, dt, c.material.tangential_damping));
+    CHECK(mode.limit_share() == Approx(0.3).epsilon(2e-3)); // the message's three digits
+  }
 }
 
 TEST_CASE("snapshots asked for more often than the samples are taken say how far apart they will be",
