@@ -51,13 +51,14 @@ SpringDashpot SpringDashpot::from_stiffness_and_restitution(double K, double e, 
   require_in_range("material.K", K, Range::positive());
   const double ln_e = std::log(check_restitution(e));
   // sqrt(m) sqrt(K) rather than sqrt(m K): the product can underflow in extreme units.
-  const double C = 2.0 * std::sqrt(m.reduced) * std::sqrt(K) * (-ln_e) / std::sqrt(pi * pi + ln_e * ln_e);
+  // |ln e|, not -ln e: the same for e < 1, and +0 rather than -0 at e = 1 (collide had printed damping -0).
+  const double C = 2.0 * std::sqrt(m.reduced) * std::sqrt(K) * std::abs(ln_e) / std::sqrt(pi * pi + ln_e * ln_e);
   return {K, C};
 }
 
 SpringDashpot SpringDashpot::from_contact_time_and_restitution(double t_c, double e, PairMass m) {
   require_in_range("material.tc", t_c, Range::positive());
-  const double beta = -std::log(check_restitution(e)) / t_c;
+  const double beta = std::abs(std::log(check_restitution(e))) / t_c; // +0, not -0, at e = 1
   const double omega = pi / t_c;
   return {m.reduced * (omega * omega + beta * beta), 2.0 * m.reduced * beta};
 }

@@ -317,9 +317,11 @@ std::vector<MaterialField> material_fields(const AdviceQuery& q) {
 
 std::string set_hint(const MaterialField& f, double user) {
   if (f.key == "material.law")
-    return user > 0.5 ? "--set material.law=hertz --set material.youngs_modulus=... --set material.poisson_ratio=... "
-                        "(and sweep.material.youngs_modulus for k*)"
-                      : "--set material.law=linear (and sweep.flow.kstar for k*)";
+    return user > 0.5
+               ? "--set material.law=hertz --set material.poisson_ratio=... --set sweep.flow.kstar=none "
+                 "--set sweep.material.youngs_modulus=a,b,c (Young's modulus moves a Hertz case along k*)"
+               : "--set material.law=linear --set sweep.flow.kstar=a,b,c (and sweep.material.youngs_modulus=none "
+                 "where the study sweeps it)";
   // Case files spell the clamp true/false (the advise option takes on/off too).
   if (f.key == "material.clamp_attraction") return fmt::format("--set {}={}", f.key, user > 0.5 ? "true" : "false");
   return fmt::format("--set {}={}", f.key, f.show(user));

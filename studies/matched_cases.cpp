@@ -7,6 +7,7 @@
 #include <set>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "common/case_setup.hpp"
 #include "common/errors.hpp"
@@ -102,7 +103,15 @@ StudyCase make_case(const StudySpec& spec, const std::vector<std::string>& overr
     sc.resolved = parse_case(spec.base_case, all, "the study's base case", "its --set and sweep values");
     check_case_can_run(sc.resolved);
   } catch (const InputError& e) {
-    throw InputError(fmt::format("case {}: {}", sc.id, e.what()));
+    // The case is the base case with the --set and sweep values: a clash of keys may come from any of
+    // them (flow.kstar swept beside material.law = hertz set), so the swept keys are named with a way out.
+    std::vector<std::string> swept;
+    for (const auto& axis : spec.sweep) swept.push_back(axis.key);
+    throw InputError(fmt::format("case {}: {}{}", sc.id, e.what(),
+                                 swept.empty() ? std::string()
+                                               : fmt::format(" (the study sweeps {}: --set sweep.KEY=none drops a "
+                                                             "swept key, --set sweep.KEY=a,b,c sweeps another)",
+                                                             fmt::join(swept, ", "))));
   }
   sc.text = to_ini(sc.resolved);
   sc.hash = fingerprint(sc.text);

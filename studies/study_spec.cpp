@@ -8,6 +8,7 @@
 #include <optional>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "common/errors.hpp"
 #include "common/io/case_file.hpp"
@@ -284,6 +285,19 @@ StudySpec parse_study(std::string_view ini_text, const std::vector<std::string>&
         eq == std::string::npos ? std::string_view{} : trim(std::string_view(o).substr(eq + 1));
     if (key.starts_with("study.")) {
       set_study_key(spec.settings, key.substr(6), value);
+    } else if (key.starts_with("sweep.") && value == "none") {
+      // Drops a swept key (a study file's, or the embedded study's: its flow.kstar, for a Hertz map
+      // swept in material.youngs_modulus instead).
+      const std::string_view swept = key.substr(6);
+      const auto it =
+          std::find_if(spec.sweep.begin(), spec.sweep.end(), [&](const SweepAxis& a) { return a.key == swept; });
+      if (it == spec.sweep.end()) {
+        std::vector<std::string> keys;
+        for (const auto& a : spec.sweep) keys.push_back(a.key);
+        throw InputError(fmt::format("--set {}=none: the study does not sweep {} (it sweeps {})", key, swept,
+                                     keys.empty() ? std::string("nothing") : fmt::format("{}", fmt::join(keys, ", "))));
+      }
+      spec.sweep.erase(it);
     } else if (key.starts_with("sweep.")) {
       set_sweep(spec, key.substr(6), value);
     } else {

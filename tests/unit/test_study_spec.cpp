@@ -211,6 +211,32 @@ TEST_CASE("studies that cannot make a map are refused before anything runs", "[s
   CHECK_NOTHROW(expand_study(parse_study(small_study, {"sweep.flow.kstar=1000,1000.01"})));
 }
 
+TEST_CASE("a swept key set to none is dropped: a Hertz map from the embedded study", "[study]") {
+  const std::vector<std::string> hertz{"material.law=hertz", "material.poisson_ratio=0.3"};
+  // Hertz beside the embedded k* sweep is refused, naming the swept keys and the way out.
+  auto with_modulus = hertz;
+  with_modulus.emplace_back("material.youngs_modulus=1e6");
+  CHECK_THROWS_WITH(expand_study(parse_study(default_study_text(true), with_modulus)),
+                    Contains("flow.kstar = 100 is not used with material.law = hertz") &&
+                        Contains("the study sweeps state.nu, flow.kstar: --set sweep.KEY=none drops a swept key"));
+  auto swept = hertz;
+  swept.insert(swept.end(), {"sweep.flow.kstar=none", "sweep.material.youngs_modulus=1e4,1e6,1e8"});
+  const auto spec = parse_study(default_study_text(true), swept);
+  REQUIRE(spec.sweep.size() == 2);
+  CHECK(spec.sweep[0].key == "state.nu");
+  CHECK(spec.sweep[1].key == "material.youngs_modulus");
+  const auto cases = expand_study(spec);
+  CHECK(cases.size() == std::size_t{2} * (3 + 1));
+  for (const auto& c : cases) {
+    CHECK(c.resolved.material.law == ContactLawKind::hertz);
+    CHECK_FALSE(c.resolved.flow.kstar.has_value());
+  }
+  // A key the study does not sweep.
+  CHECK_THROWS_WITH(
+      parse_study(default_study_text(true), {"sweep.flow.K=none"}),
+      Contains("--set sweep.flow.K=none: the study does not sweep flow.K (it sweeps state.nu, flow.kstar)"));
+}
+
 TEST_CASE("the embedded studies build: the default map and the quick one", "[study]") {
   const auto full = expand_study(parse_study(default_study_text(false)));
   CHECK(full.size() == std::size_t{6} * (5 + 1));
