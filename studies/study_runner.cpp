@@ -78,8 +78,33 @@ std::optional<CsvTable> finished_summary(const fs::path& folder, const StudyCase
 // A case's record comes from cases.csv, whose results must be those of the case's own summary.csv
 // where that is still there (a row edited by hand, or damaged, would otherwise enter the map), or,
 // for a case cases.csv lacks (the table removed, or lost), from its folder's finished run.
-std::map<std::string, CaseRecord> reusable_records(const fs::path& out, const std::vector<StudyCase>& cases) {
-  std::map<std::string, CaseRecord> reusable;
+// The keys whose values differ between a stored record and the case now.
+std::vector<std::string> changed_keys(const CaseRecord& stored, const StudyCase& now) {
+  std::vector<std::string> out;
+  for (const auto& [key, value] : case_fields(now.resolved))
+    if (value_in(stored, column_of_key(key)) != value) out.push_back(key);
+  return out;
+}
+
+// A hard limit case follows the stiffest soft case of its series (its k*, TC time and beta0): a sweep
+// extended upwards, or another study.hard_tc_fraction, changes it and nothing else. Such a case is set
+// aside and run again, so that the soft cases stay (the whole folder had been refused).
+bool superseded_hard_limit(const CaseRecord& stored, const StudyCase& now) {
+  if (now.role != CaseRole::hard_limit) return false;
+  const auto keys = changed_keys(stored, now);
+  return !keys.empty() && std::all_of(keys.begin(), keys.end(), [](const std::string& k) {
+    return k == "flow.kstar" || k == "flow.K" || k == "engine.tc" || k == "engine.beta0";
+  });
+}
+
+struct Reusable {
+  std::map<std::string, CaseRecord> records;
+  std::vector<std::string> superseded; // hard limit cases to set aside and run again
+};
+
+Reusable reusable_records(const fs::path& out, const std::vector<StudyCase>& cases) {
+  Reusable found;
+  std::map<std::string, CaseRecord>& reusable = found.records;
   const fs::path table = out / "cases.csv";
   std::error_code ec;
   std::map<std::string, const StudyCase*> by_id;
@@ -102,9 +127,14 @@ std::map<std::string, CaseRecord> reusable_records(const fs::path& out, const st
       throw InputError(fmt::format("{} holds case {}, which this study does not have (the sweep or the base case "
                                    "changed): {}",
                                    out.string(), printable(id), hint));
-    if (value_in(record, "case_hash") != it->second->hash)
+    if (value_in(record, "case_hash") != it->second->hash) {
+      if (superseded_hard_limit(record, *it->second)) {
+        found.superseded.push_back(id);
+        continue;
+      }
       throw InputError(fmt::format("{} holds case {} with other inputs ({}): {}", out.string(), id,
                                    differences(record, *it->second), hint));
+    }
     if (value_in(record, "status") == "failed") { // tried again
       failed.insert(id);
       continue;
@@ -136,6 +166,7 @@ std::map<std::string, CaseRecord> reusable_records(const fs::path& out, const st
     const fs::path folder = out / "cases" / c.id;
     if (reusable.count(c.id) || !fs::exists(folder / "checkpoint.bin", ec) || !fs::exists(folder / "case.ini", ec))
       continue;
+    if (std::find(found.superseded.begin(), found.superseded.end(), c.id) != found.superseded.end()) continue;
     const std::string before = read_file(folder / "case.ini");
     if (before == c.text) continue;
     CaseRecord stored;
@@ -145,10 +176,14 @@ std::map<std::string, CaseRecord> reusable_records(const fs::path& out, const st
     } catch (const InputError&) {
       // Unreadable: say only that it differs.
     }
+    if (superseded_hard_limit(stored, c)) {
+      found.superseded.push_back(c.id);
+      continue;
+    }
     throw InputError(fmt::format("{} holds an interrupted run of case {} with other inputs ({}): {}", out.string(),
                                  c.id, differences(stored, c), hint));
   }
-  return reusable;
+  return found;
 }
 
 // A folder is a study's only if it is empty or already one (study.ini): never write a study's files
@@ -362,9 +397,28 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
   // Rank 0 writes the folder's tables, so it alone holds the lock (ranks may share the folder).
   std::optional<FolderLock> lock;
   if (root) lock.emplace(options.out);
-  auto reusable = reusable_records(options.out, cases);
+  Reusable found = reusable_records(options.out, cases);
+  auto& reusable = found.records;
   // Every rank has read the same table before rank 0 writes anything: they agree on what is left.
   if (net.barrier) net.barrier();
+  // Superseded hard limit cases move to superseded/<id>-<n>/ (nothing computed is lost), before any
+  // rank runs them anew.
+  if (root)
+    for (const std::string& id : found.superseded) {
+      std::error_code ec;
+      const fs::path from = options.out / "cases" / id;
+      if (!fs::exists(from, ec)) continue;
+      ensure_directory(options.out / "superseded");
+      fs::path to;
+      for (int n = 1;; ++n)
+        if (to = options.out / "superseded" / fmt::format("{}-{}", id, n); !fs::exists(to, ec)) break;
+      fs::rename(from, to);
+      if (options.log)
+        options.log(fmt::format("case {}: its inputs follow the stiffest soft case of its series, which changed: "
+                                "the old run is kept in {} and the case runs again",
+                                id, to.string()));
+    }
+  if (net.barrier && !found.superseded.empty()) net.barrier();
   ensure_directory(options.out / "cases");
   if (root) remove_stale_temporaries(options.out); // cases.csv written by a killed study
   if (root) write_file_atomically(options.out / "study.ini", study_ini(spec, cases));

@@ -8,12 +8,14 @@
 //   DIR/cases/<id>/      each case's results folder (case.ini, summary.csv, timeseries.csv, checkpoint)
 //   DIR/figures/         the plots, when the plotting script can run
 //   DIR/study.lock       locked (flock) while a study runs into DIR: a second one is refused
+//   DIR/superseded/      earlier runs of hard limit cases whose stiffest soft case changed
 //
 // Cases run in parallel, `jobs` at a time, the most expensive first. Running the same study into the
 // same folder again skips the cases cases.csv already holds (a killed study loses at most the cases
 // that were running, and those continue from their checkpoints); a folder that holds a case of the
 // same name with different inputs, or a case the study does not have, is refused with InputError
-// saying which, so that old and new results never mix.
+// saying which, so that old and new results never mix; only a hard limit case that changed with its
+// series' stiffest soft case (its k*, TC time, beta0) is set aside into superseded/ and run again.
 #include <cstddef>
 #include <filesystem>
 #include <functional>

@@ -407,6 +407,33 @@ TEST_CASE("extending a finished study drops its old map until the new cases are 
   CHECK(read_csv(out / "regime_map.csv").row_count() == 4);
 }
 
+TEST_CASE("a sweep extended to a stiffer k* keeps the soft cases and runs the hard limit again, setting the old "
+          "one aside",
+          "[study]") {
+  test::ScratchDir dir("study");
+  const auto out = dir / "map";
+  REQUIRE(run_study(parse_study(tiny_study), options_for(out)).finished);
+  const std::string old_hard = read_file(out / "cases" / "hard-nu0.3" / "summary.csv");
+  std::vector<std::string> log;
+  auto logging = options_for(out);
+  logging.log = [&](const std::string& line) { log.push_back(line); };
+  // The hard limit follows the stiffest soft case (its k*, TC time, beta0): all that changes.
+  const auto r = run_study(parse_study(tiny_study, {"sweep.flow.kstar=1e3,1e4,1e5"}), logging);
+  CHECK(r.finished);
+  CHECK(r.cases_reused == 2); // the two soft cases
+  CHECK(r.cases_run == 2);    // the new soft case and the hard limit
+  CHECK(read_file(out / "superseded" / "hard-nu0.3-1" / "summary.csv") == old_hard);
+  CHECK(read_csv(out / "cases" / "hard-nu0.3" / "summary.csv").at(0, "kstar").number() == Approx(1e5));
+  CHECK(std::any_of(log.begin(), log.end(),
+                    [](const std::string& l) { return l.find("the old run is kept in") != std::string::npos; }));
+  CHECK(read_csv(out / "cases.csv").row_count() == 4);
+  CHECK(read_csv(out / "regime_map.csv").row_count() == 3);
+  // Other changes to a hard case are still refused, the folder untouched.
+  CHECK_THROWS_WITH(
+      run_study(parse_study(tiny_study, {"sweep.flow.kstar=1e3,1e4,1e5", "material.e=0.9"}), options_for(out)),
+      Contains("with other inputs"));
+}
+
 TEST_CASE("with the bridge each soft point gets the hard case at its own contact time", "[study]") {
   test::ScratchDir dir("study");
   const auto out = dir / "map";
