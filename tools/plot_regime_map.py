@@ -75,6 +75,7 @@ class Point:
         self.hard_state = row.get("hard_state", "") or ""
         for name in self.NUMBERS:
             setattr(self, name, number(row.get(name)))
+        self.x = self.nu  # where the map draws it: nu, moved aside when series share a nu (dodge_series)
 
     @property
     def placed(self):
@@ -95,6 +96,27 @@ def group_series(points):
         return (nus[0] if nus else math.inf, item[0])
 
     return dict(sorted(groups.items(), key=key))
+
+
+def dodge_series(groups):
+    """Series that share a nu (another swept key, such as engine.dt_fraction, tells them apart) are
+    drawn side by side around it instead of on top of each other: {series: x offset}."""
+    by_nu = {}
+    for name, members in groups.items():
+        nu = series_nu(members)
+        if math.isfinite(nu):
+            by_nu.setdefault(nu, []).append(name)
+    nus = sorted(by_nu)
+    gaps = [b - a for a, b in zip(nus, nus[1:]) if b > a]
+    width = 0.15 * min(gaps) if gaps else 0.01  # narrow: the points must still read as that nu
+    offsets = {}
+    for nu, names in by_nu.items():
+        k = len(names)
+        for i, name in enumerate(names):
+            offsets[name] = 0.0 if k == 1 else (i - (k - 1) / 2) * width / k
+            for p in groups[name]:
+                p.x = p.nu + offsets[name]
+    return offsets
 
 
 def series_nu(members):
@@ -149,27 +171,37 @@ def draw_regime_points(ax, placed):
             continue
         look = REGIMES.get(regime, UNKNOWN_REGIME)
         marker = look["marker"] if look["marker"] != "?" else "P"
-        ax.scatter([p.nu for p in members], [math.log10(p.kstar) for p in members], s=70, zorder=3,
+        ax.scatter([p.x for p in members], [math.log10(p.kstar) for p in members], s=70, zorder=3,
                    c=look["color"], marker=marker, label=regime,
                    **({} if marker == "x" else {"edgecolors": "white", "linewidths": 0.5}))
         present.append(regime)
     return present
 
 
-def draw_boundary(ax, boundary_rows, groups):
-    """The crossing k*_c(nu) of crossed series, and edge arrows for one-sided series."""
-    sweep = {}  # nu -> (lowest, highest) log10 k* of that series' placed points
-    for members in groups.values():
+def draw_boundary(ax, boundary_rows, groups, offsets):
+    """The crossing k*_c(nu) of crossed series, and edge arrows for one-sided series, each at its
+    series' x (its nu, moved aside where series share a nu)."""
+    sweep = {}  # series -> (lowest, highest) log10 k* of its placed points
+    for name, members in groups.items():
         ks = [math.log10(p.kstar) for p in members if p.placed]
-        nu = series_nu(members)
-        if ks and math.isfinite(nu):
-            sweep[nu] = (min(ks), max(ks))
+        if ks:
+            sweep[name] = (min(ks), max(ks))
+    nu_of = {name: series_nu(members) for name, members in groups.items()}
 
-    def edge(nu, which):
-        for known, (lo, hi) in sweep.items():
-            if math.isclose(known, nu, rel_tol=1e-9, abs_tol=1e-12):
-                return lo if which == "low" else hi
-        return math.nan
+    def series_of(row, nu):
+        name = (row.get("series") or "").strip()
+        if name in groups:
+            return name
+        for known, value in nu_of.items():  # a boundary.csv without series names: by nu
+            if math.isclose(value, nu, rel_tol=1e-9, abs_tol=1e-12):
+                return known
+        return None
+
+    def edge(name, which):
+        if name not in sweep:
+            return math.nan
+        lo, hi = sweep[name]
+        return lo if which == "low" else hi
 
     crossed = []
     below, above = [], []
@@ -177,21 +209,23 @@ def draw_boundary(ax, boundary_rows, groups):
         nu, kind = number(row.get("nu")), (row.get("boundary") or "").strip()
         if not math.isfinite(nu):
             continue
+        name = series_of(row, nu)
+        x = nu + offsets.get(name, 0.0)
         if kind == "crossed":
             kc = number(row.get("kstar_c"))
             if math.isfinite(kc) and kc > 0:
                 lo, hi = number(row.get("kstar_c_low")), number(row.get("kstar_c_high"))
-                crossed.append((nu, math.log10(kc),
+                crossed.append((x, math.log10(kc),
                                 math.log10(lo) if math.isfinite(lo) and lo > 0 else math.nan,
                                 math.log10(hi) if math.isfinite(hi) and hi > 0 else math.nan))
         elif kind == "inertial-everywhere":
-            y = edge(nu, "low")
+            y = edge(name, "low")
             if math.isfinite(y):
-                below.append((nu, y))
+                below.append((x, y))
         elif kind == "never-inertial":
-            y = edge(nu, "high")
+            y = edge(name, "high")
             if math.isfinite(y):
-                above.append((nu, y))
+                above.append((x, y))
 
     if crossed:
         crossed.sort()
@@ -222,7 +256,7 @@ def draw_tc_omega(ax, placed):
     known = [p for p in placed if math.isfinite(p.tc_omega) and p.tc_omega > 0]
     if not known:
         return
-    x = np.array([p.nu for p in known])
+    x = np.array([p.x for p in known])
     y = np.array([math.log10(p.kstar) for p in known])
     z = np.log10([p.tc_omega for p in known])
     if len(np.unique(x)) >= 3 and len(np.unique(y)) >= 3:
@@ -258,11 +292,23 @@ def plot_regime_map(points, boundary_rows, path, fmt):
     fig, ax = plt.subplots(figsize=(7, 5))
     placed = [p for p in points if p.placed]
     groups = group_series(points)
+    offsets = dodge_series(groups)
     if placed:
         draw_regime_points(ax, placed)
-        draw_boundary(ax, boundary_rows, groups)
+        draw_boundary(ax, boundary_rows, groups, offsets)
         draw_tc_omega(ax, placed)
-        set_padded_limits(ax, [p.nu for p in placed], [math.log10(p.kstar) for p in placed])
+        # Series side by side at one nu: named, left to right, under the axes.
+        shared = {}
+        for name, members in groups.items():
+            if offsets.get(name):
+                shared.setdefault(series_nu(members), []).append(series_label(name, members))
+        if shared:
+            text = "; ".join(f"at nu = {nu:g}, left to right: " + ", ".join(names)
+                             for nu, names in sorted(shared.items()))
+            fig.text(0.01, 0.005, "series that share a nu are drawn side by side " + text, fontsize=6, wrap=True,
+                     va="bottom")
+            fig.subplots_adjust(bottom=0.16)
+        set_padded_limits(ax, [p.x for p in placed], [math.log10(p.kstar) for p in placed])
         ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     else:
         no_data_note(ax, "no soft point with nu and k*")

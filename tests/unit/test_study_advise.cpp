@@ -304,6 +304,26 @@ TEST_CASE("plot_regime_map.py draws both figures of a synthetic study folder", "
   CHECK(std::distance(fs::directory_iterator(dir / "figures"), fs::directory_iterator{}) == 4);
 }
 
+TEST_CASE("plot_regime_map.py draws series that share a nu side by side", "[advise][plot]") {
+  if (shell("/usr/bin/python3 -c 'import matplotlib, numpy' >/dev/null 2>&1") != 0) {
+    WARN("skipped: /usr/bin/python3 cannot import matplotlib and numpy (Debian: apt-get install python3-matplotlib)");
+    return;
+  }
+  // Two series at nu = 0.3 told apart by another swept key (their names), as a study sweeping
+  // engine.dt_fraction makes them.
+  RegimeMap map = synthetic_map();
+  for (auto& p : map.points)
+    if (p.nu == 0.5) p.nu = 0.3, p.series = "nu=0.3-dt0.01";
+  map.boundaries[1].nu = 0.3;
+  map.boundaries[1].series = "nu=0.3-dt0.01";
+  map.boundaries[1].kind = "never-inertial";
+  const bagnold::test::ScratchDir dir("plot-shared-nu");
+  write_map_folder(map, dir.path());
+  const std::string script = std::string(BAGNOLD_SOURCE_DIR) + "/tools/plot_regime_map.py";
+  REQUIRE(shell(fmt::format("/usr/bin/python3 '{}' '{}' >/dev/null", script, dir.path().string())) == 0);
+  CHECK(fs::file_size(dir / "figures" / "regime_map.png") > 1000);
+}
+
 TEST_CASE("plot_regime_map.py refuses a folder without regime_map.csv", "[advise][plot]") {
   if (shell("/usr/bin/python3 -c 'import matplotlib, numpy' >/dev/null 2>&1") != 0) {
     WARN("skipped: /usr/bin/python3 cannot import matplotlib and numpy");
