@@ -294,6 +294,9 @@ struct Shared {
   double seconds_calibrating = 0.0; // and the wall time they took
   bool stopped = false;
   std::exception_ptr fatal; // a failure to write the table: ends the study
+  // Set when the study ends on an error: the running cases stop at their next check (with a
+  // checkpoint, as on a stop request) instead of running to their end before the error is told.
+  std::atomic<bool> abandon{false};
 };
 
 CaseRecord run_one(const StudyCase& c, const fs::path& folder, const StudyOptions& options, Shared& shared,
@@ -313,8 +316,10 @@ CaseRecord run_one(const StudyCase& c, const fs::path& folder, const StudyOption
       r.first_report = Clock::now();
     }
   };
-  run.stop_requested = options.stop_requested;
-  run.stop_during_setup = options.stop_requested;
+  run.stop_requested = [&] {
+    return shared.abandon.load(std::memory_order_relaxed) || (options.stop_requested && options.stop_requested());
+  };
+  run.stop_during_setup = run.stop_requested;
   finished = true;
   try {
     const RunResult r = c.resolved.engine.type == EngineType::hard ? hard::run_hard_case(c.resolved, run)
@@ -469,6 +474,7 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
       cases_table(shared.records).write(options.out / "cases.csv");
     } catch (...) {
       shared.fatal = std::current_exception();
+      shared.abandon = true; // the running cases stop too: the study ends on this error
     }
   };
   const auto worker = [&](std::size_t w) {
@@ -542,34 +548,49 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
     // Progress (and the other ranks' messages) from this thread until the workers are done.
     std::unique_lock lock(shared.mutex);
     bool sent_done = false;
-    while (true) {
-      const bool local_done =
-          shared.finished_now == pending.size() || (shared.running.empty() && (shared.stopped || shared.fatal));
-      if (!sent_done || root) exchange(local_done);
-      sent_done = sent_done || local_done;
-      if (local_done && (!root || others_done == others)) break;
-      shared.changed.wait_for(lock, net.size > 1 ? std::chrono::milliseconds(100) : std::chrono::milliseconds(1000));
-      if (options.stop_requested && options.stop_requested()) shared.stopped = true;
-      if (!options.progress) continue;
-      StudyProgress p;
-      p.cases_total = cases.size();
-      p.cases_done = result.cases_reused + shared.finished_now + remote_records;
-      p.seconds_elapsed = std::chrono::duration<double>(Clock::now() - started).count();
-      std::vector<CaseInProgress> in_progress;
-      const auto now = Clock::now();
-      for (const auto& [w, r] : shared.running) {
-        p.running.emplace_back(r.id, r.progress);
-        const double fraction = fraction_of(r.progress);
-        in_progress.push_back(
-            {r.cost, fraction, r.fraction_at_first_report.value_or(fraction),
-             r.fraction_at_first_report ? std::chrono::duration<double>(now - r.first_report).count() : 0.0});
-      }
-      // Calibrated by this rank's finished cases and the done part of its running ones.
-      p.seconds_left = seconds_left(cost_pending - shared.cost_done, shared.cost_calibrating,
-                                    shared.seconds_calibrating, in_progress, threads);
+    // An error here (a record from another rank that cannot be read, say) ends the study: the workers
+    // take no further case and stop their running ones, and are joined before it is told (they had run
+    // every pending case first).
+    const auto abandon = [&] {
+      if (!lock.owns_lock()) lock.lock();
+      shared.stopped = true;
+      shared.abandon = true;
+      shared.changed.notify_all();
       lock.unlock();
-      options.progress(p);
-      lock.lock();
+    };
+    try {
+      while (true) {
+        const bool local_done =
+            shared.finished_now == pending.size() || (shared.running.empty() && (shared.stopped || shared.fatal));
+        if (!sent_done || root) exchange(local_done);
+        sent_done = sent_done || local_done;
+        if (local_done && (!root || others_done == others)) break;
+        shared.changed.wait_for(lock, net.size > 1 ? std::chrono::milliseconds(100) : std::chrono::milliseconds(1000));
+        if (options.stop_requested && options.stop_requested()) shared.stopped = true;
+        if (!options.progress) continue;
+        StudyProgress p;
+        p.cases_total = cases.size();
+        p.cases_done = result.cases_reused + shared.finished_now + remote_records;
+        p.seconds_elapsed = std::chrono::duration<double>(Clock::now() - started).count();
+        std::vector<CaseInProgress> in_progress;
+        const auto now = Clock::now();
+        for (const auto& [w, r] : shared.running) {
+          p.running.emplace_back(r.id, r.progress);
+          const double fraction = fraction_of(r.progress);
+          in_progress.push_back(
+              {r.cost, fraction, r.fraction_at_first_report.value_or(fraction),
+               r.fraction_at_first_report ? std::chrono::duration<double>(now - r.first_report).count() : 0.0});
+        }
+        // Calibrated by this rank's finished cases and the done part of its running ones.
+        p.seconds_left = seconds_left(cost_pending - shared.cost_done, shared.cost_calibrating,
+                                      shared.seconds_calibrating, in_progress, threads);
+        lock.unlock();
+        options.progress(p);
+        lock.lock();
+      }
+    } catch (...) {
+      abandon();
+      throw;
     }
   } // joins the workers
   if (shared.fatal) std::rethrow_exception(shared.fatal);

@@ -279,6 +279,22 @@ TEST_CASE("the figures are drawn anew or removed whenever the tables are rewritt
   CHECK_FALSE(fs::exists(out / "figures")); // neither the old ones nor the half drawn
 }
 
+TEST_CASE("an error in the study's own loop stops the running cases instead of running every case first", "[study]") {
+  test::ScratchDir dir("study");
+  const auto out = dir / "map";
+  // Cases of some seconds each; the progress report (about a second in) fails.
+  const auto spec = parse_study(tiny_study, {"run.measure_strain=300", "run.checkpoint_interval=0"});
+  auto failing = options_for(out, 1);
+  failing.progress = [](const StudyProgress&) { throw std::runtime_error("the progress display failed"); };
+  CHECK_THROWS_WITH(run_study(spec, failing), Contains("the progress display failed"));
+  std::size_t summaries = 0;
+  for (const auto& entry : fs::directory_iterator(out / "cases"))
+    summaries += fs::exists(entry.path() / "summary.csv") ? 1 : 0;
+  CHECK(summaries <= 1); // the case running then was stopped, none started after it (all 3 had run)
+  // The same study then continues from what was left.
+  CHECK(run_study(spec, options_for(out)).finished);
+}
+
 TEST_CASE("a study killed midway and rerun gives the tables of an uninterrupted one", "[study][kill]") {
   test::ScratchDir dir("study");
   const auto file = dir / "tiny.ini";
