@@ -187,7 +187,9 @@ RegimeTables regime_tables(const CsvTable& cases, const ClassificationRules& rul
                 "delta_tau_bridge_err",
                 "regime",
                 "reason"});
-  CsvTable boundary({"series", "nu", "boundary", "kstar_c", "kstar_c_low", "kstar_c_high", "tolerance"});
+  // The tolerance and the error multiplier that placed the crossing and its band, beside them.
+  CsvTable boundary(
+      {"series", "nu", "boundary", "kstar_c", "kstar_c_low", "kstar_c_high", "tolerance", "error_multiplier"});
 
   for (auto& s : series) {
     HardReference hard;
@@ -271,7 +273,8 @@ RegimeTables regime_tables(const CsvTable& cases, const ClassificationRules& rul
     }
     const Boundary b = find_boundary(classified, rules);
     boundary.add_row(
-        {s.label, s.nu, std::string(to_string(b.kind)), b.kstar_c, b.kstar_c_low, b.kstar_c_high, rules.tolerance});
+        {s.label, s.nu, std::string(to_string(b.kind)), b.kstar_c, b.kstar_c_low, b.kstar_c_high, rules.tolerance,
+         rules.error_multiplier});
   }
   return {std::move(map), std::move(boundary)};
 }

@@ -122,6 +122,9 @@ TEST_CASE("a study writes its folder: resolved study, cases, map, boundary, case
   const auto boundary = read_csv(out / "boundary.csv");
   REQUIRE(boundary.row_count() == 1);
   CHECK(boundary.at(0, "series").text() == "nu=0.3");
+  // The rules that placed it, beside it.
+  CHECK(boundary.at(0, "tolerance").number() == 0.05);
+  CHECK(boundary.at(0, "error_multiplier").number() == 1.0);
   for (const auto& id : {"soft-nu0.3-kstar1e3", "soft-nu0.3-kstar1e4", "hard-nu0.3"}) {
     CHECK(fs::exists(out / "cases" / id / "summary.csv"));
     CHECK_FALSE(fs::exists(out / "cases" / id / "checkpoint.bin")); // removed when a case finishes
