@@ -272,9 +272,8 @@ RegimeTables regime_tables(const CsvTable& cases, const ClassificationRules& rul
                    point.reason});
     }
     const Boundary b = find_boundary(classified, rules);
-    boundary.add_row(
-        {s.label, s.nu, std::string(to_string(b.kind)), b.kstar_c, b.kstar_c_low, b.kstar_c_high, rules.tolerance,
-         rules.error_multiplier});
+    boundary.add_row({s.label, s.nu, std::string(to_string(b.kind)), b.kstar_c, b.kstar_c_low, b.kstar_c_high,
+                      rules.tolerance, rules.error_multiplier});
   }
   return {std::move(map), std::move(boundary)};
 }
