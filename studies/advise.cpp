@@ -317,11 +317,10 @@ std::vector<MaterialField> material_fields(const AdviceQuery& q) {
 
 std::string set_hint(const MaterialField& f, double user) {
   if (f.key == "material.law")
-    return user > 0.5
-               ? "--set material.law=hertz --set material.poisson_ratio=... --set sweep.flow.kstar=none "
-                 "--set sweep.material.youngs_modulus=a,b,c (Young's modulus moves a Hertz case along k*)"
-               : "--set material.law=linear --set sweep.flow.kstar=a,b,c (and sweep.material.youngs_modulus=none "
-                 "where the study sweeps it)";
+    return user > 0.5 ? "--set material.law=hertz --set material.poisson_ratio=... --set sweep.flow.kstar=none "
+                        "--set sweep.material.youngs_modulus=a,b,c (Young's modulus moves a Hertz case along k*)"
+                      : "a linear map: the embedded study (bagnold study regime-map: linear law, swept in flow.kstar), "
+                        "or a study file with material.law = linear and a flow.kstar sweep";
   // Case files spell the clamp true/false (the advise option takes on/off too).
   if (f.key == "material.clamp_attraction") return fmt::format("--set {}={}", f.key, user > 0.5 ? "true" : "false");
   return fmt::format("--set {}={}", f.key, f.show(user));
@@ -578,16 +577,25 @@ const MapBoundary* boundary_of(const RegimeMap& map, const Series& s) {
 
 // A boundary outside the sweep, with the side of its band that the error bars place inside it.
 std::string one_sided(const MapBoundary& b, const Series& s) {
-  if (b.kind == "inertial-everywhere")
+  // The band's far end is NaN where the error bars reach across the tolerance at every k* of the sweep.
+  if (b.kind == "inertial-everywhere") {
+    const std::string band =
+        std::isnan(b.kstar_c_high) ? std::string(" (but its error bars reach past the tolerance even at the top of the "
+                                                 "sweep: the boundary is not bounded from above)")
+        : b.kstar_c_high > s.points.front().kstar ? fmt::format(" (within the error bars up to {:.4g})", b.kstar_c_high)
+                                                  : std::string();
     return fmt::format("series {} is inertial over its whole sweep: k*_c < {:.4g}{}", s.name, s.points.front().kstar,
-                       b.kstar_c_high > s.points.front().kstar
-                           ? fmt::format(" (within the error bars up to {:.4g})", b.kstar_c_high)
-                           : "");
-  if (b.kind == "never-inertial")
-    return fmt::format(
-        "series {} is not inertial at the top of its sweep: k*_c > {:.4g}{}", s.name, s.points.back().kstar,
-        b.kstar_c_low < s.points.back().kstar ? fmt::format(" (within the error bars from {:.4g})", b.kstar_c_low)
-                                              : "");
+                       band);
+  }
+  if (b.kind == "never-inertial") {
+    const std::string band =
+        std::isnan(b.kstar_c_low) ? std::string(" (but its error bars reach into the tolerance at every k* of the "
+                                                "sweep: the boundary is not bounded from below)")
+        : b.kstar_c_low < s.points.back().kstar ? fmt::format(" (within the error bars from {:.4g})", b.kstar_c_low)
+                                                : std::string();
+    return fmt::format("series {} is not inertial at the top of its sweep: k*_c > {:.4g}{}", s.name,
+                       s.points.back().kstar, band);
+  }
   return fmt::format("series {} has no boundary ({})", s.name, b.kind.empty() ? "undefined" : b.kind);
 }
 
@@ -744,9 +752,9 @@ Interpolation interpolate(const RegimeMap& map, const MapMaterial& material, dou
   if (!result.boundary.known && result.regime == "inertial" &&
       std::find(result.boundary.kinds.begin(), result.boundary.kinds.end(), "never-inertial") !=
           result.boundary.kinds.end())
-    result.notes.emplace_back("the nearest map point is within the tolerance, but its series is not at the top of its "
-                              "sweep: |delta| does not fall steadily with k* there, so treat the point as near the "
-                              "boundary (a longer or larger map narrows the error bars)");
+    result.notes.emplace_back("the nearest map point is within the tolerance, but a series at your nu is not inertial "
+                              "at the top of its sweep: |delta| does not fall steadily with k* there, so treat the "
+                              "point as near the boundary (a longer or larger map narrows the error bars)");
   return result;
 }
 

@@ -75,8 +75,8 @@ struct ClassifiedPoint {
 // Classifies the soft points of one series against its hard reference. Points may come in any
 // order; the result is sorted by k*. Deltas are NaN where the hard reference or the soft point is
 // not ok. Labels, first that applies: no_data (soft not ok), elastic_quasistatic (slope and
-// enduring stress), hard_model_fails (hard not ok), no_data (no finite delta), inertial (|delta|
-// within tolerance allowing m errors), elastic_inertial.
+// enduring stress), hard_model_fails (hard not ok), no_data (no finite delta), inertial (the central
+// |delta| within the tolerance, as the boundary's kind and kstar_c take it), elastic_inertial.
 std::vector<ClassifiedPoint> classify_series(std::vector<SoftPoint> points, const HardReference& hard,
                                              const ClassificationRules& rules);
 

@@ -105,13 +105,18 @@ StudyCase make_case(const StudySpec& spec, const std::vector<std::string>& overr
   } catch (const InputError& e) {
     // The case is the base case with the --set and sweep values: a clash of keys may come from any of
     // them (flow.kstar swept beside material.law = hertz set), so the swept keys are named with a way out.
+    // Said only where the message names a swept key.
     std::vector<std::string> swept;
-    for (const auto& axis : spec.sweep) swept.push_back(axis.key);
+    bool names_swept = false;
+    for (const auto& axis : spec.sweep) {
+      swept.push_back(axis.key);
+      names_swept = names_swept || std::string_view(e.what()).find(axis.key) != std::string_view::npos;
+    }
     throw InputError(fmt::format("case {}: {}{}", sc.id, e.what(),
-                                 swept.empty() ? std::string()
-                                               : fmt::format(" (the study sweeps {}: --set sweep.KEY=none drops a "
-                                                             "swept key, --set sweep.KEY=a,b,c sweeps another)",
-                                                             fmt::join(swept, ", "))));
+                                 !names_swept ? std::string()
+                                              : fmt::format(" (the study sweeps {}: --set sweep.KEY=none drops a "
+                                                            "swept key, --set sweep.KEY=a,b,c sweeps another)",
+                                                            fmt::join(swept, ", "))));
   }
   sc.text = to_ini(sc.resolved);
   sc.hash = fingerprint(sc.text);

@@ -86,14 +86,15 @@ std::vector<std::string> changed_keys(const CaseRecord& stored, const StudyCase&
   return out;
 }
 
-// A hard limit case follows the stiffest soft case of its series (its k*, TC time and beta0): a sweep
-// extended upwards, or another study.hard_tc_fraction, changes it and nothing else. Such a case is set
-// aside and run again, so that the soft cases stay (the whole folder had been refused).
+// A hard limit case follows the stiffest soft case of its series (its stiffness keys, TC time and
+// beta0): a sweep extended upwards in any key that moves a case along k*, another
+// study.hard_tc_fraction or study.hard_beta0 changes it and nothing else. Such a case is set aside and
+// run again, so that the soft cases stay (the whole folder had been refused).
 bool superseded_hard_limit(const CaseRecord& stored, const StudyCase& now) {
   if (now.role != CaseRole::hard_limit) return false;
   const auto keys = changed_keys(stored, now);
   return !keys.empty() && std::all_of(keys.begin(), keys.end(), [](const std::string& k) {
-    return k == "flow.kstar" || k == "flow.K" || k == "engine.tc" || k == "engine.beta0";
+    return is_stiffness_key(k) || k == "engine.tc" || k == "engine.beta0";
   });
 }
 
@@ -221,6 +222,13 @@ public:
           fmt::format("--out {}: cannot open its lock file {}: {}", out.string(), file.string(), std::strerror(errno)));
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
       const int error = errno;
+      // A file system without flock (some NFS and Lustre mounts): the study runs unguarded, and says so.
+      if (error == ENOLCK || error == ENOSYS || error == EOPNOTSUPP || error == EINVAL) {
+        unsupported_ = fmt::format("{} cannot be locked here ({}): a second study into {} would not be refused, so "
+                                   "run one at a time",
+                                   file.string(), std::strerror(error), out.string());
+        return;
+      }
       ::close(fd_);
       if (error == EWOULDBLOCK)
         throw InputError(fmt::format("--out {} is in use by another study running into it: wait for it to end, "
@@ -229,12 +237,15 @@ public:
       throw InputError(fmt::format("--out {}: cannot lock {}: {}", out.string(), file.string(), std::strerror(error)));
     }
   }
+  // Why the folder is not locked, where flock is not supported; empty when it is.
+  [[nodiscard]] const std::string& unsupported() const { return unsupported_; }
   FolderLock(const FolderLock&) = delete;
   FolderLock& operator=(const FolderLock&) = delete;
   ~FolderLock() { ::close(fd_); }
 
 private:
   int fd_ = -1;
+  std::string unsupported_;
 };
 
 std::string study_ini(const StudySpec& spec, const std::vector<StudyCase>& cases) {
@@ -348,8 +359,11 @@ namespace {
 int run_logged(const std::vector<std::string>& argv, const fs::path& log) {
   posix_spawn_file_actions_t actions;
   if (posix_spawn_file_actions_init(&actions) != 0) return -1;
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  if (posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644) != 0 ||
+      posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO) != 0) {
+    posix_spawn_file_actions_destroy(&actions);
+    return -1;
+  }
   std::vector<char*> args;
   args.reserve(argv.size() + 1);
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
@@ -358,7 +372,11 @@ int run_logged(const std::vector<std::string>& argv, const fs::path& log) {
   const int started = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (started != 0) {
-    write_file_atomically(log, fmt::format("could not start {}: {}\n", argv[0], std::strerror(started)));
+    try {
+      write_file_atomically(log, fmt::format("could not start {}: {}\n", argv[0], std::strerror(started)));
+    } catch (const std::exception&) {
+      // The tables are written; the figures' failure is told without the log.
+    }
     return -1;
   }
   int status = 0;
@@ -375,6 +393,7 @@ std::string write_map(const StudySpec& spec, const fs::path& out, const StudyOpt
   // and are drawn anew below or not at all.
   std::error_code ec;
   fs::remove_all(out / "figures", ec);
+  fs::remove(out / "figures.log", ec); // of the figures gone
   tables.regime_map.write(out / "regime_map.csv");
   tables.boundary.write(out / "boundary.csv");
   if (options.plot_script.empty()) return "figures: not asked for";
@@ -401,7 +420,10 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
   check_folder(options.out);
   // Rank 0 writes the folder's tables, so it alone holds the lock (ranks may share the folder).
   std::optional<FolderLock> lock;
-  if (root) lock.emplace(options.out);
+  if (root) {
+    lock.emplace(options.out);
+    if (!lock->unsupported().empty() && options.log) options.log("warning: " + lock->unsupported());
+  }
   Reusable found = reusable_records(options.out, cases);
   auto& reusable = found.records;
   // Every rank has read the same table before rank 0 writes anything: they agree on what is left.
@@ -565,6 +587,8 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& options) {
         if (!sent_done || root) exchange(local_done);
         sent_done = sent_done || local_done;
         if (local_done && (!root || others_done == others)) break;
+        // Rank 0 cannot write the table: the study ends here, its caller ending the other ranks too.
+        if (root && shared.fatal && shared.running.empty()) break;
         shared.changed.wait_for(lock, net.size > 1 ? std::chrono::milliseconds(100) : std::chrono::milliseconds(1000));
         if (options.stop_requested && options.stop_requested()) shared.stopped = true;
         if (!options.progress) continue;

@@ -57,9 +57,10 @@ int collide_hard_in(const po::variables_map& vm) {
     in.ks_over_k = ks;
     // With a spring, beta0 is the soft law's own, -cos(omega_t t_c) over the damped contact time, as in
     // a hard run of the same case (without one it had been the undamped -cos(pi sqrt((1 + 1/q) Ks/K)):
-    // 1 against 0.729 at e = 0.1). It depends on e and Ks/K alone, so the soft collision's default K serves.
-    in.diameter = 2.0 * radius;
-    in.density = mass / (D == 2 ? ball_volume<2>(radius) : ball_volume<3>(radius));
+    // 1 against 0.729 at e = 0.1). It depends on e and Ks/K alone, so a sphere of unit mass and diameter on
+    // the soft collision's default K serves (the user's --mass and --radius then need not make a density).
+    in.diameter = 1.0;
+    in.density = 1.0 / (D == 2 ? ball_volume<2>(0.5) : ball_volume<3>(0.5));
     in.stiffness = default_stiffness;
     in.shear_rate = 0.0;
     const Material material(in);

@@ -134,7 +134,20 @@ int study(const Arguments& args) {
     fmt::print(stderr, "bagnold study: {} into {} with {} job{}{}\n", spec.settings.name, run.out.string(), run.jobs,
                run.jobs == 1 ? "" : "s",
                mpi.transport() ? fmt::format(" on each of {} MPI ranks", mpi.transport()->size) : "");
-  const auto r = studies::run_study(spec, run);
+  studies::StudyResult r;
+  try {
+    r = studies::run_study(spec, run);
+  } catch (const std::exception& e) {
+    // Under mpirun, an error on one rank ends every rank, said first (the others would wait in a
+    // barrier, or run their share, for nothing).
+    if (mpi.transport() && mpi.transport()->size > 1) {
+      const bool input = dynamic_cast<const InputError*>(&e) != nullptr;
+      fmt::print(stderr, "\r\033[Kbagnold study: {} (MPI rank {} of {}, which ends them all): {}\n",
+                 input ? "error" : "failed", mpi.transport()->rank, mpi.transport()->size, printable(e.what()));
+      mpi.abort_all(input ? exit_bad_input : exit_failure);
+    }
+    throw;
+  }
   if (!root) return r.finished ? exit_ok : exit_failure;
   if (!r.finished) {
     fmt::print(stderr,

@@ -100,7 +100,9 @@ def group_series(points):
 
 def dodge_series(groups):
     """Series that share a nu (another swept key, such as engine.dt_fraction, tells them apart) are
-    drawn side by side around it instead of on top of each other: {series: x offset}."""
+    drawn side by side around it instead of on top of each other. Returns {series: x offset} for the
+    series that share a nu (the middle one of an odd number has offset 0), and {nu: [their names, left
+    to right]}."""
     by_nu = {}
     for name, members in groups.items():
         nu = series_nu(members)
@@ -109,14 +111,21 @@ def dodge_series(groups):
     nus = sorted(by_nu)
     gaps = [b - a for a, b in zip(nus, nus[1:]) if b > a]
     width = 0.15 * min(gaps) if gaps else 0.01  # narrow: the points must still read as that nu
-    offsets = {}
+    offsets, shared = {}, {}
     for nu, names in by_nu.items():
         k = len(names)
+        if k == 1:
+            continue
+        shared[nu] = [series_label(name, groups[name]) for name in names]
         for i, name in enumerate(names):
-            offsets[name] = 0.0 if k == 1 else (i - (k - 1) / 2) * width / k
+            offsets[name] = (i - (k - 1) / 2) * width / k
             for p in groups[name]:
                 p.x = p.nu + offsets[name]
-    return offsets
+    return offsets, shared
+
+
+def shared_caption(shared):
+    return "; ".join(f"at nu = {nu:g}, left to right: " + ", ".join(names) for nu, names in sorted(shared.items()))
 
 
 def series_nu(members):
@@ -234,11 +243,15 @@ def draw_boundary(ax, boundary_rows, groups, offsets):
         # Error bars reach the low/high crossings where those exist; a missing side gets no bar.
         lower = np.array([c[1] - c[2] if math.isfinite(c[2]) else 0.0 for c in crossed])
         upper = np.array([c[3] - c[1] if math.isfinite(c[3]) else 0.0 for c in crossed])
-        ax.errorbar(x, y, yerr=[np.maximum(lower, 0), np.maximum(upper, 0)], color="tab:blue", lw=2,
-                    marker="_", ms=16, capsize=4, zorder=4, label="boundary $k^*_c(\\nu)$")
+        # One curve through the series' crossings, unless series share a nu: then no single curve joins
+        # them (it would zigzag between the families), only each series' mark.
+        joined = not any(offsets.values())
+        ax.errorbar(x, y, yerr=[np.maximum(lower, 0), np.maximum(upper, 0)], color="tab:blue",
+                    lw=2 if joined else 0, elinewidth=2, marker="_", ms=16, capsize=4, zorder=4,
+                    label="boundary $k^*_c(\\nu)$")
         lo = np.array([c[2] for c in crossed])
         hi = np.array([c[3] for c in crossed])
-        if len(crossed) >= 2 and np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)):
+        if joined and len(crossed) >= 2 and np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)):
             ax.fill_between(x, lo, hi, color="tab:blue", alpha=0.15, zorder=1)
     offset = 0.25
     if below:
@@ -292,19 +305,14 @@ def plot_regime_map(points, boundary_rows, path, fmt):
     fig, ax = plt.subplots(figsize=(7, 5))
     placed = [p for p in points if p.placed]
     groups = group_series(points)
-    offsets = dodge_series(groups)
+    offsets, shared = dodge_series(groups)
     if placed:
         draw_regime_points(ax, placed)
         draw_boundary(ax, boundary_rows, groups, offsets)
         draw_tc_omega(ax, placed)
         # Series side by side at one nu: named, left to right, under the axes.
-        shared = {}
-        for name, members in groups.items():
-            if offsets.get(name):
-                shared.setdefault(series_nu(members), []).append(series_label(name, members))
         if shared:
-            text = "; ".join(f"at nu = {nu:g}, left to right: " + ", ".join(names)
-                             for nu, names in sorted(shared.items()))
+            text = shared_caption(shared)
             fig.text(0.01, 0.005, "series that share a nu are drawn side by side " + text, fontsize=6, wrap=True,
                      va="bottom")
             fig.subplots_adjust(bottom=0.16)

@@ -2,6 +2,7 @@
 // thread calls MPI (MPI_THREAD_FUNNELED): the runner's worker threads never do.
 #include "tools/study_mpi.hpp"
 
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
@@ -58,6 +59,12 @@ MpiSession::MpiSession() {
 
 MpiSession::~MpiSession() {
   if (transport_) MPI_Finalize();
+}
+
+void MpiSession::abort_all(int status) const {
+  std::fflush(nullptr);
+  if (transport_) MPI_Abort(MPI_COMM_WORLD, status);
+  std::exit(status);
 }
 
 } // namespace bagnold::cli

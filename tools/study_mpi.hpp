@@ -16,6 +16,10 @@ public:
   MpiSession& operator=(const MpiSession&) = delete;
   // Null when the study runs alone.
   [[nodiscard]] const studies::StudyTransport* transport() const { return transport_.get(); }
+  // Ends every rank with this exit status (MPI_Abort): an error that one rank meets (a folder locked by
+  // another study, a table it cannot write) would otherwise leave the others waiting in a barrier or
+  // running their share. Without MPI: exits this process.
+  [[noreturn]] void abort_all(int status) const;
 
 private:
   std::unique_ptr<studies::StudyTransport> transport_;

@@ -105,8 +105,8 @@ RunResult run(const Case& c, const RunOptions& opt) {
   const bool sheared = shear_rate > 0.0;
   const double d = c.material.d;
 
-  check_clock_resolves_end(c);
   check_fits<D>(c);
+  check_clock_resolves_end(c);
   InitialState<D> init = initial_state<D>(c, opt.stop_during_setup);
 
   const RunSchedule schedule = run_schedule(c);
@@ -391,9 +391,11 @@ std::optional<std::size_t> state_n_that_fits(const Case& c) {
 void check_case_fits(const Case& c) {
   if (c.engine.type != EngineType::hard) return;
   check_case_can_run(c);
-  check_clock_resolves_end(c);
+  // The box first: a study names the N that fits its boxes (matched_cases), which the clock's bound
+  // (10^12 / N) does not change for the better.
   if (c.state.D == 2) check_fits<2>(c);
   else check_fits<3>(c);
+  check_clock_resolves_end(c);
 }
 
 RunResult run_hard_case(const Case& c, const RunOptions& options) {

@@ -16,9 +16,12 @@
 //     over its 56 lines), so that the 1 MiB row is the work alone and the rows beyond the caches show how
 //     much of the memory's time the work hides;
 //   with_work_8pages_touch_ns_per_line: those events with the work and the touch look-ahead, their 56
-//     lines on 8 random 4 kB pages (7 on each) instead of 56: what the page walks of the other columns
-//     cost (beyond the last-level cache every line on a new page also misses the page-table entry).
+//     lines on 8 distinct random 4 kB pages (7 distinct lines on each) instead of 56: what the page walks of
+//     the other columns cost, and what lines sharing a page share besides (DRAM rows, adjacent-line
+//     prefetches); beyond the last-level cache every line on a new page also misses the page-table entry.
 // Pin it to one core (taskset -c 1). The chase order and the events come from a fixed seed.
+#include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -108,17 +111,29 @@ double events(const std::vector<Line>& lines, const std::vector<std::uint32_t>& 
 // random pick of its 64.
 std::vector<std::uint32_t> page_grouped_picks(const std::vector<Line>& lines, bagnold::Random& rng) {
   constexpr std::size_t page = 4096, per_page = page / sizeof(Line);
+  constexpr std::size_t per_group = lines_per_event / pages_per_event; // 7
+  static_assert(per_group * pages_per_event == lines_per_event);
   const auto address = reinterpret_cast<std::uintptr_t>(lines.data());
   const std::size_t first = ((page - address % page) % page) / sizeof(Line); // the first line on a page start
   const std::size_t pages = (lines.size() - first) / per_page;
   std::vector<std::uint32_t> picks(reads);
-  std::size_t group[pages_per_event] = {};
-  for (std::size_t k = 0; k < reads; ++k) {
-    const std::size_t in_event = k % lines_per_event;
-    if (in_event == 0)
-      for (std::size_t& g : group) g = rng.uniform_index(pages);
-    picks[k] =
-        static_cast<std::uint32_t>(first + group[in_event % pages_per_event] * per_page + rng.uniform_index(per_page));
+  std::array<std::size_t, per_page> slots{};
+  for (std::size_t e = 0; e + lines_per_event <= reads; e += lines_per_event) {
+    // Distinct pages (where the footprint has them), and distinct lines within each: as many lines and
+    // pages as the columns it is compared with, none read twice in an event.
+    std::array<std::size_t, pages_per_event> group{};
+    for (std::size_t g = 0; g < pages_per_event; ++g) {
+      bool taken = true;
+      while (taken) {
+        group[g] = rng.uniform_index(pages);
+        taken = pages >= pages_per_event && std::find(group.begin(), group.begin() + g, group[g]) != group.begin() + g;
+      }
+      for (std::size_t l = 0; l < per_page; ++l) slots[l] = l;
+      for (std::size_t l = 0; l < per_group; ++l) { // a partial shuffle: per_group distinct lines of the page
+        std::swap(slots[l], slots[l + rng.uniform_index(per_page - l)]);
+        picks[e + g * per_group + l] = static_cast<std::uint32_t>(first + group[g] * per_page + slots[l]);
+      }
+    }
   }
   return picks;
 }

@@ -199,6 +199,13 @@ TEST_CASE("bagnold collide and bench with the hard engine", "[cli]") {
   REQUIRE(soft_rows.size() == 2);
   CHECK(column(hard_rows[0], hard_rows[1], "beta0") == Approx(column(soft_rows[0], soft_rows[1], "beta_walton")));
   CHECK(column(hard_rows[0], hard_rows[1], "beta0") == Approx(0.7293).margin(1e-4));
+  // The user's --mass and --radius do not enter it (extreme ones, whose density a double cannot hold,
+  // had been refused as material.rho_p = 0).
+  const auto extreme = run_bagnold("collide --engine hard --e 0.1 --mu 0.5 --angle 20 --mass 1e-300 --radius 1e100");
+  REQUIRE(extreme.status == 0);
+  const auto extreme_rows = lines(extreme.out);
+  REQUIRE(extreme_rows.size() == 2);
+  CHECK(column(extreme_rows[0], extreme_rows[1], "beta0") == Approx(0.7293).margin(1e-4));
   // Options the operator cannot use are refused, naming the option, not ignored.
   for (const auto& [options, message] : std::vector<std::pair<std::string, std::string>>{
            {"--beta0 1.5 --mu 0.5", "--beta0 = 1.5 is outside the allowed range [-1, 1]"},

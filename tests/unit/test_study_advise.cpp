@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "common/errors.hpp"
+#include "common/io/atomic_file.hpp"
 #include "common/io/csv.hpp"
 #include "common/material.hpp"
 #include "studies/advise.hpp"
@@ -309,19 +310,39 @@ TEST_CASE("plot_regime_map.py draws series that share a nu side by side", "[advi
     WARN("skipped: /usr/bin/python3 cannot import matplotlib and numpy (Debian: apt-get install python3-matplotlib)");
     return;
   }
-  // Two series at nu = 0.3 told apart by another swept key (their names), as a study sweeping
-  // engine.dt_fraction makes them.
+  // Three series at nu = 0.3 told apart by another swept key (their names), as a study sweeping
+  // engine.dt_fraction makes them, and one at nu = 0.5.
   RegimeMap map = synthetic_map();
-  for (auto& p : map.points)
-    if (p.nu == 0.5) p.nu = 0.3, p.series = "nu=0.3-dt0.01";
-  map.boundaries[1].nu = 0.3;
-  map.boundaries[1].series = "nu=0.3-dt0.01";
-  map.boundaries[1].kind = "never-inertial";
+  std::vector<MapPoint> more;
+  for (const auto& p : map.points)
+    if (p.nu == 0.3)
+      for (const char* name : {"nu=0.3-dt0.02", "nu=0.3-dt0.04"}) {
+        MapPoint q = p;
+        q.series = name;
+        q.case_id = p.case_id + name;
+        more.push_back(q);
+      }
+  map.points.insert(map.points.end(), more.begin(), more.end());
   const bagnold::test::ScratchDir dir("plot-shared-nu");
   write_map_folder(map, dir.path());
-  const std::string script = std::string(BAGNOLD_SOURCE_DIR) + "/tools/plot_regime_map.py";
-  REQUIRE(shell(fmt::format("/usr/bin/python3 '{}' '{}' >/dev/null", script, dir.path().string())) == 0);
+  const std::string tools = std::string(BAGNOLD_SOURCE_DIR) + "/tools";
+  REQUIRE(shell(fmt::format("/usr/bin/python3 '{}/plot_regime_map.py' '{}' >/dev/null", tools, dir.path().string())) ==
+          0);
   CHECK(fs::file_size(dir / "figures" / "regime_map.png") > 1000);
+  // Where the points go and what the caption says, from the script's own functions.
+  const auto report = dir / "dodge.txt";
+  REQUIRE(shell(fmt::format("cd '{}' && /usr/bin/python3 -c \"import plot_regime_map as m; "
+                            "pts = [m.Point(r) for r in m.read_table('{}/regime_map.csv')]; "
+                            "g = m.group_series(pts); off, shared = m.dodge_series(g); "
+                            "print(sorted(round(v, 6) for v in off.values())); print(m.shared_caption(shared)); "
+                            "print(sorted(set(round(p.x, 6) for p in pts)))\" > '{}'",
+                            tools, dir.path().string(), report.string())) == 0);
+  const std::string text = read_file(report);
+  INFO(text);
+  // The three at 0.3 apart by 0.15 of the gap to 0.5 over three, the middle one at 0; 0.5 alone, in place.
+  CHECK(contains(text, "[-0.01, 0.0, 0.01]"));
+  CHECK(contains(text, "at nu = 0.3, left to right: nu = 0.3, nu=0.3-dt0.02, nu=0.3-dt0.04"));
+  CHECK(contains(text, "[0.29, 0.3, 0.31, 0.5]"));
 }
 
 TEST_CASE("plot_regime_map.py refuses a folder without regime_map.csv", "[advise][plot]") {
@@ -512,6 +533,11 @@ TEST_CASE("advise notes a point within the tolerance in a series not inertial at
   CHECK_FALSE(r.boundary.known);
   CHECK(contains(r.boundary.statement, "not inertial at the top of its sweep: k*_c > 1e+06"));
   CHECK(contains(r.boundary.statement, "within the error bars from 3e+04"));
+  // Error bars across the tolerance at every k*: no lower end to the band, and said so.
+  RegimeMap unbounded = map;
+  unbounded.boundaries[0].kstar_c_low = NAN;
+  CHECK(contains(interpolate(unbounded, map_material(), 0.3, 1e5).boundary.statement,
+                 "the boundary is not bounded from below"));
   CHECK(std::any_of(r.notes.begin(), r.notes.end(),
                     [](const std::string& n) { return contains(n, "treat the point as near the boundary"); }));
   // Where the point is not inertial, no such note.

@@ -3,7 +3,12 @@
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
+#include <fcntl.h>
+#include <filesystem>
 #include <string>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 
@@ -60,4 +65,30 @@ TEST_CASE("mpirun -np 2 spreads a study over both ranks into one folder with the
         bagnold::test::csv_without_timing(alone / "cases.csv"));
   CHECK(read_file(spread / "regime_map.csv") == read_file(alone / "regime_map.csv"));
   CHECK(read_file(spread / "boundary.csv") == read_file(alone / "boundary.csv"));
+}
+
+TEST_CASE("an error on rank 0 alone (its folder locked by another study) ends every rank", "[study][mpi]") {
+  test::ScratchDir dir("mpi-locked");
+  write_file_atomically(dir / "study.ini", study);
+  const auto out = dir / "locked";
+  std::filesystem::create_directories(out);
+  // Another study holds the folder's lock; rank 0 is refused before the ranks' first barrier, and the
+  // other rank had waited there for ever. timeout: a hang fails the test instead of the CI run.
+  const int other = ::open((out / "study.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  REQUIRE(other >= 0);
+  REQUIRE(::flock(other, LOCK_EX | LOCK_NB) == 0);
+  const std::string command = fmt::format(
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 120 {} {} 2 --oversubscribe {} study "
+      "regime-map {} --out {} --jobs 1 --no-figures > {} 2>&1",
+      MPIEXEC_EXECUTABLE, MPIEXEC_NUMPROC_FLAG, BAGNOLD_EXECUTABLE, (dir / "study.ini").string(), out.string(),
+      (dir / "mpi.log").string());
+  const int status = std::system(command.c_str());
+  ::close(other);
+  const std::string log = read_file(dir / "mpi.log");
+  INFO(log);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) != 0);
+  CHECK(WEXITSTATUS(status) != 124); // not the timeout: every rank ended
+  CHECK_THAT(log, Catch::Contains("is in use by another study") && Catch::Contains("which ends them all"));
+  CHECK_FALSE(std::filesystem::exists(out / "study.ini"));
 }

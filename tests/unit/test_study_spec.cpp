@@ -231,10 +231,36 @@ TEST_CASE("a swept key set to none is dropped: a Hertz map from the embedded stu
     CHECK(c.resolved.material.law == ContactLawKind::hertz);
     CHECK_FALSE(c.resolved.flow.kstar.has_value());
   }
+  // The hint only where the message names a swept key.
+  try {
+    expand_study(parse_study(default_study_text(true), {"run.checkpoint_interval=-1"}));
+    FAIL("a negative checkpoint interval was accepted");
+  } catch (const InputError& e) {
+    CHECK_THAT(e.what(), Contains("run.checkpoint_interval") && !Contains("--set sweep.KEY=none"));
+  }
   // A key the study does not sweep.
   CHECK_THROWS_WITH(
       parse_study(default_study_text(true), {"sweep.flow.K=none"}),
       Contains("--set sweep.flow.K=none: the study does not sweep flow.K (it sweeps state.nu, flow.kstar)"));
+}
+
+TEST_CASE("a study whose hard runs outlast their clock is refused before any case runs, without an N that "
+          "would not help",
+          "[study]") {
+  // The box first: N = 20 is too small for the hard engine's cells, and the N named fits them.
+  CHECK_THROWS_WITH(
+      expand_study(parse_study(default_study_text(true), {"state.N=20", "run.measure_strain=1e11",
+                                                          "run.checkpoint_interval=0", "run.sample_interval=1e6"})),
+      Contains("fits every case of the study"));
+  // Then the clock: 1e11 strain units are past 10^12 / N at N = 250, and no larger N helps.
+  try {
+    expand_study(parse_study(default_study_text(true),
+                             {"run.measure_strain=1e11", "run.checkpoint_interval=0", "run.sample_interval=1e6"}));
+    FAIL("a run past its clock was accepted");
+  } catch (const InputError& e) {
+    CHECK_THAT(e.what(),
+               Contains("past what it resolves") && Contains("at most 4e+09") && !Contains("fits every case"));
+  }
 }
 
 TEST_CASE("the embedded studies build: the default map and the quick one", "[study]") {
