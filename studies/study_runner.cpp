@@ -187,12 +187,12 @@ Reusable reusable_records(const fs::path& out, const std::vector<StudyCase>& cas
   return found;
 }
 
-// A folder is a study's only if it is empty or already one (study.ini): never write a study's files
-// into some unrelated folder of the user's.
 // The lock a running study holds on its folder (FolderLock): a study killed before it wrote study.ini
 // leaves a folder with only this file, which is as good as empty.
 constexpr const char* lock_name = "study.lock";
 
+// A folder is a study's only if it is empty or already one (study.ini): never write a study's files
+// into some unrelated folder of the user's.
 void check_folder(const fs::path& out) {
   std::error_code ec;
   if (!fs::exists(out, ec)) return;
