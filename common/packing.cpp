@@ -86,6 +86,11 @@ private:
   // Forces into force_; returns the number of pairs closer than the clearance allows.
   std::size_t compute_forces();
   bool displaced_beyond_skin() const;
+  // Asked at every step: a step of 3 x 10^5 particles takes a few tenths of a second in the sanitizer
+  // build, so asking every 16 steps had let a stop wait some 5 s there.
+  void throw_if_stop_requested() const {
+    if (stop_requested_ && stop_requested_()) throw StopRequested("stopped during the packing, before the run began");
+  }
   // Minimum image in the quench box. Its offset is 0, so it is plain periodic and, both points being
   // inside the box, one conditional shift per direction suffices (Box::separation's std::round calls
   // dominated the step time).
@@ -168,6 +173,7 @@ typename Quench<D>::Outcome Quench<D>::run() {
   std::size_t fewest_violations = SIZE_MAX;
   int last_improvement = 0;
 
+  throw_if_stop_requested();
   rebuild_pairs();
   std::size_t violations = compute_forces();
   for (int step = 0; step < packing_max_steps; ++step) {
@@ -177,8 +183,7 @@ typename Quench<D>::Outcome Quench<D>::run() {
       last_improvement = step;
     }
     if (step - last_improvement > packing_stall_steps) return {false, step, violations, "stopped improving"};
-    if (step % 16 == 0 && stop_requested_ && stop_requested_())
-      throw StopRequested("stopped during the packing, before the run began");
+    throw_if_stop_requested();
     double power = 0.0, v2 = 0.0, f2 = 0.0;
     for (std::size_t i = 0; i < x_.size(); ++i) {
       power += force_[i].dot(velocity_[i]);

@@ -75,7 +75,7 @@ struct InitialState {
 // Velocities and spins are zero; masses and inertia follow from the radius and spec.density.
 // Throws InputError for an invalid spec (fields 'state.N', 'state.nu', 'material.d',
 // 'state.polydispersity', 'material.rho_p') and std::runtime_error if the quench does not finish.
-// `stop_requested`, if given, is asked every 16 quench steps; when it says yes, StopRequested is thrown
+// `stop_requested`, if given, is asked before each quench step; when it says yes, StopRequested is thrown
 // (a large packing takes minutes, and a stop must not wait for it).
 template <int D>
 InitialState<D> make_packing(const PackingSpec& spec, Random& rng, double shear_rate,

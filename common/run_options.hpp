@@ -24,8 +24,8 @@ struct RunOptions {
   // Asked after every sample (soft) or piece (hard): true stops the run after writing a checkpoint into
   // `out` (SIGTERM, SIGINT); a later run of the same case into the same folder continues from it.
   std::function<bool()> stop_requested;
-  // Asked during the set-up, before there is anything to save (the packing, every 16 quench steps,
-  // which at large N take minutes): true throws StopRequested (errors.hpp). Empty: not asked. Apart
+  // Asked during the set-up, before there is anything to save (the packing, which at large N takes
+  // minutes, before each of its quench steps): true throws StopRequested (errors.hpp). Empty: not asked. Apart
   // from stop_requested so that a caller counting its calls sees only the run's.
   std::function<bool()> stop_during_setup;
   // Hard engine: also asked every this many collisions within a stretch between samples, so that a
