@@ -37,6 +37,8 @@ void ResultsFolder::begin_fresh_run(const Case& c) const {
       if (entry.is_regular_file(ec) && name.starts_with("frame_")) frames.push_back(entry.path());
     }
     for (const auto& frame : frames) std::filesystem::remove(frame, ec);
+    // Only an empty folder is removed: one holding a user's files stays (ec says so, and is ignored).
+    std::filesystem::remove(snapshots, ec);
   }
   write_case(c);
 }

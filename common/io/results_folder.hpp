@@ -36,8 +36,8 @@ public:
 
   void write_case(const Case& c) const;
   // A run that starts here from the beginning: what an earlier run left (summary.csv, timeseries.csv,
-  // snapshots/frame_*) is removed, so that none of it sits beside the new case.ini as if it were the
-  // new run's, and the case is written. Other files in the folder are left alone.
+  // snapshots/frame_*, and snapshots/ itself once empty) is removed, so that none of it sits beside the
+  // new case.ini as if it were the new run's, and the case is written. Other files are left alone.
   void begin_fresh_run(const Case& c) const;
   // std::logic_error unless the table has exactly one data row.
   void write_summary(const CsvTable& summary) const;

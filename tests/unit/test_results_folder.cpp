@@ -79,3 +79,13 @@ TEST_CASE("a fresh run removes what an earlier run left, and nothing else", "[re
   CHECK(read_file(folder.path() / "notes.txt") == "mine");
   CHECK(read_file(folder.path() / "snapshots" / "rendering.png") == "mine");
 }
+
+TEST_CASE("a fresh run removes a snapshots folder that held only frames", "[results]") {
+  // A run of the new case that fails before its first snapshot must not leave an empty folder that
+  // reads as a run without frames.
+  test::ScratchDir tmp("results-folder-frames-only");
+  const ResultsFolder folder(tmp.path() / "run");
+  for (std::size_t k = 0; k < 3; ++k) write_file_atomically(folder.snapshot_path(k, "extxyz"), "frame");
+  folder.begin_fresh_run(parse_case(sheared_case, {"state.N=600"}));
+  CHECK_FALSE(std::filesystem::exists(folder.path() / "snapshots"));
+}
