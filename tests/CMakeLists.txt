@@ -14,7 +14,10 @@ function(bagnold_unit_test name)
   target_link_libraries(test_${name} PRIVATE bagnold::common ${ARG_LIBRARIES} bagnold_catch_main bagnold_warnings)
   # A name with ';' would be split by ctest into fragments that match nothing; --warn NoTests makes
   # such a fragment fail instead of passing with no test run.
-  catch_discover_tests(test_${name} TEST_PREFIX "${name}: " EXTRA_ARGS --warn NoTests PROPERTIES LABELS unit)
+  # TIMEOUT: a hang fails its test instead of running into the CI's limit (the slowest unit test takes
+  # about 40 s in the sanitizer build).
+  catch_discover_tests(test_${name} TEST_PREFIX "${name}: " EXTRA_ARGS --warn NoTests PROPERTIES LABELS unit
+                       TIMEOUT 900)
 endfunction()
 
 foreach(name
@@ -28,7 +31,8 @@ function(bagnold_validation_test name)
   cmake_parse_arguments(ARG "" "" "LIBRARIES" ${ARGN})
   add_executable(test_${name} validation/test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE bagnold::common ${ARG_LIBRARIES} bagnold_catch_main bagnold_warnings)
-  catch_discover_tests(test_${name} TEST_PREFIX "${name}: " EXTRA_ARGS --warn NoTests PROPERTIES LABELS validation)
+  catch_discover_tests(test_${name} TEST_PREFIX "${name}: " EXTRA_ARGS --warn NoTests PROPERTIES LABELS validation
+                       TIMEOUT 1800)
 endfunction()
 
 # Each engine lists its own tests.

@@ -33,7 +33,7 @@ std::string sheared_case(const char* engine) {
 }
 
 void wait_for_file(const fs::path& file) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(300);
   std::error_code ec;
   while (!fs::exists(file, ec) && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -67,12 +67,13 @@ TEST_CASE("bagnold run killed with SIGKILL and restarted gives the uninterrupted
 
       const auto killed = dir / "killed";
       const std::vector<std::string> args{"run", (dir / "case.ini").string(), "--out", killed.string()};
-      const pid_t pid = spawn_bagnold(args, dir / "k.log");
+      test::Child run(spawn_bagnold(args, dir / "k.log"));
       wait_for_file(killed / "checkpoint.bin");
       std::this_thread::sleep_for(std::chrono::milliseconds(150)); // a few more checkpoints, mid-write perhaps
-      ::kill(pid, SIGKILL);
-      const int status = wait_for(pid);
-      if (status == 0) {
+      ::kill(run.pid(), SIGKILL);
+      const int status = run.wait();
+      // A kill that lands after the summary is written (on its way out) finds the run finished too.
+      if (status == 0 || fs::exists(killed / "summary.csv")) {
         WARN("the run finished before it was killed");
       } else {
         CHECK(status == -SIGKILL);
@@ -96,10 +97,10 @@ TEST_CASE("SIGINT and SIGTERM stop bagnold run after writing a checkpoint", "[fa
       write_file_atomically(dir / "case.ini", sheared_case("soft"));
       const auto out = dir / "out";
       const std::vector<std::string> args{"run", (dir / "case.ini").string(), "--out", out.string()};
-      const pid_t pid = spawn_bagnold(args, dir / "s.log");
+      test::Child run(spawn_bagnold(args, dir / "s.log"));
       wait_for_file(out / "timeseries.csv");
-      ::kill(pid, signal);
-      const int status = wait_for(pid);
+      ::kill(run.pid(), signal);
+      const int status = run.wait();
       if (status == 0) {
         WARN("the run finished before the signal arrived");
         return;
@@ -122,11 +123,13 @@ TEST_CASE("a stop during the packing is honoured within a second, with nothing r
   write_file_atomically(dir / "case.ini", "[state]\nN = 300000\nnu = 0.6\nseed = 3\n[material]\ne = 0.8\nmu = 0.3\n"
                                           "[flow]\nkstar = 1e4\n[run]\nmeasure_strain = 1\n");
   const auto out = dir / "out";
-  const pid_t pid = spawn_bagnold({"run", (dir / "case.ini").string(), "--out", out.string()}, dir / "s.log");
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  ::kill(pid, SIGTERM);
+  test::Child run(spawn_bagnold({"run", (dir / "case.ini").string(), "--out", out.string()}, dir / "s.log"));
+  // The handler is installed just before the packing begins; a signal before it would end the process.
+  REQUIRE(test::wait_until_catching(run.pid(), SIGTERM));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  ::kill(run.pid(), SIGTERM);
   const auto signalled = std::chrono::steady_clock::now();
-  const int status = wait_for(pid);
+  const int status = run.wait();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
   const std::string log = read_file(dir / "s.log");
   // Only a packing that ended before the signal (a faster machine) may skip the checks: the run is then

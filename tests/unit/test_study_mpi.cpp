@@ -43,8 +43,9 @@ TEST_CASE("mpirun -np 2 spreads a study over both ranks into one folder with the
   test::ScratchDir dir("mpi");
   write_file_atomically(dir / "study.ini", study);
   // Open MPI refuses root (CI containers) unless told; --oversubscribe: the machine may have 1 core.
+  // timeout: a hang fails the test instead of the CI run.
   const std::string mpirun =
-      fmt::format("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 {} {} 2 --oversubscribe",
+      fmt::format("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 300 {} {} 2 --oversubscribe",
                   MPIEXEC_EXECUTABLE, MPIEXEC_NUMPROC_FLAG);
   const auto spread = dir / "spread";
   const std::string command =

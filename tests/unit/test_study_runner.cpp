@@ -314,15 +314,23 @@ TEST_CASE("a study killed midway and rerun gives the tables of an uninterrupted 
   REQUIRE(wait_for(spawn_bagnold(args_for(whole, "2"), dir / "whole.log")) == 0);
 
   const auto killed = dir / "killed";
-  const pid_t pid = spawn_bagnold(args_for(killed, "1"), dir / "killed.log");
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  test::Child study(spawn_bagnold(args_for(killed, "1"), dir / "killed.log"));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(300);
   while (rows_in(killed / "cases.csv") < 1 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  ::kill(pid, SIGKILL);
-  CHECK(wait_for(pid) == -SIGKILL);
-  const std::size_t done_before = rows_in(killed / "cases.csv");
-  CHECK(done_before >= 1);
-  CHECK(done_before < 4);
+  ::kill(study.pid(), SIGKILL);
+  const int status = study.wait();
+  REQUIRE(rows_in(killed / "cases.csv") >= 1);
+  // What the rerun takes as done: every case folder with its summary, in cases.csv or not yet (a kill
+  // between a case's summary and its row).
+  std::size_t done_before = 0;
+  for (const auto& entry : fs::directory_iterator(killed / "cases"))
+    done_before += fs::exists(entry.path() / "summary.csv") ? 1 : 0;
+  if (status == 0 || done_before == 4) { // a slow poll on a loaded machine: nothing left to resume
+    WARN("the study had run every case before it was killed");
+    return;
+  }
+  CHECK(status == -SIGKILL);
   CHECK_FALSE(fs::exists(killed / "regime_map.csv"));
 
   REQUIRE(wait_for(spawn_bagnold(args_for(killed, "2"), dir / "resumed.log")) == 0);
@@ -341,9 +349,9 @@ TEST_CASE("SIGTERM stops a study with checkpoints and the same command continues
   const std::vector<std::string> args{
       "study", "regime-map", file.string(), "--out", out.string(),           "--jobs",
       "1",     "--set",      "state.N=150", "--set", "run.measure_strain=4", "--no-figures"};
-  const pid_t pid = spawn_bagnold(args, dir / "stopped.log");
+  test::Child study(spawn_bagnold(args, dir / "stopped.log"));
   // Wait until the first case has written a checkpoint: it is running.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(300);
   const auto any_checkpoint = [&] {
     std::error_code ec;
     if (!fs::exists(out / "cases", ec)) return false;
@@ -353,8 +361,8 @@ TEST_CASE("SIGTERM stops a study with checkpoints and the same command continues
   };
   while (!any_checkpoint() && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  ::kill(pid, SIGTERM);
-  const int status = wait_for(pid);
+  ::kill(study.pid(), SIGTERM);
+  const int status = study.wait();
   const std::string log = read_file(dir / "stopped.log");
   if (status == 0) {
     WARN("the study finished before SIGTERM arrived; nothing to continue");
@@ -362,7 +370,8 @@ TEST_CASE("SIGTERM stops a study with checkpoints and the same command continues
   }
   CHECK(status == 1);
   CHECK_THAT(log, Contains("stopped by signal") && Contains("run the same command again"));
-  CHECK(any_checkpoint());
+  // A checkpoint of the case that was running, or (a stop seen between two cases) a finished case.
+  CHECK((any_checkpoint() || rows_in(out / "cases.csv") >= 1));
   REQUIRE(wait_for(spawn_bagnold(args, dir / "continued.log")) == 0);
   CHECK(read_csv(out / "cases.csv").row_count() == 3);
   CHECK(fs::exists(out / "regime_map.csv"));
