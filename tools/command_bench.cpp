@@ -269,6 +269,17 @@ int bench_soft_windows(const po::variables_map& vm) {
   }
   std::fputs(table.str().c_str(), stdout);
   report_windows(rates, spec.windows, "particle-steps per second");
+  // A sheared flow at the bench's state rebuilds its lists every hundred steps or so; a rebuild at most
+  // steps says the particles fly apart (a dashpot near its limit: --e 1e-5 rebuilt at 201 of 200 steps
+  // and ran 20 times faster, touching nothing).
+  for (std::size_t w = 0; w < windows.size(); ++w)
+    if (static_cast<double>(windows[w].list_builds) > 0.1 * static_cast<double>(spec.steps)) {
+      fmt::print(stderr,
+                 "bagnold bench: warning: window {} rebuilt its neighbour lists at {} of {} steps: the particles fly "
+                 "apart, as after an unstable step (--e near the step's limit), and this is not the rate of a flow\n",
+                 w + 1, windows[w].list_builds, spec.steps);
+      break;
+    }
   return exit_ok;
 }
 

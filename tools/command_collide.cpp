@@ -35,8 +35,11 @@ std::vector<std::string> header() {
 
 template <int D>
 int collide_hard_in(const po::variables_map& vm) {
-  const double mass = require_in_range("--mass", vm["mass"].as<double>(), Range::positive());
-  const double radius = require_in_range("--radius", vm["radius"].as<double>(), Range::positive());
+  // Sizes within [1e-100, 1e100], as for the soft engine: the pair's m^2 and its inverse masses stay within
+  // a double (--mass 1e-300 had applied no impulse, --radius 1e-300 given nan, both with exit 0).
+  const Range units = Range::closed(1e-100, 1e100);
+  const double mass = require_in_range("--mass", vm["mass"].as<double>(), units);
+  const double radius = require_in_range("--radius", vm["radius"].as<double>(), units);
   // Energies go as m vn^2: beyond 1e100 they would overflow to inf and the energy loss to nan.
   const double speed = require_in_range("--vn", vm["vn"].as<double>(), Range::open_closed(0.0, 1e100));
   const double degrees = require_in_range("--angle", vm["angle"].as<double>(), Range{0.0, 90.0, false, true});
@@ -119,7 +122,8 @@ po::options_description describe() {
       "mu", po::value<double>()->default_value(0.0), "Coulomb friction")(
       "ks-over-k", po::value<double>()->default_value(2.0 / 7.0, "2/7"), "tangential / normal spring, [0, 1e6]")(
       "beta0", po::value<double>(), "hard: Walton's sticking restitution (default: from --ks-over-k)")(
-      "dt-fraction", po::value<double>()->default_value(0.02, "0.02"), "time step as a fraction of t_c, [1e-6, 0.5]")(
+      "dt-fraction", po::value<double>()->default_value(0.02, "0.02"),
+      "time step as a fraction of t_c, [1e-6, 0.2] as engine.dt_fraction")(
       "phase", po::value<double>()->default_value(0.0), "contact begins this fraction into a step, [0, 1)")(
       "tangential-damping", po::value<double>()->default_value(0.0),
       "soft: tangential dashpot Cs as a fraction of the normal one C, >= 0 (acts with --mu > 0 and --angle > 0; "

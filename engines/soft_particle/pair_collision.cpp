@@ -15,7 +15,8 @@ namespace {
 void check(const PairCollisionSetup& s) {
   require_in_range("--vn", s.approach_speed, Range::positive());
   require_in_range("--angle", s.angle, Range{0.0, 0.5 * pi, false, true});
-  require_in_range("--dt-fraction", s.dt_fraction, Range::closed(1e-6, 0.5));
+  // The case file's range (engine.dt_fraction): a step collide takes is one a run could take.
+  require_in_range("--dt-fraction", s.dt_fraction, Range::closed(1e-6, 0.2));
   require_in_range("--phase", s.phase, Range{0.0, 1.0, false, true});
   require_in_range("--tangential-damping", s.tangential_damping, Range::closed(0.0, 1e6));
 }
@@ -95,7 +96,8 @@ PairCollisionResult run(const Material& material, const PairCollisionSetup& s) {
   long steps = 0;
   while (engine.tallies().ended_contacts == 0 && steps++ < max_steps) engine.step();
   if (engine.tallies().ended_contacts == 0)
-    throw std::runtime_error("the collision did not end within 20 contact times (over-damped law?)");
+    throw std::runtime_error("the collision did not end within 20 contact times: an over-damped law, or an --angle so "
+                             "near 90 degrees that the spheres slide along each other instead of rebounding");
   engine.step(); // one more step: the final half-kick has no force left
 
   const auto& q = engine.particles();

@@ -11,6 +11,7 @@
 #include "common/errors.hpp"
 #include "common/packing.hpp"
 #include "common/random.hpp"
+#include "common/step_stability.hpp"
 #include "engines/soft_particle/soft_engine.hpp"
 
 namespace bagnold::soft {
@@ -80,6 +81,28 @@ std::unique_ptr<SoftEngine<D>> warmed_up_engine(const BenchSpec& spec) {
   in.ks_over_k = spec.ks_over_k;
   in.kstar = spec.kstar;
   const Material material(in);
+  // As a run checks its case: an unstable step makes energy, and its rate would be timed as if it were
+  // a flow's (--e 1e-6 had reported 4.9e9 particle-steps a second, the state blown apart). The bench's
+  // step is fixed, so the message names the least --e it integrates (bisected in log e).
+  const auto stable_at = [&](double e) {
+    MaterialInput trial = in;
+    trial.restitution = e;
+    const Material m(trial);
+    return normal_mode_step(m, spec.dt_fraction * m.contact_time()).stable();
+  };
+  if (!stable_at(spec.e)) {
+    double unstable = spec.e, stable = 1.0;
+    for (int k = 0; k < 60; ++k) {
+      const double mid = std::sqrt(unstable * stable);
+      (stable_at(mid) ? stable : unstable) = mid;
+    }
+    throw InputError(fmt::format("--e = {} makes the normal dashpot unstable at the bench's step (t_c / {:.0f}): the "
+                                 "state would gain energy and blow apart; allowed: --e at least {:.3g}",
+                                 spec.e, 1.0 / spec.dt_fraction, stable * (1.0 + 1e-9)));
+  }
+  const SoftSettings defaults;
+  require_stable_step(material, spec.dt_fraction, defaults.tangential_damping,
+                      {"the bench's dt / t_c", "--e", "its tangential damping", "--mu (0 has no tangential mode)"});
   Random rng(spec.seed);
   InitialState<D> state = make_packing<D>({spec.N, spec.nu}, rng, 1.0);
   Random velocities(spec.seed, 1);

@@ -92,12 +92,14 @@ TEST_CASE("bagnold rejects bad input with the option, the value and the range, a
       Bad{"collide --K -3", "--K = -3 is outside the allowed range [1e-100, 1e+100]"},
       Bad{"collide --K abc", "the argument ('abc') for option '--K' is invalid"},
       Bad{"collide --phase 1", "--phase = 1 is outside the allowed range [0, 1)"},
-      Bad{"collide --dt-fraction 0.9", "--dt-fraction = 0.9 is outside the allowed range [1e-06, 0.5]"},
+      Bad{"collide --dt-fraction 0.3", "--dt-fraction = 0.3 is outside the allowed range [1e-06, 0.2]"},
       Bad{"collide --vn 1000", "--vn = 1000 would press the spheres"},
       Bad{"collide --e 1e-300", "makes the normal dashpot unstable at --e = 1e-300"},
       Bad{"collide --K 1e300", "--K = 1e+300 is outside the allowed range [1e-100, 1e+100]"},
       Bad{"collide --vn 1e-30", "too extreme for double precision"},
       Bad{"collide --tc 1e-320", "--tc = 1e-320 is outside the allowed range [1e-100, 1e+100]"},
+      Bad{"collide --engine hard --mass 1e-300", "--mass = 1e-300 is outside the allowed range [1e-100, 1e+100]"},
+      Bad{"collide --engine hard --radius 1e200", "--radius = 1e+200 is outside the allowed range [1e-100, 1e+100]"},
       Bad{"collide --mass 1e100 --radius 1e-100", "--mass = 1e+100 and --radius = 1e-100 give a density of inf"},
       Bad{"collide --ks-over-k 1e308", "--ks-over-k = 1e+308 is outside the allowed range [0, 1000000]"},
       Bad{"bench soft --scaling 1000,100000000", "'100000000' is not a particle number in [2, 67108863]"},
@@ -201,7 +203,7 @@ TEST_CASE("bagnold collide and bench with the hard engine", "[cli]") {
   CHECK(column(hard_rows[0], hard_rows[1], "beta0") == Approx(0.7293).margin(1e-4));
   // The user's --mass and --radius do not enter it (extreme ones, whose density a double cannot hold,
   // had been refused as material.rho_p = 0).
-  const auto extreme = run_bagnold("collide --engine hard --e 0.1 --mu 0.5 --angle 20 --mass 1e-300 --radius 1e100");
+  const auto extreme = run_bagnold("collide --engine hard --e 0.1 --mu 0.5 --angle 20 --mass 1e-100 --radius 1e100");
   REQUIRE(extreme.status == 0);
   const auto extreme_rows = lines(extreme.out);
   REQUIRE(extreme_rows.size() == 2);
@@ -229,6 +231,7 @@ TEST_CASE("bagnold collide and bench with the hard engine", "[cli]") {
            {"bench hard --N 300 --shear --shell 0.2", "--shell = 0.2 sets the neighbour lists' shell"},
            {"bench hard --N 300 --nu 0.99", "--nu = 0.99 is outside the allowed range (0, 0.62]"},
            {"bench hard --N 300 --nu 1e-7", "--nu = 1e-07 is outside the range bench hard allows, [0.01, 0.62]"},
+           {"bench soft --N 300 --e 1e-6", "--e = 1e-06 makes the normal dashpot unstable at the bench's step"},
            {"bench soft --N 300 --collisions 5", "--collisions is an option of bench hard, not of bench soft"},
            {"bench soft --N 300 --calendar heap", "--calendar is an option of bench hard"},
            {"bench soft --N 300 --nu 0.7", "--nu = 0.7 is outside the allowed range (0, 0.62]"},
@@ -317,6 +320,11 @@ TEST_CASE("every subcommand has --help", "[cli]") {
   const auto soft = run_bagnold("bench soft --N 300 --steps 50 --warmup-steps 10");
   CHECK(soft.status == 0);
   CHECK_THAT(soft.out, Catch::Contains("particle_steps_per_second"));
+  CHECK_THAT(soft.out, !Catch::Contains("warning"));
+  // A step at the dashpot's limit flings the particles apart: timed, but said not to be a flow's rate.
+  const auto flung = run_bagnold("bench soft --N 300 --e 1e-5 --steps 100 --warmup-steps 100");
+  CHECK(flung.status == 0);
+  CHECK_THAT(flung.out, Catch::Contains("rebuilt its neighbour lists at") && Catch::Contains("not the rate of a flow"));
   CHECK(run_bagnold("bench soft --N 1").status == 2);
   // Timed windows: a row each, numbered, and their median on stderr; a count out of range is refused.
   const auto windows = run_bagnold("bench soft --N 300 --steps 20 --warmup-steps 5 --windows 3");
