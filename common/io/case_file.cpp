@@ -20,6 +20,7 @@
 
 #include "common/errors.hpp"
 #include "common/io/atomic_file.hpp"
+#include "common/packing.hpp"
 #include "common/step_stability.hpp"
 
 namespace bagnold {
@@ -238,7 +239,11 @@ const std::vector<Key>& keys() {
           nullptr},
       Key{"state", "N", "number of particles", "an integer >= 2", Range{2.0, INFINITY, false, true},
           &set_integer<state, &S::N>, &text_of<state, &S::N>, &number_of<state, &S::N>},
-      real_key<state, &S::nu>("state", "nu", "solid fraction (required)", Range::open(0.0, 1.0)),
+      // The range of the dimension's packing, checked once D is known; the parser's own (0, 1) only
+      // catches what no dimension allows, and a value that is not a number is told the real ranges.
+      Key{"state", "nu", "solid fraction (required)",
+          fmt::format("a number in (0, {}] (3D) or (0, {}] (2D)", packing_max_nu<3>, packing_max_nu<2>),
+          Range::open(0.0, 1.0), &set_real<state, &S::nu>, &text_of<state, &S::nu>, &number_of<state, &S::nu>},
       Key{"state", "seed", "random seed of the packing and initial velocities",
           fmt::format("an integer in [0, {}]", std::numeric_limits<std::uint64_t>::max()), std::nullopt,
           &set_integer<state, &S::seed>, &text_of<state, &S::seed>, nullptr},
@@ -447,7 +452,10 @@ void fill_dependent_defaults(Case& c) {
 void check_fields(const Case& c) {
   for (const Key& key : keys()) check_range(c, key);
   if (c.state.D != 2 && c.state.D != 3) fail_input("state.D", fmt::format("{}", c.state.D), "2 (disks) or 3 (spheres)");
-  if (!c.state.nu) throw InputError("state.nu is missing: it is required, a number in (0, 1) (the solid fraction)");
+  if (!c.state.nu)
+    throw InputError(fmt::format("state.nu is missing: it is required, a number in (0, {}] (3D) or (0, {}] (2D) (the "
+                                 "solid fraction)",
+                                 packing_max_nu<3>, packing_max_nu<2>));
   if (!c.material.e)
     throw InputError("material.e is missing: it is required, a number in (0, 1] (the normal restitution)");
 }
@@ -760,6 +768,9 @@ void check_case_can_run(const Case& c) {
   if (c.flow.shear_rate > 0)
     within_units("a Bagnold stress scale rho_p d^2 shear_rate^2", material.bagnold_stress_scale(), sheared);
   if (material.has_stiffness()) within_units("a contact time", material.contact_time(), size + " and the stiffness");
+  // The TC model's contact time when set directly (engine.tc = 1e-300 and 1e200 had run).
+  if (c.engine.type == EngineType::hard && c.engine.tc && c.engine.tc_model)
+    require_in_range("engine.tc", *c.engine.tc, Range::closed(1e-100, 1e100));
   if (c.state.temperature && *c.state.temperature > 0)
     within_units("an initial temperature", *c.state.temperature,
                  fmt::format("state.temperature = {}", *c.state.temperature));

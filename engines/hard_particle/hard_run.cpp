@@ -322,9 +322,10 @@ RunResult run(const Case& c, const RunOptions& opt) {
                                : static_cast<double>(measured_tc_elastic) / static_cast<double>(measured_collisions);
       share > 0.5 && opt.warn)
     opt.warn(fmt::format("the TC model made {:.0f} % of the measured collisions elastic (tc_elastic_share in the "
-                         "summary): the results describe the TC model more than material.e; a shorter engine.tc, "
-                         "or engine.tc_share_limit to end such runs",
-                         100.0 * share));
+                         "summary): the results describe the TC model more than material.e; {}",
+                         100.0 * share,
+                         c.engine.tc_share_limit ? "a shorter engine.tc"
+                                                 : "a shorter engine.tc, or engine.tc_share_limit to end such runs"));
   b.add("tau_bagnold", value(sum.shear_stress), 1.0 / bagnold);
   b.add("p_bagnold", value(sum.pressure), 1.0 / bagnold);
   b.add("tau_elastic", value(sum.shear_stress), 1.0 / elastic);
