@@ -177,9 +177,13 @@ std::vector<std::string> parse_sweep_values(std::string_view field, std::string_
   const auto t = trim(text);
   const bool log = t.starts_with("logspace(");
   if (log || t.starts_with("linspace(")) {
-    if (t.back() != ')')
-      throw InputError(fmt::format("{} = '{}' does not close its parenthesis: expected {}(first, last, n)", field, text,
+    if (t.back() != ')') {
+      // Text after a closing parenthesis ("logspace(1, 10, 2) x") is not an unclosed one.
+      const bool closed = t.find(')') != std::string_view::npos;
+      throw InputError(fmt::format("{} = '{}' {}: expected {}(first, last, n)", field, text,
+                                   closed ? "has text after its closing parenthesis" : "does not close its parenthesis",
                                    log ? "logspace" : "linspace"));
+    }
     const auto inner = t.substr(9, t.size() - 10);
     const auto c1 = inner.find(',');
     const auto c2 = c1 == std::string_view::npos ? c1 : inner.find(',', c1 + 1);
@@ -194,6 +198,11 @@ std::vector<std::string> parse_sweep_values(std::string_view field, std::string_
                                    text, trim(inner.substr(c2 + 1))));
     if (log && (a <= 0 || b <= 0))
       throw InputError(fmt::format("{} = '{}': logspace needs positive ends (got {} and {})", field, text, a, b));
+    // One value cannot hold two ends: the last would be dropped without a word.
+    if (n_real == 1 && a != b)
+      throw InputError(fmt::format("{} = '{}': n = 1 gives one value, but the ends {} and {} differ: use n >= 2, or "
+                                   "the one value alone",
+                                   field, text, a, b));
     const int n = static_cast<int>(n_real);
     std::vector<std::string> values;
     for (int i = 0; i < n; ++i) {

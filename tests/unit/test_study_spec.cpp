@@ -57,7 +57,14 @@ TEST_CASE("bad sweep values are refused with the field and the reason", "[study]
   CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "logspace(0, 1e6, 3)"), Contains("positive"));
   CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "logspace(1, 1e6, 2.5)"), Contains("integer"));
   CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "logspace(1, 1e6)"), Contains("three arguments"));
-  CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "logspace(1, 1e6, 3"), Contains("parenthesis"));
+  CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "logspace(1, 1e6, 3"),
+                    Contains("does not close its parenthesis"));
+  CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "logspace(1, 1e6, 3) junk"),
+                    Contains("has text after its closing parenthesis"));
+  // One value of two different ends: the second end had been dropped without a word.
+  CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "logspace(1e3, 1e4, 1)"),
+                    Contains("sweep.flow.kstar") && Contains("n = 1 gives one value") && Contains("differ"));
+  CHECK_THROWS_WITH(parse_sweep_values("sweep.state.nu", "linspace(0.3, 0.5, 1)"), Contains("differ"));
   CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "linspace(a, 1, 3)"), Contains("not a number"));
   // A range whose ends are equal lists one point several times.
   CHECK_THROWS_WITH(parse_sweep_values("sweep.flow.kstar", "linspace(1e4, 1e4, 3)"), Contains("twice"));
