@@ -201,6 +201,7 @@ int collide(const Arguments& args) {
       require_in_range("--tangential-damping", vm["tangential-damping"].as<double>(), Range::closed(0.0, 1e6));
 
   CsvTable table(header());
+  bool grazing_warned = false;
   for (double e : restitutions) {
     MaterialInput in;
     in.dimension = dimension;
@@ -219,6 +220,20 @@ int collide(const Arguments& args) {
     const double gn = std::cos(setup.angle), gt = std::sin(setup.angle);
     const double walton =
         gt > 0.0 ? material.hard_law().tangential_restitution(gn, gt, material.inertia_factor()) : NAN;
+    // Near grazing the spheres slide along each other during the contact, turning their line of centres
+    // by theta ~ g_t t_c / (2 a); e_measured, taken along the final line, then mixes in tangential
+    // velocity. Measured (mu = 0, e = 0.7): e_measured is off by about 0.12 tan(angle) theta, so beyond
+    // tan(angle) theta = 0.1 (89 degrees at the default K, 80 at K = 1e3) by more than a percent.
+    const double theta = setup.approach_speed * gt * r.contact_time_measured / (2.0 * radius);
+    if (const double share = gt / gn * theta; share > 0.1 && !grazing_warned) {
+      grazing_warned = true;
+      fmt::print(stderr,
+                 "bagnold collide: warning: at --angle {} the spheres slide along each other during the contact, "
+                 "turning their line of centres by {:.3g} rad, {:.2g} times the approach's own tilt from the "
+                 "tangent plane: e_measured mixes tangential velocity into the normal one (by about {:.1g}); a "
+                 "stiffer --K or a smaller --angle keeps them apart\n",
+                 degrees, theta, share, 0.12 * share);
+    }
     table.add_row({"soft",
                    in.clamp_attraction ? "linear-clamped" : "linear",
                    static_cast<long long>(dimension),

@@ -68,6 +68,22 @@ TEST_CASE("bagnold collide prints a CSV table over the default restitutions", "[
   }
 }
 
+TEST_CASE("bagnold collide warns where a grazing contact turns the line of centres", "[cli]") {
+  // tan(angle) theta, theta = g_t t_c / (2 a) = 7.1e-3 rad at the default K: 0.41 at 89 degrees
+  // (e_measured 0.761 for 0.7), 0.012 at 60 (0.710, the step's own error).
+  const auto grazing = run_bagnold("collide --e 0.7 --mu 0 --angle 89");
+  REQUIRE(grazing.status == 0);
+  CHECK_THAT(grazing.out, Catch::Contains("warning: at --angle 89 the spheres slide along each other"));
+  std::vector<std::string> rows; // the table's lines, wherever the warning fell among them
+  for (const auto& line : lines(grazing.out))
+    if (line.rfind("engine,", 0) == 0 || line.rfind("soft,", 0) == 0) rows.push_back(line);
+  REQUIRE(rows.size() == 2);
+  CHECK(column(rows[0], rows[1], "e_measured") - 0.7 > 0.05); // the effect warned about
+  const auto oblique = run_bagnold("collide --e 0.7 --mu 0 --angle 60");
+  REQUIRE(oblique.status == 0);
+  CHECK_THAT(oblique.out, !Catch::Contains("warning"));
+}
+
 TEST_CASE("bagnold collide at dt = t_c/1000 meets Npb1 and Npb2 to 1e-3", "[cli]") {
   const auto r = run_bagnold("collide --K 2e5 --e 0.7 --dt-fraction 0.001 --phase 0.6 --mass 2 --vn 0.5");
   REQUIRE(r.status == 0);
