@@ -685,6 +685,11 @@ std::vector<std::string> ignored_engine_keys(const Case& c) {
   if (e.type == EngineType::hard) {
     if (e.dt_fraction != defaults.dt_fraction) ignored("dt_fraction", fmt::format("{}", e.dt_fraction));
     if (e.skin != defaults.skin) ignored("skin", fmt::format("{}", e.skin));
+    // Walton's beta0 acts only through friction: frictionless spheres take no tangential impulse.
+    if (e.beta0 && c.material.mu == 0.0)
+      out.push_back(fmt::format("engine.beta0 = {} has no effect at material.mu = 0: frictionless spheres take no "
+                                "tangential impulse",
+                                *e.beta0));
   } else {
     if (e.tc_model != defaults.tc_model) ignored("tc_model", e.tc_model ? "on" : "off");
     if (e.tc) ignored("tc", fmt::format("{}", *e.tc));

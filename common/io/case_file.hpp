@@ -147,7 +147,8 @@ void check_case_can_run(const Case& c);
 
 // One warning for each [engine] key that the engine of engine.type does not read but that is set away
 // from its default (engine.skin or engine.dt_fraction in a hard run; engine.tc_model = off, engine.tc,
-// engine.beta0 or engine.tc_share_limit in a soft run), so that it is not ignored silently. Warnings,
+// engine.beta0 or engine.tc_share_limit in a soft run), and engine.beta0 in a hard run at material.mu = 0,
+// where it has no effect, so that it is not ignored silently. Warnings,
 // not errors: a study's hard case inherits its series' soft keys, and its case.ini must re-run.
 std::vector<std::string> ignored_engine_keys(const Case& c);
 

@@ -159,6 +159,12 @@ TEST_CASE("keys of the other engine set away from their defaults are named, not 
   CHECK_THAT(soft[2], Contains("engine.tc_share_limit = 0.5"));
   CHECK_THAT(ignored_engine_keys(parse_case(sheared, {"engine.tc_model=off"})).at(0),
              Contains("engine.tc_model = off"));
+  // beta0 acts through friction alone.
+  const auto smooth =
+      ignored_engine_keys(parse_case(sheared, {"engine.type=hard", "engine.beta0=0.5", "material.mu=0"}));
+  REQUIRE(smooth.size() == 1);
+  CHECK_THAT(smooth[0], Contains("engine.beta0 = 0.5 has no effect at material.mu = 0"));
+  CHECK(ignored_engine_keys(parse_case(sheared, {"engine.type=hard", "engine.beta0=0.5", "material.mu=0.3"})).empty());
 }
 
 TEST_CASE("to_ini writes the fully resolved case and reads back exactly", "[case_file]") {
