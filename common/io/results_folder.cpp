@@ -37,8 +37,11 @@ void ResultsFolder::begin_fresh_run(const Case& c) const {
       if (entry.is_regular_file(ec) && name.starts_with("frame_")) frames.push_back(entry.path());
     }
     for (const auto& frame : frames) std::filesystem::remove(frame, ec);
-    // Only an empty folder is removed: one holding a user's files stays (ec says so, and is ignored).
-    std::filesystem::remove(snapshots, ec);
+    // Only an empty folder is removed: one holding a user's files stays, and so does a link (to scratch
+    // storage, say), which remove() would take away whatever its target holds.
+    if (!std::filesystem::is_symlink(std::filesystem::symlink_status(snapshots, ec)) &&
+        std::filesystem::is_empty(snapshots, ec))
+      std::filesystem::remove(snapshots, ec);
   }
   write_case(c);
 }

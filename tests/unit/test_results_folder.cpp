@@ -88,4 +88,13 @@ TEST_CASE("a fresh run removes a snapshots folder that held only frames", "[resu
   for (std::size_t k = 0; k < 3; ++k) write_file_atomically(folder.snapshot_path(k, "extxyz"), "frame");
   folder.begin_fresh_run(parse_case(sheared_case, {"state.N=600"}));
   CHECK_FALSE(std::filesystem::exists(folder.path() / "snapshots"));
+  // A link to storage elsewhere stays, emptied of frames.
+  const auto elsewhere = tmp.path() / "scratch";
+  std::filesystem::create_directories(elsewhere);
+  std::filesystem::create_directory_symlink(elsewhere, folder.path() / "snapshots");
+  write_file_atomically(folder.snapshot_path(0, "extxyz"), "frame");
+  folder.begin_fresh_run(parse_case(sheared_case, {"state.N=600"}));
+  CHECK(std::filesystem::is_symlink(folder.path() / "snapshots"));
+  CHECK(std::filesystem::is_directory(elsewhere));
+  CHECK_FALSE(std::filesystem::exists(elsewhere / "frame_000000.extxyz"));
 }
