@@ -239,8 +239,8 @@ const std::vector<Key>& keys() {
           nullptr},
       Key{"state", "N", "number of particles", "an integer >= 2", Range{2.0, INFINITY, false, true},
           &set_integer<state, &S::N>, &text_of<state, &S::N>, &number_of<state, &S::N>},
-      // The range of the dimension's packing, checked once D is known; the parser's own (0, 1) only
-      // catches what no dimension allows, and a value that is not a number is told the real ranges.
+      // The range is the dimension's packing's, checked with the packing (check_case_can_run: a file may
+      // give nu before D); as a value is set, (0, 1) catches what no dimension allows, its message giving both.
       Key{"state", "nu", "solid fraction (required)",
           fmt::format("a number in (0, {}] (3D) or (0, {}] (2D)", packing_max_nu<3>, packing_max_nu<2>),
           Range::open(0.0, 1.0), &set_real<state, &S::nu>, &text_of<state, &S::nu>, &number_of<state, &S::nu>},
@@ -343,7 +343,16 @@ const Key& find_key(std::string_view dotted, std::string_view value) {
 
 void check_range(const Case& c, const Key& key) {
   if (!key.number || !key.range) return;
-  if (const auto value = key.number(c)) require_in_range(key.field(), *value, *key.range);
+  const auto value = key.number(c);
+  if (!value) return;
+  // A number key whose allowed text says more than its range (state.nu: each dimension's own) is told by
+  // that text.
+  if (key.allowed.starts_with("a number in ") && key.allowed != fmt::format("a number in {}", key.range->str())) {
+    if (!key.range->contains(*value))
+      throw InputError(fmt::format("{} = {} is outside the allowed range: {}", key.field(), *value, key.allowed));
+    return;
+  }
+  require_in_range(key.field(), *value, *key.range);
 }
 
 // Sets one key from text; `seen` holds the text of the keys already set from the same source.

@@ -23,9 +23,9 @@ bool HardEngineConfig::dissipative() const {
 bool HardEngineConfig::uses_tc_model() const {
   if (!tc_model || !dissipative()) return false;
   if (!tc_duration)
-    throw InputError("engine.tc_duration is missing: the TC model (on by default for e < 1) needs the contact "
-                     "duration t_c; give the material a stiffness (k* or K), set engine.tc_duration, or turn "
-                     "the model off with engine.tc_model = false");
+    throw InputError("engine.tc_duration is missing: the TC model (on by default where collisions dissipate) needs "
+                     "the contact duration t_c; give the material a stiffness (k* or K), set engine.tc_duration, or "
+                     "turn the model off (engine.tc_model = off)");
   require_in_range("engine.tc_duration", *tc_duration, Range::non_negative());
   return *tc_duration > 0.0;
 }
