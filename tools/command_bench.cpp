@@ -269,11 +269,13 @@ int bench_soft_windows(const po::variables_map& vm) {
   }
   std::fputs(table.str().c_str(), stdout);
   report_windows(rates, spec.windows, "particle-steps per second");
-  // A sheared flow at the bench's state rebuilds its lists every hundred steps or so; a rebuild at most
-  // steps says the particles fly apart (a dashpot near its limit: --e 1e-5 rebuilt at 201 of 200 steps
-  // and ran 20 times faster, touching nothing).
+  // A sheared flow at the bench's state rebuilds its lists every hundred steps or so (0-2 in 200 at
+  // e = 0.001-0.7); rebuilds at a tenth of the steps and more say the particles fly apart (a dashpot
+  // near its limit: --e 1e-5 rebuilt at nearly every step and ran 20 times faster, touching nothing).
+  // At least 10 of them, so that a short window's one or two ordinary rebuilds are not taken for it.
   for (std::size_t w = 0; w < windows.size(); ++w)
-    if (static_cast<double>(windows[w].list_builds) > 0.1 * static_cast<double>(spec.steps)) {
+    if (const auto builds = static_cast<double>(windows[w].list_builds);
+        builds > 10.0 && builds > 0.1 * static_cast<double>(spec.steps)) {
       fmt::print(stderr,
                  "bagnold bench: warning: window {} rebuilt its neighbour lists at {} of {} steps: the particles fly "
                  "apart, as after an unstable step (--e near the step's limit), and this is not the rate of a flow\n",

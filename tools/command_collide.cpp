@@ -222,8 +222,9 @@ int collide(const Arguments& args) {
         gt > 0.0 ? material.hard_law().tangential_restitution(gn, gt, material.inertia_factor()) : NAN;
     // Near grazing the spheres slide along each other during the contact, turning their line of centres
     // by theta ~ g_t t_c / (2 a); e_measured, taken along the final line, then mixes in tangential
-    // velocity. Measured (mu = 0, e = 0.7): e_measured is off by about 0.12 tan(angle) theta, so beyond
-    // tan(angle) theta = 0.1 (89 degrees at the default K, 80 at K = 1e3) by more than a percent.
+    // velocity. Measured (mu = 0, e = 0.7): beyond the step's own error (0.010 at the default step),
+    // e_measured is off by about 0.13 tan(angle) theta (0.12-0.14 at shares 0.1-1), so beyond
+    // tan(angle) theta = 0.1 (86 degrees at the default K, 59 at K = 1e3) by more than a percent.
     const double theta = setup.approach_speed * gt * r.contact_time_measured / (2.0 * radius);
     if (const double share = gt / gn * theta; share > 0.1 && !grazing_warned) {
       grazing_warned = true;
@@ -232,7 +233,7 @@ int collide(const Arguments& args) {
                  "turning their line of centres by {:.3g} rad, {:.2g} times the approach's own tilt from the "
                  "tangent plane: e_measured mixes tangential velocity into the normal one (by about {:.1g}); a "
                  "stiffer --K or a smaller --angle keeps them apart\n",
-                 degrees, theta, share, 0.12 * share);
+                 degrees, theta, share, 0.13 * share);
     }
     table.add_row({"soft",
                    in.clamp_attraction ? "linear-clamped" : "linear",

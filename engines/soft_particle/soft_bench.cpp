@@ -34,6 +34,7 @@ BenchResult time_window(SoftEngine<D>& engine, const BenchSpec& spec) {
   for (long k = 0; k < spec.steps; ++k) engine.step();
   const double cpu_seconds = thread_cpu_seconds() - cpu_start;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const std::size_t timed_builds = engine.list_builds() - builds_before;
   engine.step(true); // untimed: records the contacts reported below
 
   const double n = static_cast<double>(spec.N);
@@ -44,7 +45,7 @@ BenchResult time_window(SoftEngine<D>& engine, const BenchSpec& spec) {
   r.cpu_particle_steps_per_second = n * static_cast<double>(spec.steps) / cpu_seconds;
   r.pairs_per_particle = static_cast<double>(engine.neighbour_pairs()) / n;
   r.contacts_per_particle = static_cast<double>(engine.sample().contacts.contacts) / n;
-  r.list_builds = engine.list_builds() - builds_before;
+  r.list_builds = timed_builds; // of the timed steps
   // Per particle: position, velocity, linear and angular acceleration, spin, the predictor's velocity
   // and spin increments, radius, mass, inertia, list displacement, contact count and id, and the list
   // build's cell of each particle and particles by cell (its 4 bytes per cell, about 0.6 cells per
@@ -64,6 +65,22 @@ BenchResult time_window(SoftEngine<D>& engine, const BenchSpec& spec) {
   return r;
 }
 
+// The least restitution whose normal dashpot a step of dt_fraction t_c integrates stably, bisected in
+// log e between in.restitution (unstable) and 1 (no dashpot: stable for dt_fraction <= 0.2); rounded up.
+double least_stable_restitution(MaterialInput in, double dt_fraction) {
+  const auto stable_at = [&](double e) {
+    in.restitution = e;
+    const Material m(in);
+    return normal_mode_step(m, dt_fraction * m.contact_time()).stable();
+  };
+  double unstable = in.restitution, stable = 1.0;
+  for (int k = 0; k < 60; ++k) {
+    const double mid = std::sqrt(unstable * stable);
+    (stable_at(mid) ? stable : unstable) = mid;
+  }
+  return stable * (1.0 + 1e-9);
+}
+
 // The standard sheared state of `spec`, warmed up.
 template <int D>
 std::unique_ptr<SoftEngine<D>> warmed_up_engine(const BenchSpec& spec) {
@@ -80,37 +97,25 @@ std::unique_ptr<SoftEngine<D>> warmed_up_engine(const BenchSpec& spec) {
   in.friction = spec.mu;
   in.ks_over_k = spec.ks_over_k;
   in.kstar = spec.kstar;
+  const double dt_fraction = require_in_range("--dt-fraction", spec.dt_fraction, Range::open_closed(0.0, 0.2));
   const Material material(in);
   // As a run checks its case: an unstable step makes energy, and its rate would be timed as if it were
   // a flow's (--e 1e-6 had reported 4.9e9 particle-steps a second, the state blown apart). The bench's
-  // step is fixed, so the message names the least --e it integrates (bisected in log e).
-  const auto stable_at = [&](double e) {
-    MaterialInput trial = in;
-    trial.restitution = e;
-    const Material m(trial);
-    return normal_mode_step(m, spec.dt_fraction * m.contact_time()).stable();
-  };
-  if (!stable_at(spec.e)) {
-    double unstable = spec.e, stable = 1.0;
-    for (int k = 0; k < 60; ++k) {
-      const double mid = std::sqrt(unstable * stable);
-      (stable_at(mid) ? stable : unstable) = mid;
-    }
+  // step is fixed, so the message names the least --e it integrates.
+  if (!normal_mode_step(material, dt_fraction * material.contact_time()).stable())
     throw InputError(fmt::format("--e = {} makes the normal dashpot unstable at the bench's step (t_c / {:.0f}): the "
                                  "state would gain energy and blow apart; allowed: --e at least {:.3g}",
-                                 spec.e, 1.0 / spec.dt_fraction, stable * (1.0 + 1e-9)));
-  }
+                                 spec.e, 1.0 / dt_fraction, least_stable_restitution(in, dt_fraction)));
   const SoftSettings defaults;
-  require_stable_step(material, spec.dt_fraction, defaults.tangential_damping,
-                      {"the bench's dt / t_c", "--e", "its tangential damping", "--mu (0 has no tangential mode)"});
+  require_stable_step(material, dt_fraction, defaults.tangential_damping,
+                      {"the bench's dt / t_c", "--e", "its tangential damping", "its Ks / K (2/7)"});
   Random rng(spec.seed);
   InitialState<D> state = make_packing<D>({spec.N, spec.nu}, rng, 1.0);
   Random velocities(spec.seed, 1);
   set_maxwellian_velocities(state.particles, velocities, 0.1);
   add_shear_profile(state.particles, state.box);
   SoftSettings settings;
-  settings.dt =
-      require_in_range("--dt-fraction", spec.dt_fraction, Range::open_closed(0.0, 0.2)) * material.contact_time();
+  settings.dt = dt_fraction * material.contact_time();
   settings.skin = spec.skin;
   settings.enduring_contact_time = 2.0 * material.contact_time();
   auto engine = std::make_unique<SoftEngine<D>>(std::move(state.particles), state.box, material, settings);
