@@ -125,7 +125,9 @@ TEST_CASE("a stop during the packing is honoured within a second, with nothing r
   const auto out = dir / "out";
   test::Child run(spawn_bagnold({"run", (dir / "case.ini").string(), "--out", out.string()}, dir / "s.log"));
   // The handler is installed just before the packing begins; a signal before it would end the process.
-  REQUIRE(test::wait_until_catching(run.pid(), SIGTERM));
+  const bool catching = test::wait_until_catching(run.pid(), SIGTERM);
+  INFO(read_file(dir / "s.log")); // why, if it ended first
+  REQUIRE(catching);
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
   ::kill(run.pid(), SIGTERM);
   const auto signalled = std::chrono::steady_clock::now();

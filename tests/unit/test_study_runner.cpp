@@ -321,11 +321,12 @@ TEST_CASE("a study killed midway and rerun gives the tables of an uninterrupted 
   ::kill(study.pid(), SIGKILL);
   const int status = study.wait();
   REQUIRE(rows_in(killed / "cases.csv") >= 1);
-  // What the rerun takes as done: every case folder with its summary, in cases.csv or not yet (a kill
-  // between a case's summary and its row).
+  // What the rerun takes as done: every case folder with its summary and no checkpoint left (a run
+  // writes its summary, then removes its checkpoint), in cases.csv or not yet (a kill between a case's
+  // summary and its row).
   std::size_t done_before = 0;
   for (const auto& entry : fs::directory_iterator(killed / "cases"))
-    done_before += fs::exists(entry.path() / "summary.csv") ? 1 : 0;
+    done_before += fs::exists(entry.path() / "summary.csv") && !fs::exists(entry.path() / "checkpoint.bin") ? 1 : 0;
   if (status == 0 || done_before == 4) { // a slow poll on a loaded machine: nothing left to resume
     WARN("the study had run every case before it was killed");
     return;
