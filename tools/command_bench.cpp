@@ -271,7 +271,7 @@ int bench_soft_windows(const po::variables_map& vm) {
   report_windows(rates, spec.windows, "particle-steps per second");
   // A sheared flow at the bench's state rebuilds its lists every hundred steps or so (0-2 in 200 at
   // e = 0.001-0.7); rebuilds at a tenth of the steps and more say the particles fly apart (a dashpot
-  // near its limit: --e 1e-5 rebuilt at nearly every step and ran 20 times faster, touching nothing).
+  // near its limit: --e 1e-5 rebuilt at nearly every step, at a twentieth of a flow's rate).
   // At least 10 of them, so that a short window's one or two ordinary rebuilds are not taken for it.
   for (std::size_t w = 0; w < windows.size(); ++w)
     if (const auto builds = static_cast<double>(windows[w].list_builds);
